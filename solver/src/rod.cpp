@@ -1,0 +1,842 @@
+// Cosserat drill-string model: forces, generalized-alpha (Lie group) and explicit integrators.
+// See rod.hpp for the discretisation and solver/README.md for the method.
+#include "rod.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace uqdrill {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct V3 {
+    double x, y, z;
+};
+inline V3 v3(const double* p) { return {p[0], p[1], p[2]}; }
+inline void put(double* p, const V3& a) { p[0] = a.x; p[1] = a.y; p[2] = a.z; }
+inline void add(double* p, const V3& a) { p[0] += a.x; p[1] += a.y; p[2] += a.z; }
+inline void sub(double* p, const V3& a) { p[0] -= a.x; p[1] -= a.y; p[2] -= a.z; }
+inline V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(double s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(const V3& a, const V3& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm(const V3& a) { return std::sqrt(dot(a, a)); }
+
+// Rotation matrix (row-major, body -> lab) of a unit quaternion (w, x, y, z).
+inline void quat_to_mat(const double* q, double* R) {
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = 1 - 2 * (y * y + z * z);
+    R[1] = 2 * (x * y - w * z);
+    R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z);
+    R[4] = 1 - 2 * (x * x + z * z);
+    R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y);
+    R[7] = 2 * (y * z + w * x);
+    R[8] = 1 - 2 * (x * x + y * y);
+}
+inline V3 mul(const double* R, const V3& a) {
+    return {R[0] * a.x + R[1] * a.y + R[2] * a.z, R[3] * a.x + R[4] * a.y + R[5] * a.z,
+            R[6] * a.x + R[7] * a.y + R[8] * a.z};
+}
+inline V3 mul_t(const double* R, const V3& a) {
+    return {R[0] * a.x + R[3] * a.y + R[6] * a.z, R[1] * a.x + R[4] * a.y + R[7] * a.z,
+            R[2] * a.x + R[5] * a.y + R[8] * a.z};
+}
+// Spatial inertia R J R^T applied to a lab vector, J = diag(j).
+inline V3 inertia_apply(const double* R, const double* j, const V3& a) {
+    V3 b = mul_t(R, a);
+    b = {j[0] * b.x, j[1] * b.y, j[2] * b.z};
+    return mul(R, b);
+}
+// q_out = exp(theta) (x) q  (spatial increment)
+inline void quat_left_exp(const V3& th, const double* q, double* out) {
+    const double a = norm(th);
+    double c, s;
+    if (a < 1e-8) {
+        c = 1.0 - a * a / 8.0;
+        s = 0.5 - a * a / 48.0;
+    } else {
+        c = std::cos(0.5 * a);
+        s = std::sin(0.5 * a) / a;
+    }
+    const double pw = c, px = s * th.x, py = s * th.y, pz = s * th.z;
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    out[0] = pw * w - px * x - py * y - pz * z;
+    out[1] = pw * x + px * w + py * z - pz * y;
+    out[2] = pw * y - px * z + py * w + pz * x;
+    out[3] = pw * z + px * y - py * x + pz * w;
+}
+// rotation vector of conj(a) (x) b, i.e. log(R_a^T R_b), expressed in body coordinates
+inline V3 quat_rel_log(const double* a, const double* b) {
+    const double aw = a[0], ax = -a[1], ay = -a[2], az = -a[3];
+    const double bw = b[0], bx = b[1], by = b[2], bz = b[3];
+    double w = aw * bw - ax * bx - ay * by - az * bz;
+    double x = aw * bx + ax * bw + ay * bz - az * by;
+    double y = aw * by - ax * bz + ay * bw + az * bx;
+    double z = aw * bz + ax * by - ay * bx + az * bw;
+    if (w < 0) {
+        w = -w; x = -x; y = -y; z = -z;
+    }
+    const double s = std::sqrt(x * x + y * y + z * z);
+    double f;
+    if (s < 1e-8) {
+        f = 2.0 / w * (1.0 - s * s / (3.0 * w * w));
+    } else {
+        f = 2.0 * std::atan2(s, w) / s;
+    }
+    return {f * x, f * y, f * z};
+}
+// J_r^{-T}(theta) m  (transpose of the inverse right Jacobian of SO(3))
+inline V3 jr_inv_t(const V3& th, const V3& m) {
+    const double a2 = dot(th, th);
+    double c;
+    if (a2 < 1e-6) {
+        c = 1.0 / 12.0 + a2 / 720.0;
+    } else {
+        const double a = std::sqrt(a2);
+        c = 1.0 / a2 - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+    }
+    const V3 tm = cross(th, m);
+    return m - 0.5 * tm + c * cross(th, tm);
+}
+// Spin angle of an orientation about the lab z axis (twist part of a swing-twist split).
+inline double twist_angle(const double* q) { return 2.0 * std::atan2(q[3], q[0]); }
+inline double unwrap_to(double angle, double reference) {
+    double d = angle - reference;
+    d -= 2.0 * kPi * std::floor((d + kPi) / (2.0 * kPi));
+    return reference + d;
+}
+
+// 6x6 LU with partial pivoting, row-major in place.
+bool lu6(double* A, int* piv) {
+    for (int k = 0; k < 6; ++k) {
+        int p = k;
+        double best = std::fabs(A[k * 6 + k]);
+        for (int i = k + 1; i < 6; ++i) {
+            const double v = std::fabs(A[i * 6 + k]);
+            if (v > best) { best = v; p = i; }
+        }
+        if (!(best > 0.0) || !std::isfinite(best)) return false;
+        piv[k] = p;
+        if (p != k)
+            for (int j = 0; j < 6; ++j) std::swap(A[k * 6 + j], A[p * 6 + j]);
+        const double inv = 1.0 / A[k * 6 + k];
+        for (int i = k + 1; i < 6; ++i) {
+            const double l = A[i * 6 + k] * inv;
+            A[i * 6 + k] = l;
+            for (int j = k + 1; j < 6; ++j) A[i * 6 + j] -= l * A[k * 6 + j];
+        }
+    }
+    return true;
+}
+void lu6_solve(const double* LU, const int* piv, double* b) {
+    for (int k = 0; k < 6; ++k) {
+        if (piv[k] != k) std::swap(b[k], b[piv[k]]);
+        for (int i = k + 1; i < 6; ++i) b[i] -= LU[i * 6 + k] * b[k];
+    }
+    for (int k = 5; k >= 0; --k) {
+        double s = b[k];
+        for (int j = k + 1; j < 6; ++j) s -= LU[k * 6 + j] * b[j];
+        b[k] = s / LU[k * 6 + k];
+    }
+}
+
+}  // namespace
+
+Rod::Rod(const RodConfig& cfg) : c_(cfg) {
+    n_ = c_.n_elements;
+    nb_ = n_ + 1;
+    ndof_ = 6 * nb_;
+    h0_ = c_.length / n_;
+    ga_ = c_.shear_modulus * c_.area;
+    ea_ = c_.youngs_modulus * c_.area;
+    ei_ = c_.youngs_modulus * c_.second_moment;
+    gip_ = c_.shear_modulus * 2.0 * c_.second_moment;
+    const double r = c_.rho_inf;
+    am_ = (2.0 * r - 1.0) / (r + 1.0);
+    af_ = r / (r + 1.0);
+    gamma_ = 0.5 + af_ - am_;
+    beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+
+    node_mass_.assign(nb_, 0.0);
+    node_len_.assign(nb_, 0.0);
+    const double mline = c_.density * c_.area;
+    for (int e = 0; e < n_; ++e) {
+        node_len_[e] += 0.5 * h0_;
+        node_len_[e + 1] += 0.5 * h0_;
+    }
+    for (int i = 0; i < nb_; ++i) node_mass_[i] = mline * node_len_[i];
+    node_mass_[0] += c_.top_mass;
+    node_mass_[n_] += c_.bit_mass;
+    elem_inertia_.assign(3 * n_, 0.0);
+    for (int e = 0; e < n_; ++e) {
+        elem_inertia_[3 * e + 0] = c_.density * c_.second_moment * h0_;
+        elem_inertia_[3 * e + 1] = c_.density * c_.second_moment * h0_;
+        elem_inertia_[3 * e + 2] = c_.density * 2.0 * c_.second_moment * h0_;
+    }
+    elem_inertia_[2] += c_.top_inertia;
+    elem_inertia_[3 * (n_ - 1) + 2] += c_.bit_inertia;
+
+    fixed_.assign(ndof_, 0);
+    fixed_[0] = fixed_[1] = 1;                // top drive laterally fixed
+    if (c_.top_axial_fixed) fixed_[2] = 1;    // fixed height
+    fixed_[3] = fixed_[4] = 1;                // top element spins about z only
+    if (c_.bit_pinned) fixed_[6 * n_ + 0] = fixed_[6 * n_ + 1] = 1;
+    fixed_[6 * n_ + 3] = fixed_[6 * n_ + 4] = fixed_[6 * n_ + 5] = 1;  // dummy rotation
+
+    const int nx = 3 * nb_, nq = 4 * n_;
+    for (auto* v : {&x_, &xt_}) v->assign(nx, 0.0);
+    for (auto* v : {&q_, &qt_}) v->assign(nq, 0.0);
+    for (auto* v : {&vel_, &acc_, &pacc_, &velt_, &acct_, &pacct_, &d_, &dpert_, &r_, &rpert_,
+                    &f_, &delta_})
+        v->assign(ndof_, 0.0);
+    rot_.assign(9 * n_, 0.0);
+    for (auto* v : {&jl_, &jd_, &ju_, &lu_, &ltil_}) v->assign(36 * nb_, 0.0);
+    piv_.assign(6 * nb_, 0);
+    h_ = c_.integrator == 0 ? c_.dt_initial : c_.dt_explicit;
+    for (int e = 0; e < n_; ++e) q_[4 * e] = 1.0;
+}
+
+void Rod::init_static(const double* imp) {
+    // element tensions of the discrete hanging string with the bit on bottom at the WOB
+    double below = 0.0;  // weight of the nodes below element e
+    std::vector<double> tension(n_);
+    for (int e = n_ - 1; e >= 0; --e) {
+        below += node_mass_[e + 1] * c_.gravity;
+        tension[e] = below - c_.wob;
+    }
+    double z = 0.0;
+    x_[0] = x_[1] = 0.0;
+    x_[2] = 0.0;
+    for (int e = 0; e < n_; ++e) {
+        z += h0_ * (1.0 + tension[e] / ea_);
+        x_[3 * (e + 1) + 2] = z;
+    }
+    z_rock_ = z - c_.wob / c_.rock_stiffness;
+    hook_load_ = (below + node_mass_[0] * c_.gravity) - c_.wob;
+    if (imp != nullptr) {
+        for (int i = 0; i < nb_; ++i) {
+            if (!fixed_[6 * i + 0]) x_[3 * i + 0] += imp[2 * i + 0];
+            if (!fixed_[6 * i + 1]) x_[3 * i + 1] += imp[2 * i + 1];
+        }
+    }
+    // element frames: minimal rotation taking e_z onto the element tangent (element 0 stays
+    // vertical: it belongs to the top drive and may only spin about z)
+    for (int e = 0; e < n_; ++e) {
+        double* q = &q_[4 * e];
+        V3 t = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
+        t = (1.0 / norm(t)) * t;
+        if (e == 0) t = {0.0, 0.0, 1.0};
+        const V3 ez{0.0, 0.0, 1.0};
+        const V3 ax = cross(ez, t);
+        const double w = 1.0 + dot(ez, t);
+        const double nrm = std::sqrt(w * w + dot(ax, ax));
+        q[0] = w / nrm; q[1] = ax.x / nrm; q[2] = ax.y / nrm; q[3] = ax.z / nrm;
+    }
+    std::fill(vel_.begin(), vel_.end(), 0.0);
+    std::fill(acc_.begin(), acc_.end(), 0.0);
+    t_ = 0.0;
+    phi_top_ = 0.0;
+    bit_angle_ = 0.0;
+    ext_work_ = dissipated_ = 0.0;
+    consistent_acceleration();
+}
+
+double Rod::tucker_wang(double w, double F, double* rop) const {
+    const double e2 = c_.epsilon * c_.epsilon;
+    const double s = std::sqrt(w * w + e2);
+    const double Z = w / s;
+    if (rop) *rop = Z * Z * (-c_.a1 + c_.a2 * F) + Z * c_.a3 * w;
+    const double w3 = w * w * w;
+    const double s2 = s * s;
+    return (-c_.a1 + c_.a2 * F) * c_.a4 * w3 / (s2 * s2) + c_.a3 * c_.a4 * w3 / (s2 * s) +
+           c_.a5 * Z;
+}
+
+// Generalised forces (lab frame): f[6i..6i+2] on node i, f[6e+3..6e+5] torque on element e.
+// Inertial terms are not included. With record = true the diagnostics are stored.
+void Rod::forces(const double* x, const double* q, const double* vel, double t, double phi_top,
+                 double* f, bool record) {
+    std::fill(f, f + ndof_, 0.0);
+    double* R = rot_.data();
+    for (int e = 0; e < n_; ++e) quat_to_mat(&q[4 * e], &R[9 * e]);
+    // shear / extension
+    for (int e = 0; e < n_; ++e) {
+        const double* Re = &R[9 * e];
+        const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
+        V3 sig = mul_t(Re, dx);
+        sig = (1.0 / h0_) * sig;
+        sig.z -= 1.0;
+        const V3 nb{ga_ * sig.x, ga_ * sig.y, ea_ * sig.z};
+        const V3 nl = mul(Re, nb);
+        add(&f[6 * e], nl);
+        sub(&f[6 * (e + 1)], nl);
+        add(&f[6 * e + 3], cross(dx, nl));
+    }
+    // bending / torsion at the interior Voronoi points
+    for (int k = 1; k < n_; ++k) {
+        const V3 th = quat_rel_log(&q[4 * (k - 1)], &q[4 * k]);
+        const V3 m{ei_ * th.x / h0_, ei_ * th.y / h0_, gip_ * th.z / h0_};
+        const V3 tl = mul(&R[9 * k], jr_inv_t(th, m));
+        add(&f[6 * (k - 1) + 3], tl);
+        sub(&f[6 * k + 3], tl);
+    }
+    // gravity, damping, wall contact
+    double p_diss = 0.0, wall = 0.0;
+    for (int i = 0; i < nb_; ++i) {
+        f[6 * i + 2] += node_mass_[i] * c_.gravity;
+        const V3 v = v3(&vel[6 * i]);
+        const double ct = c_.damping_translational * node_len_[i];
+        sub(&f[6 * i], ct * v);
+        p_diss += ct * dot(v, v);
+        const double px = x[3 * i], py = x[3 * i + 1];
+        const double rr = std::sqrt(px * px + py * py);
+        if (rr > c_.clearance) {
+            const double pen = rr - c_.clearance;
+            const double fn = c_.wall_stiffness * node_len_[i] * pen;
+            const V3 nrm{px / rr, py / rr, 0.0};
+            sub(&f[6 * i], fn * nrm);
+            wall += fn;
+            if (record) max_penetration_ = std::max(max_penetration_, pen);
+            if (c_.wall_friction > 0.0) {
+                // contact point velocity: node velocity without its normal part plus the
+                // surface speed of the spinning pipe
+                double spin = 0.0;
+                int ne = 0;
+                if (i > 0) { spin += vel[6 * (i - 1) + 5]; ++ne; }
+                if (i < n_) { spin += vel[6 * i + 5]; ++ne; }
+                spin /= ne;
+                const V3 tang{-nrm.y, nrm.x, 0.0};
+                const double r_ext = c_.r_ext;
+                V3 vc = v - dot(v, nrm) * nrm + (spin * r_ext) * tang;
+                const double sp = std::sqrt(dot(vc, vc) + c_.friction_regularisation *
+                                                              c_.friction_regularisation);
+                const V3 ff = (-c_.wall_friction * fn / sp) * vc;
+                add(&f[6 * i], ff);
+                const V3 tq = cross(r_ext * nrm, ff);
+                if (i > 0) add(&f[6 * (i - 1) + 3], (1.0 / ne) * tq);
+                if (i < n_) add(&f[6 * i + 3], (1.0 / ne) * tq);
+                p_diss -= dot(ff, vc);
+            }
+        }
+    }
+    for (int e = 0; e < n_; ++e) {
+        const V3 w = v3(&vel[6 * e + 3]);
+        const double cr = c_.damping_rotational * h0_;
+        sub(&f[6 * e + 3], cr * w);
+        p_diss += cr * dot(w, w);
+    }
+    // top drive: PI controller about z; hook load if the height is free
+    const double om_top = vel[5];
+    const double t_top = c_.kp * (c_.omega_target - om_top) + c_.ki * (c_.omega_target * t - phi_top);
+    f[5] += t_top;
+    double p_ext = t_top * om_top;
+    if (!c_.top_axial_fixed) {
+        f[2] -= hook_load_;
+    }
+    // bit: rock contact and Tucker-Wang torque about the bit element's axis
+    const double zb = x[3 * n_ + 2];
+    const double fc = zb > z_rock_ ? c_.rock_stiffness * (zb - z_rock_) : 0.0;
+    f[6 * n_ + 2] -= fc;
+    const double* Rb = &R[9 * (n_ - 1)];
+    const V3 d3{Rb[2], Rb[5], Rb[8]};
+    const double om_bit = dot(v3(&vel[6 * (n_ - 1) + 3]), d3);
+    double rop = 0.0;
+    const double fbit = c_.force_from_contact ? fc : c_.wob;
+    const double tob = tucker_wang(om_bit, fbit, &rop);
+    sub(&f[6 * (n_ - 1) + 3], tob * d3);
+    p_ext -= tob * om_bit;
+    if (record) {
+        rec_top_torque_ = t_top;
+        rec_tob_ = tob;
+        rec_bit_force_ = fc;
+        rec_rop_ = rop;
+        rec_wall_force_ = wall;
+        rec_power_ext_ = p_ext;
+        rec_power_diss_ = p_diss;
+    }
+}
+
+void Rod::configure_from_increment(const double* d) {
+    const double h = h_;
+    const double ib = 1.0 / (h * h * beta_);
+    for (int i = 0; i < ndof_; ++i) {
+        const double a = (d[i] - h * vel_[i] - h * h * (0.5 - beta_) * pacc_[i]) * ib;
+        pacct_[i] = a;
+        velt_[i] = vel_[i] + h * ((1.0 - gamma_) * pacc_[i] + gamma_ * a);
+        acct_[i] = ((1.0 - am_) * a + am_ * pacc_[i] - af_ * acc_[i]) / (1.0 - af_);
+    }
+    for (int i = 0; i < nb_; ++i)
+        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
+    for (int e = 0; e < n_; ++e) quat_left_exp(v3(&d[6 * e + 3]), &q_[4 * e], &qt_[4 * e]);
+    phit_ = phi_top_ + d[5];
+}
+
+void Rod::residual(const double* d, double* r) {
+    ++counters_.residuals;
+    configure_from_increment(d);
+    forces(xt_.data(), qt_.data(), velt_.data(), t_ + h_, phit_, r, false);
+    // r = M acc + gyro - f
+    for (int i = 0; i < nb_; ++i) {
+        for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
+        if (i < n_) {
+            const double* R = &rot_[9 * i];
+            const double* j = &elem_inertia_[3 * i];
+            const V3 w = v3(&velt_[6 * i + 3]);
+            const V3 ia = inertia_apply(R, j, v3(&acct_[6 * i + 3]));
+            const V3 g = cross(w, inertia_apply(R, j, w));
+            for (int k = 0; k < 3; ++k) r[6 * i + 3 + k] = -r[6 * i + 3 + k];
+            add(&r[6 * i + 3], ia + g);
+        }
+    }
+    for (int i = 0; i < ndof_; ++i)
+        if (fixed_[i]) r[i] = 0.0;
+}
+
+void Rod::assemble_jacobian(const double* d) {
+    ++counters_.jacobians;
+    residual(d, r_.data());
+    const double eps_x = 1e-7, eps_r = 1e-8;
+    for (int color = 0; color < 3; ++color) {
+        for (int comp = 0; comp < 6; ++comp) {
+            const double eps = comp < 3 ? eps_x : eps_r;
+            std::copy(d, d + ndof_, dpert_.begin());
+            bool any = false;
+            for (int b = color; b < nb_; b += 3) {
+                if (!fixed_[6 * b + comp]) {
+                    dpert_[6 * b + comp] += eps;
+                    any = true;
+                }
+            }
+            if (!any) continue;
+            residual(dpert_.data(), rpert_.data());
+            for (int b = color; b < nb_; b += 3) {
+                if (fixed_[6 * b + comp]) continue;
+                for (int rb = std::max(0, b - 1); rb <= std::min(nb_ - 1, b + 1); ++rb) {
+                    double* blk = rb == b ? &jd_[36 * b] : (rb < b ? &ju_[36 * rb] : &jl_[36 * rb]);
+                    for (int k = 0; k < 6; ++k)
+                        blk[k * 6 + comp] = (rpert_[6 * rb + k] - r_[6 * rb + k]) / eps;
+                }
+            }
+        }
+    }
+    // fixed dofs: identity rows, zero columns
+    for (int b = 0; b < nb_; ++b) {
+        for (int comp = 0; comp < 6; ++comp) {
+            if (!fixed_[6 * b + comp]) continue;
+            for (int k = 0; k < 6; ++k) {
+                jd_[36 * b + comp * 6 + k] = 0.0;
+                jd_[36 * b + k * 6 + comp] = 0.0;
+                if (b > 0) { jl_[36 * b + comp * 6 + k] = 0.0; ju_[36 * (b - 1) + k * 6 + comp] = 0.0; }
+                if (b + 1 < nb_) { ju_[36 * b + comp * 6 + k] = 0.0; jl_[36 * (b + 1) + k * 6 + comp] = 0.0; }
+            }
+            jd_[36 * b + comp * 6 + comp] = 1.0;
+        }
+    }
+}
+
+bool Rod::factorise() {
+    // block Thomas: D'_0 = D_0, Lt_b = L_b D'_{b-1}^{-1}, D'_b = D_b - Lt_b U_{b-1}
+    std::copy(jd_.begin(), jd_.begin() + 36, lu_.begin());
+    if (!lu6(&lu_[0], &piv_[0])) return false;
+    for (int b = 1; b < nb_; ++b) {
+        // Lt_b = L_b D'^{-1}: solve D'^T Lt^T = L^T, column by column of Lt^T (rows of Lt)
+        double* lt = &ltil_[36 * b];
+        const double* L = &jl_[36 * b];
+        // compute D'^{-1} explicitly (6 solves), then multiply
+        double inv[36];
+        for (int col = 0; col < 6; ++col) {
+            double e[6] = {0, 0, 0, 0, 0, 0};
+            e[col] = 1.0;
+            lu6_solve(&lu_[36 * (b - 1)], &piv_[6 * (b - 1)], e);
+            for (int k = 0; k < 6; ++k) inv[k * 6 + col] = e[k];
+        }
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) {
+                double s = 0.0;
+                for (int k = 0; k < 6; ++k) s += L[i * 6 + k] * inv[k * 6 + j];
+                lt[i * 6 + j] = s;
+            }
+        double* D = &lu_[36 * b];
+        const double* U = &ju_[36 * (b - 1)];
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) {
+                double s = jd_[36 * b + i * 6 + j];
+                for (int k = 0; k < 6; ++k) s -= lt[i * 6 + k] * U[k * 6 + j];
+                D[i * 6 + j] = s;
+            }
+        if (!lu6(D, &piv_[6 * b])) return false;
+    }
+    return true;
+}
+
+void Rod::solve(double* y) const {
+    for (int b = 1; b < nb_; ++b) {
+        const double* lt = &ltil_[36 * b];
+        for (int i = 0; i < 6; ++i) {
+            double s = 0.0;
+            for (int k = 0; k < 6; ++k) s += lt[i * 6 + k] * y[6 * (b - 1) + k];
+            y[6 * b + i] -= s;
+        }
+    }
+    lu6_solve(&lu_[36 * (nb_ - 1)], &piv_[6 * (nb_ - 1)], &y[6 * (nb_ - 1)]);
+    for (int b = nb_ - 2; b >= 0; --b) {
+        const double* U = &ju_[36 * b];
+        for (int i = 0; i < 6; ++i) {
+            double s = 0.0;
+            for (int k = 0; k < 6; ++k) s += U[i * 6 + k] * y[6 * (b + 1) + k];
+            y[6 * b + i] -= s;
+        }
+        lu6_solve(&lu_[36 * b], &piv_[6 * b], &y[6 * b]);
+    }
+}
+
+// One generalized-alpha step of size h_ from the current state. On success the trial state
+// (xt_, qt_, velt_, acct_, pacct_) holds the new state and err_norm the local error estimate.
+bool Rod::implicit_step(double h, double* err_norm) {
+    h_ = h;
+    // predictor: true acceleration unchanged
+    for (int i = 0; i < ndof_; ++i) {
+        const double a = (acc_[i] - am_ * pacc_[i]) / (1.0 - am_);
+        d_[i] = fixed_[i] ? 0.0 : h * vel_[i] + h * h * ((0.5 - beta_) * pacc_[i] + beta_ * a);
+    }
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        if (!jac_valid_ || jac_h_ != h) {
+            assemble_jacobian(d_.data());
+            if (!factorise()) return false;
+            jac_valid_ = true;
+            jac_h_ = h;
+            attempt = 1;  // a fresh matrix gets no second chance
+        }
+        double prev = 0.0;
+        bool converged = false;
+        for (int it = 0; it < c_.max_newton_iterations; ++it) {
+            ++counters_.newton_iterations;
+            residual(d_.data(), delta_.data());
+            bool finite = true;
+            for (int i = 0; i < ndof_; ++i) {
+                if (!std::isfinite(delta_[i])) { finite = false; break; }
+                delta_[i] = -delta_[i];
+            }
+            if (!finite) break;
+            solve(delta_.data());
+            double nrm = 0.0;
+            for (int i = 0; i < ndof_; ++i) {
+                d_[i] += delta_[i];
+                nrm = std::max(nrm, std::fabs(delta_[i]));
+            }
+            if (!std::isfinite(nrm)) break;
+            if (nrm < c_.newton_tol) { converged = true; break; }
+            if (it > 0) {
+                const double rate = nrm / prev;
+                if (rate >= 1.0) break;
+                if (rate / (1.0 - rate) * nrm < c_.newton_tol) { converged = true; break; }
+            }
+            prev = nrm;
+        }
+        if (converged) {
+            configure_from_increment(d_.data());
+            // Zienkiewicz-Xie type estimate of the local error of the configuration
+            const double ce = h * h * std::fabs(beta_ - 1.0 / 6.0);
+            double e2 = 0.0;
+            int cnt = 0;
+            for (int i = 0; i < ndof_; ++i) {
+                if (fixed_[i]) continue;
+                const bool rot = (i % 6) >= 3;
+                const double sc = (rot ? c_.atol_rotation : c_.atol_position) +
+                                  c_.rtol * std::fabs(d_[i]);
+                const double e = ce * (pacct_[i] - pacc_[i]) / sc;
+                e2 += e * e;
+                ++cnt;
+            }
+            *err_norm = std::sqrt(e2 / std::max(cnt, 1));
+            return true;
+        }
+        // stale matrix: refresh and retry from the predictor
+        jac_valid_ = false;
+        for (int i = 0; i < ndof_; ++i) {
+            const double a = (acc_[i] - am_ * pacc_[i]) / (1.0 - am_);
+            d_[i] = fixed_[i] ? 0.0 : h * vel_[i] + h * h * ((0.5 - beta_) * pacc_[i] + beta_ * a);
+        }
+    }
+    jac_valid_ = false;
+    return false;
+}
+
+void Rod::accept_implicit() {
+    // energy bookkeeping: trapezoid on the external and dissipated power
+    const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
+    x_.swap(xt_);
+    q_.swap(qt_);
+    vel_.swap(velt_);
+    acc_.swap(acct_);
+    pacc_.swap(pacct_);
+    for (int e = 0; e < n_; ++e) {
+        double* q = &q_[4 * e];
+        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int k = 0; k < 4; ++k) q[k] *= nq;
+    }
+    phi_top_ = phit_;
+    t_ += h_;
+    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+    ext_work_ += 0.5 * h_ * (pe0 + rec_power_ext_);
+    dissipated_ += 0.5 * h_ * (pd0 + rec_power_diss_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
+}
+
+// Explicit reference integrator: position Verlet (kick-drift-kick on the half-step
+// configuration), fixed step. Velocity-dependent forces use the start-of-step velocities.
+void Rod::explicit_step(double h) {
+    h_ = h;
+    const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
+    for (int i = 0; i < nb_; ++i)
+        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + 0.5 * h * vel_[6 * i + k];
+    for (int e = 0; e < n_; ++e) quat_left_exp(0.5 * h * v3(&vel_[6 * e + 3]), &q_[4 * e], &qt_[4 * e]);
+    const double phih = phi_top_ + 0.5 * h * vel_[5];
+    forces(xt_.data(), qt_.data(), vel_.data(), t_ + 0.5 * h, phih, f_.data(), false);
+    for (int i = 0; i < nb_; ++i) {
+        for (int k = 0; k < 3; ++k)
+            if (!fixed_[6 * i + k]) vel_[6 * i + k] += h * f_[6 * i + k] / node_mass_[i];
+        if (i < n_) {
+            const double* R = &rot_[9 * i];
+            const double* j = &elem_inertia_[3 * i];
+            const V3 w = v3(&vel_[6 * i + 3]);
+            const V3 rhs = v3(&f_[6 * i + 3]) - cross(w, inertia_apply(R, j, w));
+            V3 b = mul_t(R, rhs);
+            b = {b.x / j[0], b.y / j[1], b.z / j[2]};
+            const V3 dw = mul(R, b);
+            double* wv = &vel_[6 * i + 3];
+            if (!fixed_[6 * i + 3]) wv[0] += h * dw.x;
+            if (!fixed_[6 * i + 4]) wv[1] += h * dw.y;
+            if (!fixed_[6 * i + 5]) wv[2] += h * dw.z;
+        }
+    }
+    for (int i = 0; i < nb_; ++i)
+        for (int k = 0; k < 3; ++k) x_[3 * i + k] = xt_[3 * i + k] + 0.5 * h * vel_[6 * i + k];
+    for (int e = 0; e < n_; ++e) {
+        quat_left_exp(0.5 * h * v3(&vel_[6 * e + 3]), &qt_[4 * e], &q_[4 * e]);
+        double* q = &q_[4 * e];
+        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int k = 0; k < 4; ++k) q[k] *= nq;
+    }
+    phi_top_ = phih + 0.5 * h * vel_[5];
+    t_ += h;
+    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+    ext_work_ += 0.5 * h * (pe0 + rec_power_ext_);
+    dissipated_ += 0.5 * h * (pd0 + rec_power_diss_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
+}
+
+void Rod::channels_now(double* ch) const {
+    const double* Rb = &rot_[9 * (n_ - 1)];
+    const V3 d3{Rb[2], Rb[5], Rb[8]};
+    ch[CH_BIT_SPEED] = dot(v3(&vel_[6 * (n_ - 1) + 3]), d3);
+    ch[CH_TOP_SPEED] = vel_[5];
+    ch[CH_BIT_ANGLE] = bit_angle_;
+    ch[CH_TOP_ANGLE] = phi_top_;
+    ch[CH_TOP_TORQUE] = rec_top_torque_;
+    ch[CH_TOB] = rec_tob_;
+    ch[CH_BIT_FORCE] = rec_bit_force_;
+    ch[CH_ROP] = rec_rop_;
+    ch[CH_BIT_Z] = x_[3 * n_ + 2];
+    ch[CH_TOP_Z] = x_[2];
+    ch[CH_WALL_FORCE] = rec_wall_force_;
+    double rmax = 0.0;
+    for (int i = 0; i < nb_; ++i)
+        rmax = std::max(rmax, std::hypot(x_[3 * i], x_[3 * i + 1]));
+    ch[CH_MAX_RADIAL] = rmax;
+    // energies
+    double ke = 0.0, pe = 0.0;
+    for (int i = 0; i < nb_; ++i) {
+        const V3 v = v3(&vel_[6 * i]);
+        ke += 0.5 * node_mass_[i] * dot(v, v);
+        pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
+        const double rr = std::hypot(x_[3 * i], x_[3 * i + 1]);
+        if (rr > c_.clearance) {
+            const double pen = rr - c_.clearance;
+            pe += 0.5 * c_.wall_stiffness * node_len_[i] * pen * pen;
+        }
+    }
+    for (int e = 0; e < n_; ++e) {
+        const V3 w = v3(&vel_[6 * e + 3]);
+        ke += 0.5 * dot(w, inertia_apply(&rot_[9 * e], &elem_inertia_[3 * e], w));
+        const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
+        V3 sig = (1.0 / h0_) * mul_t(&rot_[9 * e], dx);
+        sig.z -= 1.0;
+        pe += 0.5 * h0_ * (ga_ * (sig.x * sig.x + sig.y * sig.y) + ea_ * sig.z * sig.z);
+    }
+    for (int k = 1; k < n_; ++k) {
+        const V3 th = quat_rel_log(&q_[4 * (k - 1)], &q_[4 * k]);
+        pe += 0.5 / h0_ * (ei_ * (th.x * th.x + th.y * th.y) + gip_ * th.z * th.z);
+    }
+    const double zb = x_[3 * n_ + 2];
+    if (zb > z_rock_) pe += 0.5 * c_.rock_stiffness * (zb - z_rock_) * (zb - z_rock_);
+    if (!c_.top_axial_fixed) pe += hook_load_ * x_[2];
+    ch[CH_KINETIC_ENERGY] = ke;
+    ch[CH_POTENTIAL_ENERGY] = pe;
+    ch[CH_EXTERNAL_WORK] = ext_work_;
+    ch[CH_DISSIPATED] = dissipated_;
+    for (int m = 0; m < n_monitor_; ++m) {
+        const int i = mon_nodes_[m];
+        const double w = mon_w_[m];
+        const int j = std::min(i + 1, n_);
+        ch[N_SCALAR_CHANNELS + 2 * m] = (1.0 - w) * x_[3 * i] + w * x_[3 * j];
+        ch[N_SCALAR_CHANNELS + 2 * m + 1] = (1.0 - w) * x_[3 * i + 1] + w * x_[3 * j + 1];
+    }
+}
+
+void Rod::set_output(const double* times, int n_times, const int* nodes, const double* weights,
+                     int n_monitor, double* out) {
+    out_times_ = times;
+    n_out_ = n_times;
+    out_next_ = 0;
+    n_monitor_ = n_monitor;
+    mon_nodes_.assign(nodes, nodes + n_monitor);
+    mon_w_.assign(weights, weights + n_monitor);
+    out_ = out;
+    ch_prev_.assign(n_channels(), 0.0);
+    ch_new_.assign(n_channels(), 0.0);
+}
+
+void Rod::record_outputs(double t_old, const double* a, double t_new, const double* b) {
+    const int nc = n_channels();
+    while (out_next_ < n_out_ && out_times_[out_next_] <= t_new + 1e-12) {
+        const double to = out_times_[out_next_];
+        const double w = t_new > t_old ? std::clamp((to - t_old) / (t_new - t_old), 0.0, 1.0) : 1.0;
+        double* row = &out_[static_cast<size_t>(out_next_) * nc];
+        for (int k = 0; k < nc; ++k) row[k] = (1.0 - w) * a[k] + w * b[k];
+        ++out_next_;
+    }
+}
+
+int Rod::check_state() {
+    for (int i = 0; i < nb_; ++i) {
+        for (int k = 0; k < 3; ++k) {
+            if (!std::isfinite(x_[3 * i + k]) || !std::isfinite(vel_[6 * i + k])) {
+                fail_index_ = i;
+                fail_time_ = t_;
+                return STATUS_NONFINITE;
+            }
+        }
+        if (std::hypot(x_[3 * i], x_[3 * i + 1]) > 10.0 * c_.clearance) {
+            fail_index_ = i;
+            fail_time_ = t_;
+            return STATUS_DIVERGED;
+        }
+    }
+    for (int e = 0; e < n_; ++e) {
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(vel_[6 * e + 3 + k])) {
+                fail_index_ = e;
+                fail_time_ = t_;
+                return STATUS_NONFINITE;
+            }
+        const double len = norm(v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]));
+        if (len > 1.1 * h0_ || len < 0.9 * h0_) {
+            fail_index_ = e;
+            fail_time_ = t_;
+            return STATUS_DIVERGED;
+        }
+    }
+    return STATUS_RUNNING;
+}
+
+int Rod::advance(double t_stop) {
+    if (out_ == nullptr) return STATUS_OK;
+    const double t_final = out_times_[n_out_ - 1];
+    t_stop = std::min(t_stop, t_final);
+    if (out_next_ == 0 && t_ == 0.0) {
+        forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+        channels_now(ch_prev_.data());
+        record_outputs(t_, ch_prev_.data(), t_, ch_prev_.data());
+    }
+    while (t_ < t_stop - 1e-12 && out_next_ < n_out_) {
+        const double t_old = t_;
+        if (c_.integrator == 1) {
+            explicit_step(c_.dt_explicit);
+            ++counters_.steps;
+        } else {
+            double h = std::min(h_, c_.dt_max);
+            double err = 0.0;
+            while (true) {
+                const bool ok = implicit_step(h, &err);
+                if (ok && err <= 1.0) break;
+                ++counters_.rejected;
+                const double fac = ok ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 3.0)) : 0.25;
+                h *= fac;
+                if (h < c_.dt_min) {
+                    fail_time_ = t_;
+                    fail_index_ = -1;
+                    h_ = h;
+                    return STATUS_STEP_TOO_SMALL;
+                }
+            }
+            accept_implicit();
+            ++counters_.steps;
+            // next step size, with hysteresis so the Newton matrix can be reused
+            const double fac = err > 0.0 ? 0.9 * std::pow(err, -1.0 / 3.0) : 2.0;
+            double hn = h;
+            if (fac > 1.5) hn = h * std::min(fac, 2.0);
+            else if (fac < 1.0) hn = h * std::max(fac, 0.5);
+            h_ = std::min(hn, c_.dt_max);
+        }
+        const int st = check_state();
+        if (st != STATUS_RUNNING) return st;
+        channels_now(ch_new_.data());
+        record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
+        ch_prev_.swap(ch_new_);
+    }
+    return out_next_ >= n_out_ ? STATUS_OK : STATUS_RUNNING;
+}
+
+void Rod::get_state(double* x, double* v, double* q, double* w) const {
+    std::copy(x_.begin(), x_.end(), x);
+    for (int i = 0; i < nb_; ++i)
+        for (int k = 0; k < 3; ++k) v[3 * i + k] = vel_[6 * i + k];
+    std::copy(q_.begin(), q_.end(), q);
+    for (int e = 0; e < n_; ++e)
+        for (int k = 0; k < 3; ++k) w[3 * e + k] = vel_[6 * e + 3 + k];
+}
+
+void Rod::set_state(const double* x, const double* v, const double* q, const double* w) {
+    std::copy(x, x + 3 * nb_, x_.begin());
+    for (int i = 0; i < nb_; ++i)
+        for (int k = 0; k < 3; ++k) vel_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : v[3 * i + k];
+    std::copy(q, q + 4 * n_, q_.begin());
+    for (int e = 0; e < n_; ++e)
+        for (int k = 0; k < 3; ++k) vel_[6 * e + 3 + k] = fixed_[6 * e + 3 + k] ? 0.0 : w[3 * e + k];
+    consistent_acceleration();
+}
+
+// M acc = f(x, q, vel) at the current state; resets the generalized-alpha history.
+void Rod::consistent_acceleration() {
+    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+    for (int i = 0; i < nb_; ++i) {
+        for (int k = 0; k < 3; ++k)
+            acc_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : f_[6 * i + k] / node_mass_[i];
+        if (i < n_) {
+            const double* R = &rot_[9 * i];
+            const double* j = &elem_inertia_[3 * i];
+            const V3 wv = v3(&vel_[6 * i + 3]);
+            const V3 rhs = v3(&f_[6 * i + 3]) - cross(wv, inertia_apply(R, j, wv));
+            V3 b = mul_t(R, rhs);
+            b = {b.x / j[0], b.y / j[1], b.z / j[2]};
+            put(&acc_[6 * i + 3], mul(R, b));
+            for (int k = 3; k < 6; ++k)
+                if (fixed_[6 * i + k]) acc_[6 * i + k] = 0.0;
+        } else {
+            for (int k = 3; k < 6; ++k) acc_[6 * i + k] = 0.0;
+        }
+    }
+    pacc_ = acc_;
+    jac_valid_ = false;
+}
+
+}  // namespace uqdrill

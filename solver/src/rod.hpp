@@ -1,0 +1,206 @@
+// Cosserat rod model of a vertical drill-string and its time integrators.
+//
+// Numerics only: scalars and arrays in, preallocated arrays out. No I/O, no Python objects and
+// no allocation inside the time loop (all work arrays are sized in the constructor).
+//
+// Discretisation (staggered, as in PyElastica): positions and translational velocities live on
+// the n+1 nodes, orientations (unit quaternions, body -> lab) and spatial angular velocities on
+// the n elements. The lab frame has z pointing down (depth); s = 0 is the top drive.
+// Unknowns of one implicit step are ordered in n+1 blocks of 6: block i holds the increment of
+// node i's position (3) and of element i's rotation vector (3, spatial); block n's rotation part
+// is a dummy fixed to zero. Every residual block couples only with its neighbours, so the
+// Newton matrix is block tridiagonal.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace uqdrill {
+
+struct RodConfig {
+    // string
+    int n_elements = 150;
+    double length = 3000.0;
+    double density = 8.01e3;
+    double area = 0.0;           // m^2
+    double second_moment = 0.0;  // I = I11 = I22, m^4
+    double youngs_modulus = 2.07e11;
+    double shear_modulus = 7.96e10;
+    double gravity = 9.81;
+    // top drive
+    double top_mass = 5.08e4;
+    double top_inertia = 5.0e2;
+    double kp = 200.0;
+    double ki = 100.0;
+    double omega_target = 10.471975511965976;
+    int top_axial_fixed = 1;  // 1: fixed height, 0: constant hook load
+    // bit / BHA
+    double bit_mass = 5.0e2;
+    double bit_inertia = 3.94e2;
+    double rock_stiffness = 1.0e8;
+    int bit_pinned = 1;  // 1: pinned at the hole axis, 0: free inside the wall contact
+    // borehole wall
+    double clearance = 0.01;
+    double wall_stiffness = 1.0e5;  // N/m per m of string
+    double wall_friction = 0.0;
+    double friction_regularisation = 1.0e-2;
+    double r_ext = 6.35e-2;  // pipe outer radius (wall friction lever arm)
+    // Tucker-Wang bit torque
+    double a1 = 3.429e-3, a2 = 5.672e-8, a3 = 1.374e-4, a4 = 9.537e6, a5 = 1.475e3;
+    double epsilon = 2.0;
+    double wob = 1.0e5;
+    int force_from_contact = 1;  // 1: F_bit = rock contact force, 0: F_bit = WOB
+    // damping
+    double damping_translational = 0.0;  // N s / m^2
+    double damping_rotational = 0.0;     // N s
+    // numerics
+    int integrator = 0;  // 0: generalized-alpha (implicit, adaptive), 1: explicit (fixed step)
+    double rho_inf = 0.6;
+    double rtol = 1e-3;
+    double atol_position = 1e-4;
+    double atol_rotation = 1e-4;
+    double dt_initial = 1e-3;
+    double dt_min = 1e-7;
+    double dt_max = 2e-2;
+    double dt_explicit = 2e-5;
+    int max_newton_iterations = 8;
+    double newton_tol = 1e-8;
+};
+
+// Indices of the scalar output channels (one row of the output buffer).
+enum Channel : int {
+    CH_BIT_SPEED = 0,
+    CH_TOP_SPEED,
+    CH_BIT_ANGLE,
+    CH_TOP_ANGLE,
+    CH_TOP_TORQUE,
+    CH_TOB,
+    CH_BIT_FORCE,
+    CH_ROP,
+    CH_BIT_Z,
+    CH_TOP_Z,
+    CH_WALL_FORCE,
+    CH_MAX_RADIAL,
+    CH_KINETIC_ENERGY,
+    CH_POTENTIAL_ENERGY,
+    CH_EXTERNAL_WORK,
+    CH_DISSIPATED,
+    N_SCALAR_CHANNELS  // followed by 2 * n_monitor lateral x, y values
+};
+
+// Status codes of Rod::advance.
+enum Status : int {
+    STATUS_RUNNING = 1,    // reached the requested time, more to do
+    STATUS_OK = 0,         // reached the end of the output grid
+    STATUS_NONFINITE = -1,  // a state value became NaN/inf
+    STATUS_STEP_TOO_SMALL = -2,  // Newton / error control could not proceed above dt_min
+    STATUS_DIVERGED = -3,   // physically meaningless state (strain or offset out of range)
+};
+
+struct Counters {
+    int64_t steps = 0;
+    int64_t rejected = 0;
+    int64_t newton_iterations = 0;
+    int64_t jacobians = 0;
+    int64_t residuals = 0;
+};
+
+class Rod {
+public:
+    explicit Rod(const RodConfig& cfg);
+
+    // Static equilibrium: string hanging, bit on bottom at the WOB, not rotating; the lateral
+    // imperfection (n+1 x 2, metres) is added to the node positions and the element frames are
+    // aligned with the perturbed centre-line.
+    void init_static(const double* imperfection_xy);
+
+    // Output grid and monitor points (node index and linear weight towards index+1).
+    void set_output(const double* times, int n_times, const int* monitor_nodes,
+                    const double* monitor_weights, int n_monitor, double* out_buffer);
+
+    // Integrate until the simulated time reaches t_stop (or the end of the output grid).
+    int advance(double t_stop);
+
+    // State access for verification (arrays sized as documented in bindings.cpp).
+    void get_state(double* x, double* v, double* q, double* w) const;
+    void set_state(const double* x, const double* v, const double* q, const double* w);
+    void set_rock_depth(double z) { z_rock_ = z; }
+    double rock_depth() const { return z_rock_; }
+    double hook_load() const { return hook_load_; }
+    void channels_now(double* out) const;
+
+    double time() const { return t_; }
+    double dt() const { return h_; }
+    const Counters& counters() const { return counters_; }
+    int failure_index() const { return fail_index_; }
+    double failure_time() const { return fail_time_; }
+    int n_outputs_written() const { return out_next_; }
+    double max_penetration() const { return max_penetration_; }
+    int n_channels() const { return N_SCALAR_CHANNELS + 2 * n_monitor_; }
+
+private:
+    // residual of the implicit step for increments d (size ndof)
+    void consistent_acceleration();
+    void configure_from_increment(const double* d);
+    void forces(const double* x, const double* q, const double* vel, double t, double phi_top,
+                double* f, bool record);
+    void residual(const double* d, double* r);
+    void assemble_jacobian(const double* d);
+    bool factorise();
+    void solve(double* rhs) const;
+    bool implicit_step(double h, double* err_norm);
+    void accept_implicit();
+    void explicit_step(double h);
+    void record_outputs(double t_old, const double* ch_old, double t_new, const double* ch_new);
+    int check_state();
+    double tucker_wang(double omega, double force, double* rop) const;
+
+    RodConfig c_;
+    int n_;        // elements
+    int nb_;       // blocks = n + 1
+    int ndof_;
+    double h0_;    // reference element length
+    double ga_, ea_, ei_, gip_;
+    // generalized-alpha coefficients
+    double am_, af_, gamma_, beta_;
+
+    // lumped properties
+    std::vector<double> node_mass_, node_len_;
+    std::vector<double> elem_inertia_;  // body diag, 3 per element
+    std::vector<uint8_t> fixed_;        // per dof
+
+    // state at t_
+    double t_ = 0.0, h_ = 0.0;
+    double phi_top_ = 0.0, bit_angle_ = 0.0, hook_load_ = 0.0, z_rock_ = 0.0;
+    double ext_work_ = 0.0, dissipated_ = 0.0;
+    std::vector<double> x_, q_, vel_, acc_, pacc_;  // acc: true acceleration, pacc: gen-alpha a
+    // trial state of the current step
+    std::vector<double> xt_, qt_, velt_, acct_, pacct_;
+    double phit_ = 0.0;
+    // work arrays
+    std::vector<double> d_, dpert_, r_, rpert_, f_, delta_, rot_;  // rot_: 9 per element
+    std::vector<double> jl_, jd_, ju_;   // 36 per block (L: b,b-1; D: b,b; U: b,b+1)
+    std::vector<double> lu_, ltil_;      // factorised diagonal and multipliers
+    std::vector<int> piv_;
+    bool jac_valid_ = false;
+    double jac_h_ = -1.0;
+    // diagnostics recorded by forces() when record = true
+    double rec_top_torque_ = 0.0, rec_tob_ = 0.0, rec_bit_force_ = 0.0, rec_rop_ = 0.0;
+    double rec_wall_force_ = 0.0, rec_power_ext_ = 0.0, rec_power_diss_ = 0.0;
+    double max_penetration_ = 0.0;
+
+    // output
+    const double* out_times_ = nullptr;
+    int n_out_ = 0, out_next_ = 0;
+    std::vector<int> mon_nodes_;
+    std::vector<double> mon_w_;
+    int n_monitor_ = 0;
+    double* out_ = nullptr;
+    std::vector<double> ch_prev_, ch_new_;
+
+    Counters counters_;
+    int fail_index_ = -1;
+    double fail_time_ = 0.0;
+};
+
+}  // namespace uqdrill

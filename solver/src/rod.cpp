@@ -173,6 +173,15 @@ Rod::Rod(const RodConfig& cfg) : c_(cfg) {
         node_len_[e + 1] += 0.5 * h0_;
     }
     for (int i = 0; i < nb_; ++i) node_mass_[i] = mline * node_len_[i];
+    // Bending/torsion joints between elements k-1 and k. The top drive and the bit are rigid
+    // bodies fixed to the first and last elements, whose centres sit half an element from
+    // the ends; the two joints next to them also span that half element, so the joints add
+    // up to the string length and the end-to-end compliance is that of the continuum.
+    joint_len_.assign(n_, h0_);
+    if (n_ >= 2) {
+        joint_len_[1] += 0.5 * h0_;
+        joint_len_[n_ - 1] += 0.5 * h0_;
+    }
     node_mass_[0] += c_.top_mass;
     node_mass_[n_] += c_.bit_mass;
     elem_inertia_.assign(3 * n_, 0.0);
@@ -244,7 +253,7 @@ void Rod::init_static(const double* imp) {
     std::fill(acc_.begin(), acc_.end(), 0.0);
     t_ = 0.0;
     phi_top_ = 0.0;
-    bit_angle_ = 0.0;
+    bit_angle_ = twist_angle(&q_[4 * (n_ - 1)]);
     ext_work_ = dissipated_ = 0.0;
     consistent_acceleration();
 }
@@ -282,8 +291,9 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
     }
     // bending / torsion at the interior Voronoi points
     for (int k = 1; k < n_; ++k) {
+        const double l = joint_len_[k];
         const V3 th = quat_rel_log(&q[4 * (k - 1)], &q[4 * k]);
-        const V3 m{ei_ * th.x / h0_, ei_ * th.y / h0_, gip_ * th.z / h0_};
+        const V3 m{ei_ * th.x / l, ei_ * th.y / l, gip_ * th.z / l};
         const V3 tl = mul(&R[9 * k], jr_inv_t(th, m));
         add(&f[6 * (k - 1) + 3], tl);
         sub(&f[6 * k + 3], tl);
@@ -674,7 +684,7 @@ void Rod::channels_now(double* ch) const {
     }
     for (int k = 1; k < n_; ++k) {
         const V3 th = quat_rel_log(&q_[4 * (k - 1)], &q_[4 * k]);
-        pe += 0.5 / h0_ * (ei_ * (th.x * th.x + th.y * th.y) + gip_ * th.z * th.z);
+        pe += 0.5 / joint_len_[k] * (ei_ * (th.x * th.x + th.y * th.y) + gip_ * th.z * th.z);
     }
     const double zb = x_[3 * n_ + 2];
     if (zb > z_rock_) pe += 0.5 * c_.rock_stiffness * (zb - z_rock_) * (zb - z_rock_);
@@ -812,6 +822,9 @@ void Rod::set_state(const double* x, const double* v, const double* q, const dou
     std::copy(q, q + 4 * n_, q_.begin());
     for (int e = 0; e < n_; ++e)
         for (int k = 0; k < 3; ++k) vel_[6 * e + 3 + k] = fixed_[6 * e + 3 + k] ? 0.0 : w[3 * e + k];
+    // angles follow the new orientations (continuously from their previous values)
+    phi_top_ = unwrap_to(twist_angle(&q_[0]), phi_top_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
     consistent_acceleration();
 }
 

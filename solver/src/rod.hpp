@@ -165,7 +165,7 @@ private:
     double am_, af_, gamma_, beta_;
 
     // lumped properties
-    std::vector<double> node_mass_, node_len_;
+    std::vector<double> node_mass_, node_len_, joint_len_;
     std::vector<double> elem_inertia_;  // body diag, 3 per element
     std::vector<uint8_t> fixed_;        // per dof
 

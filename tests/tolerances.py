@@ -1,0 +1,26 @@
+"""Every numerical tolerance of the verification tests, in one place.
+
+Each value is tight enough to catch a real bug (a wrong sign, a missing factor, a first-order
+error where second order is expected) and loose enough for the stated discretisation.
+"""
+
+# statics
+STATIC_STRETCH_RTOL = 1e-6  # relaxed hanging string vs analytic elongation
+STATIC_TWIST_RTOL = 5e-4  # steady-rotation twist vs TOB L / (G Ip), 20 elements
+# frequencies (modal tests on coarse meshes)
+TORSION_FREQ_RTOL = 5e-3  # first torsional frequency, 50 elements
+AXIAL_FREQ_RTOL = 5e-3  # first axial frequency, 50 elements
+LATERAL_FREQ_RTOL = 1e-2  # first lateral frequencies of the tensioned string
+WAVE_TIME_RTOL = 3e-2  # torsional wave arrival time at the bit
+BUCKLING_MARGIN = 0.05  # stable at (1 - m) P_cr, unstable at (1 + m) P_cr
+# energy
+ENERGY_CONSERVATION_RTOL = 1e-5  # drift relative to the energy exchanged, rho_inf = 1
+ENERGY_BALANCE_RTOL = 2e-3  # with forcing and damping, relative to the external work
+QUATERNION_NORM_ATOL = 1e-12
+# convergence orders
+DT_ORDER_MIN = 1.7  # generalized-alpha is second order
+MESH_ORDER_MIN = 1.7  # first torsional frequency converges at second order in the mesh
+# implicit vs explicit reference on a short run
+IMPLICIT_VS_EXPLICIT_RPM = 0.5
+# Tucker-Wang law in the core vs the Python reference
+TOB_RTOL = 1e-10

@@ -1,0 +1,174 @@
+"""``uqdrill simulate``: one simulation to an HDF5 file, with an optional figure."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_EPILOG = """\
+Examples:
+  uqdrill simulate --out run.h5 --plot
+  uqdrill simulate --params my.toml --a1 0.006 --t-end 30 --analysis-start 5 --out r.h5
+"""
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``uqdrill simulate``."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="run one simulation and write it to an HDF5 file",
+        description="Simulate the drill-string for one parameter set (default: the paper's, "
+        "paper_parameters()) and write every output channel, the stick-phase analysis and "
+        "the parameters to an HDF5 file.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--params",
+        metavar="FILE.toml",
+        help="parameter file (default: the paper's set, paper_parameters())",
+    )
+    parser.add_argument(
+        "--a1", type=float, metavar="X", help="Tucker-Wang a1, m/s (sets bit_torque.a1)"
+    )
+    parser.add_argument(
+        "--t-end", type=float, metavar="T", help="simulated time, s (sets numerics.t_end)"
+    )
+    parser.add_argument(
+        "--analysis-start",
+        type=float,
+        metavar="T0",
+        help="start of the stick-phase analysis window, s (sets analysis.analysis_start; "
+        "needed with a --t-end below the default 20 s)",
+    )
+    parser.add_argument("--out", required=True, metavar="RESULT.h5", help="output HDF5 file")
+    parser.add_argument(
+        "--plot",
+        nargs="?",
+        const="",
+        metavar="PNG",
+        help="also write a figure: speeds in rpm vs time and axis trajectories "
+        "(default path: --out with .png)",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _run_params(args: argparse.Namespace) -> Any:
+    """The parameters of the run: the file (or the paper's set) with the overrides applied."""
+    from uqdrill.params import load_toml, paper_parameters
+
+    params = load_toml(args.params) if args.params else paper_parameters()
+    if args.a1 is not None:
+        params = params.with_a1(args.a1)
+    updates: dict[str, dict[str, float]] = {}
+    if args.t_end is not None:
+        updates["numerics"] = {"t_end": args.t_end}
+    if args.analysis_start is not None:
+        updates["analysis"] = {"analysis_start": args.analysis_start}
+    return params.replace(**updates) if updates else params
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uqdrill simulate``; return the exit code."""
+    from tqdm import tqdm
+
+    from uqdrill.simulation import SimulationError, simulate
+    from uqdrill.simulation._io import write_result_h5
+
+    try:
+        params = _run_params(args)
+    except (OSError, ValueError) as exc:
+        print(f"uqdrill simulate: error: {exc}", file=sys.stderr)
+        return 2
+
+    t_end = params.numerics.t_end
+    bar = tqdm(
+        total=t_end,
+        unit="s simulated",
+        disable=args.no_progress,
+        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]",
+    )
+
+    def progress(t_done: float, t_total: float) -> None:
+        bar.update(min(t_done, t_total) - bar.n)
+
+    try:
+        with bar:
+            result = simulate(params, a1=params.bit_torque.a1, t_end=t_end, progress=progress)
+    except SimulationError as exc:
+        print(f"uqdrill simulate: simulation failed: {exc}", file=sys.stderr)
+        return 1
+
+    out = Path(args.out)
+    write_result_h5(result, out, params)
+    print(summary(result, out))
+    if args.plot is not None:
+        png = Path(args.plot) if args.plot else out.with_suffix(".png")
+        plot_result(result, png, clearance=params.borehole.clearance)
+        print(f"figure: {png}")
+    return 0
+
+
+def summary(result: Any, out: Path | str) -> str:
+    """A short human-readable summary of one result."""
+    stick = result.stick
+    mean = stick.durations[~stick.censored]
+    mean_text = f"{mean.mean():.3g} s" if mean.size else "n/a (no complete phase)"
+    window = f"[{stick.window[0]:g}, {stick.window[1]:g}] s"
+    return "\n".join(
+        [
+            f"wrote {out}",
+            f"  a1 = {result.a1:.6g} m/s, status {result.status} ({result.message})",
+            f"  wall time {result.wall_time:.2f} s, {result.n_steps} steps "
+            f"({result.n_rejected} rejected), {result.n_newton} Newton iterations",
+            f"  stick-slip: {'yes' if stick.stick_slip else 'no'} over {window}; "
+            f"SSI = {stick.ssi:.3f}; {len(stick.starts)} stick phases, "
+            f"stick fraction {stick.fraction:.3f}, mean stick duration {mean_text}",
+            f"  max wall penetration {result.max_penetration * 1e3:.3g} mm",
+        ]
+    )
+
+
+def plot_result(result: Any, path: Path | str, *, clearance: float) -> None:
+    """Figure of one result: speeds in rpm vs time, and the axis trajectories.
+
+    Left: bit and top-drive speed (rpm) against time, as in the paper's Fig. 4. Right: the
+    lateral position of the axis (mm) at each monitor depth with the clearance circle.
+    Uses the Agg canvas directly (no pyplot, no global backend change).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    to_rpm = 30.0 / np.pi
+    fig = Figure(figsize=(11.0, 4.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_speed, ax_traj = fig.subplots(1, 2, width_ratios=(1.6, 1.0))
+
+    t = np.asarray(result.t)
+    ax_speed.plot(t, np.asarray(result.channels["top_speed"]) * to_rpm, lw=0.8, label="top drive")
+    ax_speed.plot(t, np.asarray(result.channels["bit_speed"]) * to_rpm, lw=0.8, label="bit")
+    ax_speed.axvspan(*result.stick.window, color="0.92", zorder=0, label="analysis window")
+    ax_speed.set_xlabel("time (s)")
+    ax_speed.set_ylabel("angular speed (rpm)")
+    ax_speed.set_title(f"a1 = {result.a1:.4g} m/s")
+    ax_speed.legend(loc="best", fontsize="small")
+
+    theta = np.linspace(0.0, 2.0 * np.pi, 361)
+    c_mm = clearance * 1e3
+    ax_traj.plot(c_mm * np.cos(theta), c_mm * np.sin(theta), "k--", lw=0.8, label="clearance")
+    x = np.atleast_2d(np.asarray(result.channels["lateral_x"]).T).T * 1e3
+    y = np.atleast_2d(np.asarray(result.channels["lateral_y"]).T).T * 1e3
+    for j, depth in enumerate(np.asarray(result.monitor_depths)):
+        ax_traj.plot(x[:, j], y[:, j], lw=0.6, label=f"{depth:g} m")
+    ax_traj.set_aspect("equal")
+    ax_traj.set_xlabel("x (mm)")
+    ax_traj.set_ylabel("y (mm)")
+    ax_traj.set_title("axis trajectories")
+    ax_traj.legend(loc="upper right", fontsize="x-small")
+    fig.savefig(path, dpi=130)

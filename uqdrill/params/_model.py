@@ -1,0 +1,609 @@
+"""Parameter dataclasses of the drill-string model (SI units throughout).
+
+Every section is a frozen, keyword-only dataclass validated at construction: a value
+outside its allowed range raises :class:`ValueError` with a message that names the field,
+its value and what is allowed. Real-valued fields accept any real number (``int``, numpy
+scalars, ...) and are stored as ``float``; integer fields accept integers only.
+
+The top-level object is :class:`DrillStringParams`; it also runs the checks that involve
+more than one section (monitor depths inside the string, imperfection inside the
+clearance, analysis window inside the simulated time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "AnalysisParams",
+    "BitParams",
+    "BitTorqueParams",
+    "BoreholeParams",
+    "DampingParams",
+    "DrillStringParams",
+    "NumericsParams",
+    "StringParams",
+    "TopDriveParams",
+]
+
+# Relative tolerance for "t_end is an integer multiple of output_dt".
+_GRID_RTOL = 1e-9
+
+
+# --- validation helpers -------------------------------------------------------------------
+
+
+def _fail(obj: object, name: str, value: object, allowed: str) -> ValueError:
+    return ValueError(f"{type(obj).__name__}.{name}={value!r} {allowed}")
+
+
+def _real(obj: object, name: str) -> float:
+    """Coerce field ``name`` of ``obj`` to a finite float, store it back and return it."""
+    value = getattr(obj, name)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise _fail(obj, name, value, "must be a real number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise _fail(obj, name, value, "must be finite")
+    object.__setattr__(obj, name, value)
+    return value
+
+
+def _integer(obj: object, name: str) -> int:
+    """Check that field ``name`` of ``obj`` is an integer, store it as ``int`` and return it."""
+    value = getattr(obj, name)
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise _fail(obj, name, value, "must be an integer")
+    value = int(value)
+    object.__setattr__(obj, name, value)
+    return value
+
+
+def _positive(obj: object, name: str, meaning: str = "") -> float:
+    value = _real(obj, name)
+    if not value > 0.0:
+        raise _fail(obj, name, value, f"must be > 0{meaning}")
+    return value
+
+
+def _nonnegative(obj: object, name: str, meaning: str = "") -> float:
+    value = _real(obj, name)
+    if not value >= 0.0:
+        raise _fail(obj, name, value, f"must be >= 0{meaning}")
+    return value
+
+
+def _choice(obj: object, name: str, allowed: tuple[str, ...]) -> str:
+    value = getattr(obj, name)
+    if value not in allowed:
+        options = ", ".join(repr(a) for a in allowed)
+        raise _fail(obj, name, value, f"must be one of {options}")
+    return str(value)
+
+
+# --- sections -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, kw_only=True)
+class StringParams:
+    """Geometry and material of the drill-string (paper Table 1).
+
+    Attributes
+    ----------
+    n_elements : int
+        Number of rod elements along the string, >= 2.
+    length : float
+        Length L of the string (m), > 0.
+    density : float
+        Mass density rho of the steel (kg/m^3), > 0.
+    r_ext : float
+        Outer radius of the hollow circular section (m), > 0.
+    r_int : float
+        Inner radius (m), ``0 <= r_int < r_ext``.
+    youngs_modulus : float
+        Young's modulus E (Pa), > 0.
+    shear_modulus : float
+        Shear modulus G (Pa), > 0. Used independently of E.
+    poisson_ratio : float
+        Poisson ratio nu (-), ``-1 < nu < 0.5``. Informational only: the model uses E and G
+        as given and does not derive one from the other.
+    gravity : float
+        Gravitational acceleration g (m/s^2), >= 0, acting downwards along the string.
+    """
+
+    n_elements: int = 150
+    length: float = 3000.0
+    density: float = 8.01e3
+    r_ext: float = 6.35e-2
+    r_int: float = 5.43e-2
+    youngs_modulus: float = 2.07e11
+    shear_modulus: float = 7.96e10
+    poisson_ratio: float = 0.30
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        n = _integer(self, "n_elements")
+        if n < 2:
+            raise _fail(self, "n_elements", n, "must be >= 2")
+        _positive(self, "length")
+        _positive(self, "density")
+        r_ext = _positive(self, "r_ext")
+        r_int = _nonnegative(self, "r_int", " (the inner radius of the section)")
+        if not r_int < r_ext:
+            raise _fail(
+                self,
+                "r_int",
+                r_int,
+                f"must be smaller than r_ext={r_ext!r} (the section is hollow: 0 <= r_int < r_ext)",
+            )
+        _positive(self, "youngs_modulus")
+        _positive(self, "shear_modulus")
+        nu = _real(self, "poisson_ratio")
+        if not -1.0 < nu < 0.5:
+            raise _fail(self, "poisson_ratio", nu, "must satisfy -1 < poisson_ratio < 0.5")
+        _nonnegative(self, "gravity")
+
+    @property
+    def area(self) -> float:
+        """Cross-section area A = pi (r_ext^2 - r_int^2) (m^2)."""
+        return math.pi * (self.r_ext**2 - self.r_int**2)
+
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area I = pi/4 (r_ext^4 - r_int^4) (m^4), about a diameter."""
+        return math.pi / 4.0 * (self.r_ext**4 - self.r_int**4)
+
+    @property
+    def polar_moment(self) -> float:
+        """Polar moment of area Ip = 2 I (m^4)."""
+        return 2.0 * self.second_moment
+
+    @property
+    def element_length(self) -> float:
+        """Undeformed element length L / n_elements (m)."""
+        return self.length / self.n_elements
+
+
+@dataclass(frozen=True, kw_only=True)
+class TopDriveParams:
+    """Top drive: lumped body at the top node with the PI speed controller (paper eq. 8).
+
+    The control torque is ``T_top = kp (omega_target - omega) + ki (omega_target t - phi)``.
+    The top drive is laterally fixed.
+
+    Attributes
+    ----------
+    mass : float
+        Effective mass M_top (kg), > 0.
+    rotary_inertia : float
+        Effective rotary inertia J_top (kg m^2), > 0.
+    kp : float
+        Proportional gain (N m s/rad), >= 0.
+    ki : float
+        Integral gain (N m/rad), >= 0.
+    omega_target : float
+        Target speed Omega (rad/s); default 100 rpm = 100 * 2 pi / 60 rad/s.
+    axial_mode : {"fixed", "hook_load"}
+        ``"fixed"`` (default): the top is held at a fixed height chosen so that the static bit
+        force equals the WOB. ``"hook_load"``: the top hangs on a constant hook load computed
+        so that the static bit force equals the WOB.
+    """
+
+    mass: float = 5.08e4
+    rotary_inertia: float = 5.00e2
+    kp: float = 200.0
+    ki: float = 100.0
+    omega_target: float = 100.0 * 2.0 * math.pi / 60.0
+    axial_mode: Literal["fixed", "hook_load"] = "fixed"
+
+    def __post_init__(self) -> None:
+        _positive(self, "mass")
+        _positive(self, "rotary_inertia")
+        _nonnegative(self, "kp")
+        _nonnegative(self, "ki")
+        _real(self, "omega_target")
+        _choice(self, "axial_mode", ("fixed", "hook_load"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class BitParams:
+    """Bit / bottom-hole assembly: lumped body at the bottom node (paper Table 1, §3.3).
+
+    Attributes
+    ----------
+    mass : float
+        Effective mass M_bit (kg), > 0.
+    rotary_inertia : float
+        Effective rotary inertia J_bit (kg m^2), > 0.
+    rock_stiffness : float
+        Stiffness of the Hooke axial contact with the rock (N/m), > 0.
+    lateral : {"pinned", "free"}
+        Lateral boundary condition: ``"pinned"`` (default) at the hole axis, or ``"free"``
+        inside the borehole-wall contact.
+    """
+
+    mass: float = 5.00e2
+    rotary_inertia: float = 3.94e2
+    rock_stiffness: float = 1.0e8
+    lateral: Literal["pinned", "free"] = "pinned"
+
+    def __post_init__(self) -> None:
+        _positive(self, "mass")
+        _positive(self, "rotary_inertia")
+        _positive(self, "rock_stiffness", " (Hooke axial contact with the rock)")
+        _choice(self, "lateral", ("pinned", "free"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class BoreholeParams:
+    """Borehole wall: a vertical cylinder with a radial penalty contact (paper §3.3).
+
+    Attributes
+    ----------
+    clearance : float
+        Radial clearance between the string axis and the wall contact (m), > 0.
+    wall_stiffness : float
+        Penalty stiffness k_soil per unit length of string (N/m per m = N/m^2), > 0; acts
+        when the axis' radial offset exceeds the clearance.
+    wall_friction : float
+        Coulomb friction coefficient at the wall (-), >= 0; default 0 (off, as in the paper).
+    friction_regularisation : float
+        Sliding speed below which the Coulomb law is regularised (m/s), > 0.
+    """
+
+    clearance: float = 0.01
+    wall_stiffness: float = 1.0e5
+    wall_friction: float = 0.0
+    friction_regularisation: float = 1.0e-2
+
+    def __post_init__(self) -> None:
+        _positive(self, "clearance")
+        _positive(self, "wall_stiffness")
+        _nonnegative(self, "wall_friction", " (Coulomb coefficient; 0 switches friction off)")
+        _positive(self, "friction_regularisation")
+
+
+@dataclass(frozen=True, kw_only=True)
+class BitTorqueParams:
+    """Tucker–Wang bit-torque law (paper eq. 9 and Table 2).
+
+    ``TOB = (-a1 + a2 F) a4 w^3/(w^2+e^2)^2 + a3 a4 w^3/(w^2+e^2)^(3/2) + a5 w/(w^2+e^2)^(1/2)``
+    with ``w`` the bit speed and ``e = epsilon``.
+
+    Attributes
+    ----------
+    a1 : float
+        Model parameter 1 (m/s), finite and >= 0. The uncertain parameter of the study; the
+        Stribeck effect vanishes when ``a1 >= a2 F``.
+    a2 : float
+        Model parameter 2 (m/(N s)), >= 0.
+    a3 : float
+        Model parameter 3 (m/rad), >= 0.
+    a4 : float
+        Model parameter 4 (N rad), >= 0.
+    a5 : float
+        Model parameter 5 (N m), >= 0.
+    epsilon : float
+        Regularisation speed e (rad/s), > 0.
+    wob : float
+        Weight on bit (N), > 0: the static bit force of the initial equilibrium, and F in the
+        law when ``force_source == "wob"``.
+    force_source : {"contact", "wob"}
+        F in the law: ``"contact"`` (default) the dynamic rock contact force of the bit, or
+        ``"wob"`` the constant weight on bit.
+    """
+
+    a1: float = 3.429e-3
+    a2: float = 5.672e-8
+    a3: float = 1.374e-4
+    a4: float = 9.537e6
+    a5: float = 1.475e3
+    epsilon: float = 2.0
+    wob: float = 1.0e5
+    force_source: Literal["contact", "wob"] = "contact"
+
+    def __post_init__(self) -> None:
+        for name in ("a1", "a2", "a3", "a4", "a5"):
+            _nonnegative(self, name)
+        _positive(self, "epsilon", " (regularisation speed, rad/s)")
+        _positive(self, "wob", " (weight on bit, N)")
+        _choice(self, "force_source", ("contact", "wob"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class DampingParams:
+    """Viscous damping per unit length of string (drilling mud).
+
+    The paper names no damping; these are our documented choices. Zero is allowed.
+
+    Attributes
+    ----------
+    translational : float
+        Viscous force per unit length per unit velocity (N s/m^2), >= 0.
+    rotational : float
+        Viscous couple per unit length per unit angular velocity (N s), >= 0.
+    """
+
+    translational: float = 5.0
+    rotational: float = 0.0
+
+    def __post_init__(self) -> None:
+        _nonnegative(self, "translational")
+        _nonnegative(self, "rotational")
+
+
+@dataclass(frozen=True, kw_only=True)
+class NumericsParams:
+    """Time integration, output grid and initial imperfection.
+
+    Attributes
+    ----------
+    integrator : {"generalized_alpha", "explicit"}
+        Time integrator: implicit generalized-alpha with adaptive steps (default) or the
+        explicit fixed-step reference scheme.
+    rho_inf : float
+        Spectral radius at infinite frequency of generalized-alpha (-), ``0 <= rho_inf <= 1``.
+    rtol : float
+        Relative tolerance of the step-size controller (-), > 0.
+    atol_position : float
+        Absolute tolerance on positions (m), > 0.
+    atol_rotation : float
+        Absolute tolerance on rotations (rad), > 0.
+    dt_initial, dt_min, dt_max : float
+        Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
+    explicit_dt : float
+        Step of the explicit scheme (s), > 0.
+    max_newton_iterations : int
+        Newton iterations per step before the step is rejected, >= 1.
+    newton_tol : float
+        Convergence threshold on the scaled Newton increment norm (-), > 0.
+    t_end : float
+        Simulated time (s), > 0.
+    output_dt : float
+        Output sampling interval (s), ``0 < output_dt <= t_end``; ``t_end`` must be an
+        integer multiple of it.
+    monitor_depths : tuple of float
+        Arc lengths from the top (m) where the lateral axis position is recorded; each in
+        ``[0, string.length]`` (checked by :class:`DrillStringParams`). Lists are accepted
+        and stored as a tuple of floats.
+    imperfection_amplitude : float
+        Amplitude of the seeded lateral imperfection of the initial state (m), >= 0 and
+        smaller than the borehole clearance (checked by :class:`DrillStringParams`).
+    imperfection_seed : int
+        Seed of the imperfection's random shape, >= 0.
+    """
+
+    integrator: Literal["generalized_alpha", "explicit"] = "generalized_alpha"
+    rho_inf: float = 0.6
+    rtol: float = 1e-3
+    atol_position: float = 1e-4
+    atol_rotation: float = 1e-4
+    dt_initial: float = 1e-3
+    dt_min: float = 1e-7
+    dt_max: float = 2e-2
+    explicit_dt: float = 2.0e-5
+    max_newton_iterations: int = 8
+    newton_tol: float = 1e-8
+    t_end: float = 100.0
+    output_dt: float = 0.1
+    monitor_depths: tuple[float, ...] = (500.0, 1500.0, 2500.0, 2900.0)
+    imperfection_amplitude: float = 1.0e-3
+    imperfection_seed: int = 0
+
+    def __post_init__(self) -> None:
+        _choice(self, "integrator", ("generalized_alpha", "explicit"))
+        rho = _real(self, "rho_inf")
+        if not 0.0 <= rho <= 1.0:
+            raise _fail(self, "rho_inf", rho, "must satisfy 0 <= rho_inf <= 1")
+        for name in ("rtol", "atol_position", "atol_rotation"):
+            _positive(self, name)
+        dt_min = _positive(self, "dt_min")
+        dt_initial = _positive(self, "dt_initial")
+        dt_max = _positive(self, "dt_max")
+        if not dt_min <= dt_initial:
+            raise _fail(
+                self,
+                "dt_initial",
+                dt_initial,
+                f"must be >= dt_min={dt_min!r} (0 < dt_min <= dt_initial <= dt_max)",
+            )
+        if not dt_initial <= dt_max:
+            raise _fail(
+                self,
+                "dt_initial",
+                dt_initial,
+                f"must be <= dt_max={dt_max!r} (0 < dt_min <= dt_initial <= dt_max)",
+            )
+        _positive(self, "explicit_dt")
+        n_newton = _integer(self, "max_newton_iterations")
+        if n_newton < 1:
+            raise _fail(self, "max_newton_iterations", n_newton, "must be >= 1")
+        _positive(self, "newton_tol")
+        t_end = _positive(self, "t_end")
+        output_dt = _positive(self, "output_dt")
+        if not output_dt <= t_end:
+            raise _fail(self, "output_dt", output_dt, f"must be <= t_end={t_end!r}")
+        self._n_output_intervals()
+        self._set_monitor_depths()
+        _nonnegative(self, "imperfection_amplitude")
+        seed = _integer(self, "imperfection_seed")
+        if seed < 0:
+            raise _fail(self, "imperfection_seed", seed, "must be >= 0")
+
+    def _set_monitor_depths(self) -> None:
+        raw = self.monitor_depths
+        if isinstance(raw, str | bytes) or not hasattr(raw, "__iter__"):
+            raise _fail(self, "monitor_depths", raw, "must be a sequence of depths in m")
+        depths: list[float] = []
+        for depth in raw:
+            if isinstance(depth, bool) or not isinstance(depth, numbers.Real):
+                raise _fail(self, "monitor_depths", raw, "must contain real numbers only")
+            if not (math.isfinite(depth) and depth >= 0.0):
+                raise _fail(self, "monitor_depths", raw, "must contain finite depths >= 0 (m)")
+            depths.append(float(depth))
+        object.__setattr__(self, "monitor_depths", tuple(depths))
+
+    def _n_output_intervals(self) -> int:
+        n = round(self.t_end / self.output_dt)
+        if abs(n * self.output_dt - self.t_end) > _GRID_RTOL * self.t_end:
+            raise _fail(
+                self,
+                "t_end",
+                self.t_end,
+                f"must be an integer multiple of output_dt={self.output_dt!r}; "
+                f"try t_end={n * self.output_dt!r}",
+            )
+        return n
+
+    @property
+    def output_times(self) -> NDArray[np.float64]:
+        """Output grid ``0, output_dt, ..., t_end`` (s), shape ``(n + 1,)``, n = t_end/output_dt."""
+        n = self._n_output_intervals()
+        return np.round(np.arange(n + 1) * self.output_dt, 12)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnalysisParams:
+    """Settings of the derived quantities (stick phases, stick-slip severity).
+
+    Attributes
+    ----------
+    stick_threshold : float
+        Bit speed (rad/s), > 0: ``|omega_bit| < stick_threshold`` counts as stick.
+    analysis_start : float
+        Start of the analysis window (s), >= 0; the derived quantities are computed on
+        ``[analysis_start, t_end]`` so that the start-up transient is left out. Must be smaller
+        than ``numerics.t_end`` (checked by :class:`DrillStringParams`).
+    """
+
+    stick_threshold: float = 1.0
+    analysis_start: float = 20.0
+
+    def __post_init__(self) -> None:
+        _positive(self, "stick_threshold", " (rad/s)")
+        _nonnegative(self, "analysis_start", " (s)")
+
+
+# --- top level ----------------------------------------------------------------------------
+
+_SECTION_TYPES: dict[str, type] = {
+    "string": StringParams,
+    "top_drive": TopDriveParams,
+    "bit": BitParams,
+    "borehole": BoreholeParams,
+    "bit_torque": BitTorqueParams,
+    "damping": DampingParams,
+    "numerics": NumericsParams,
+    "analysis": AnalysisParams,
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class DrillStringParams:
+    """All parameters of one drill-string simulation, one section per concern.
+
+    Attributes
+    ----------
+    string : StringParams
+        Geometry and material.
+    top_drive : TopDriveParams
+        Top drive and PI controller.
+    bit : BitParams
+        Bit / BHA and rock contact.
+    borehole : BoreholeParams
+        Borehole-wall contact.
+    bit_torque : BitTorqueParams
+        Tucker–Wang bit-torque law.
+    damping : DampingParams
+        Viscous damping.
+    numerics : NumericsParams
+        Time integration and output.
+    analysis : AnalysisParams
+        Derived quantities.
+
+    Notes
+    -----
+    Cross-section checks run at construction: every ``numerics.monitor_depths`` entry lies in
+    ``[0, string.length]``, ``numerics.imperfection_amplitude < borehole.clearance`` and
+    ``analysis.analysis_start < numerics.t_end``.
+    """
+
+    string: StringParams = field(default_factory=StringParams)
+    top_drive: TopDriveParams = field(default_factory=TopDriveParams)
+    bit: BitParams = field(default_factory=BitParams)
+    borehole: BoreholeParams = field(default_factory=BoreholeParams)
+    bit_torque: BitTorqueParams = field(default_factory=BitTorqueParams)
+    damping: DampingParams = field(default_factory=DampingParams)
+    numerics: NumericsParams = field(default_factory=NumericsParams)
+    analysis: AnalysisParams = field(default_factory=AnalysisParams)
+
+    def __post_init__(self) -> None:
+        for name, section_type in _SECTION_TYPES.items():
+            value = getattr(self, name)
+            if not isinstance(value, section_type):
+                raise _fail(self, name, value, f"must be a {section_type.__name__}")
+        length = self.string.length
+        for depth in self.numerics.monitor_depths:
+            if depth > length:
+                raise ValueError(
+                    f"NumericsParams.monitor_depths={self.numerics.monitor_depths!r} must lie in "
+                    f"[0, string.length={length!r}] (m, arc length from the top); "
+                    f"{depth!r} is beyond the bit"
+                )
+        amplitude = self.numerics.imperfection_amplitude
+        clearance = self.borehole.clearance
+        if not amplitude < clearance:
+            raise ValueError(
+                f"NumericsParams.imperfection_amplitude={amplitude!r} must be smaller than "
+                f"borehole.clearance={clearance!r} (the initial state must lie inside the wall)"
+            )
+        start = self.analysis.analysis_start
+        t_end = self.numerics.t_end
+        if not start < t_end:
+            raise ValueError(
+                f"AnalysisParams.analysis_start={start!r} must be smaller than "
+                f"numerics.t_end={t_end!r} (the analysis window is [analysis_start, t_end])"
+            )
+
+    def with_a1(self, a1: float) -> DrillStringParams:
+        """Return a copy with ``bit_torque.a1`` replaced by ``a1`` (m/s)."""
+        return dataclasses.replace(self, bit_torque=dataclasses.replace(self.bit_torque, a1=a1))
+
+    def replace(self, **section_updates: Any) -> DrillStringParams:
+        """Return a copy with some sections replaced or updated.
+
+        Parameters
+        ----------
+        **section_updates
+            ``section=value`` where ``value`` is either a new section object or a mapping
+            of field updates applied to the current section with :func:`dataclasses.replace`.
+
+        Returns
+        -------
+        DrillStringParams
+            The validated copy.
+
+        Examples
+        --------
+        >>> p = DrillStringParams().replace(
+        ...     numerics={"t_end": 10.0}, analysis={"analysis_start": 2.0}
+        ... )
+        >>> p.numerics.t_end, p.analysis.analysis_start
+        (10.0, 2.0)
+        """
+        changes: dict[str, Any] = {}
+        for name, value in section_updates.items():
+            if name not in _SECTION_TYPES:
+                allowed = ", ".join(_SECTION_TYPES)
+                raise ValueError(f"unknown section {name!r}; allowed sections: {allowed}")
+            if isinstance(value, dict):
+                value = dataclasses.replace(getattr(self, name), **value)
+            changes[name] = value
+        return dataclasses.replace(self, **changes)

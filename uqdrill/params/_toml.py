@@ -1,0 +1,119 @@
+"""TOML input and output of :class:`~uqdrill.params.DrillStringParams`.
+
+The file holds one table per section (``[string]``, ``[top_drive]``, ...) with the field
+names as keys, in SI units. A partial file is completed with the defaults of
+``DrillStringParams()``; unknown sections or keys are rejected. The text written by
+:func:`to_toml_string` is canonical (fixed section and key order, floats written with
+``repr`` so they round-trip exactly), which makes :func:`params_hash` a stable identifier
+of a parameter set.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import tomllib
+from typing import Any
+
+import tomli_w
+
+from uqdrill.params._model import _SECTION_TYPES, DrillStringParams
+
+__all__ = ["from_toml_string", "load_toml", "params_hash", "save_toml", "to_toml_string"]
+
+
+def _section_to_dict(section: object) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(section):  # type: ignore[arg-type]
+        value = getattr(section, f.name)
+        out[f.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def to_toml_string(params: DrillStringParams) -> str:
+    """Serialise ``params`` to canonical TOML text.
+
+    Parameters
+    ----------
+    params : DrillStringParams
+        The parameter set.
+
+    Returns
+    -------
+    str
+        TOML text with one table per section, every field written out.
+
+    Examples
+    --------
+    >>> from uqdrill.params import DrillStringParams
+    >>> print(to_toml_string(DrillStringParams()).splitlines()[0])
+    [string]
+    """
+    if not isinstance(params, DrillStringParams):
+        raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
+    document = {name: _section_to_dict(getattr(params, name)) for name in _SECTION_TYPES}
+    return tomli_w.dumps(document)
+
+
+def from_toml_string(text: str) -> DrillStringParams:
+    """Parse TOML text into a validated :class:`DrillStringParams`.
+
+    Parameters
+    ----------
+    text : str
+        TOML with tables named after the sections. Missing sections and keys take the
+        defaults of ``DrillStringParams()``.
+
+    Returns
+    -------
+    DrillStringParams
+
+    Raises
+    ------
+    ValueError
+        For invalid TOML, an unknown section or key (the message lists the allowed ones),
+        or a value that fails validation.
+    """
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"invalid TOML parameter text: {exc}") from exc
+    defaults = DrillStringParams()
+    sections: dict[str, Any] = {}
+    for name, table in document.items():
+        if name not in _SECTION_TYPES:
+            allowed = ", ".join(_SECTION_TYPES)
+            raise ValueError(f"unknown parameter section [{name}]; allowed sections: {allowed}")
+        if not isinstance(table, dict):
+            raise ValueError(f"[{name}] must be a TOML table, got {table!r}")
+        section_type = _SECTION_TYPES[name]
+        allowed_keys = [f.name for f in dataclasses.fields(section_type)]
+        for key in table:
+            if key not in allowed_keys:
+                raise ValueError(
+                    f"unknown key {key!r} in [{name}]; allowed keys: {', '.join(allowed_keys)}"
+                )
+        sections[name] = dataclasses.replace(getattr(defaults, name), **table)
+    return dataclasses.replace(defaults, **sections)
+
+
+def save_toml(params: DrillStringParams, path: str | os.PathLike[str]) -> None:
+    """Write ``params`` to ``path`` as canonical TOML (UTF-8)."""
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(to_toml_string(params))
+
+
+def load_toml(path: str | os.PathLike[str]) -> DrillStringParams:
+    """Read a parameter file written by :func:`save_toml` or by hand (partial files allowed)."""
+    with open(path, encoding="utf-8") as fh:
+        return from_toml_string(fh.read())
+
+
+def params_hash(params: DrillStringParams) -> str:
+    """SHA-256 hex digest of the canonical TOML text of ``params``.
+
+    Equal parameter sets give equal hashes, across processes and sessions; any change of a
+    value changes the hash.
+    """
+    return hashlib.sha256(to_toml_string(params).encode("utf-8")).hexdigest()

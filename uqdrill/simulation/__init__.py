@@ -1,0 +1,24 @@
+"""Deterministic drill-string simulation: the compiled Cosserat rod core and its API."""
+
+from uqdrill.simulation._derived import (
+    StickStats,
+    analyse_bit_speed,
+    stick_phases,
+    stick_slip_severity,
+)
+from uqdrill.simulation._result import CHANNELS, SimulationError, SimulationResult
+from uqdrill.simulation._simulate import RodModel, build_info, imperfection, simulate
+
+__all__ = [
+    "CHANNELS",
+    "RodModel",
+    "SimulationError",
+    "SimulationResult",
+    "StickStats",
+    "analyse_bit_speed",
+    "build_info",
+    "imperfection",
+    "simulate",
+    "stick_phases",
+    "stick_slip_severity",
+]

@@ -1,0 +1,313 @@
+"""Run the compiled Cosserat rod core for a parameter set: `simulate` and `RodModel`.
+
+This module is the orchestration layer around :mod:`uqdrill.simulation._core`: it maps the
+validated parameter dataclasses to the core's configuration, prepares the seeded lateral
+imperfection and the monitor points, runs the time loop in chunks (the GIL is released
+inside each chunk, so several runs can proceed in threads) and turns the output buffer into
+a :class:`SimulationResult`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.params import DrillStringParams
+from uqdrill.simulation import _core
+from uqdrill.simulation._derived import analyse_bit_speed
+from uqdrill.simulation._result import SimulationError, SimulationResult
+
+__all__ = ["RodModel", "build_info", "imperfection", "simulate"]
+
+_SCALAR_NAMES: tuple[str, ...] = tuple(_core.scalar_channel_names())
+_INTEGRATORS = {"generalized_alpha": 0, "explicit": 1}
+_STATUS_TEXT = {
+    _core.STATUS_NONFINITE: "a state value became non-finite (NaN or inf)",
+    _core.STATUS_STEP_TOO_SMALL: "the implicit step fell below numerics.dt_min "
+    "(Newton failed to converge or the error estimate stayed too large)",
+    _core.STATUS_DIVERGED: "the state left the physical range (element stretch beyond 10 % "
+    "or an axis offset beyond 10 clearances)",
+}
+
+
+def build_info() -> str:
+    """Compiler and build type of the compiled solver core."""
+    return str(_core.build_info())
+
+
+def _core_config(params: DrillStringParams) -> _core.RodConfig:
+    s, td, bit, hole, tw, dmp, num = (
+        params.string,
+        params.top_drive,
+        params.bit,
+        params.borehole,
+        params.bit_torque,
+        params.damping,
+        params.numerics,
+    )
+    c = _core.RodConfig()
+    c.n_elements = s.n_elements
+    c.length = s.length
+    c.density = s.density
+    c.area = s.area
+    c.second_moment = s.second_moment
+    c.youngs_modulus = s.youngs_modulus
+    c.shear_modulus = s.shear_modulus
+    c.gravity = s.gravity
+    c.r_ext = s.r_ext
+    c.top_mass = td.mass
+    c.top_inertia = td.rotary_inertia
+    c.kp = td.kp
+    c.ki = td.ki
+    c.omega_target = td.omega_target
+    c.top_axial_fixed = 1 if td.axial_mode == "fixed" else 0
+    c.bit_mass = bit.mass
+    c.bit_inertia = bit.rotary_inertia
+    c.rock_stiffness = bit.rock_stiffness
+    c.bit_pinned = 1 if bit.lateral == "pinned" else 0
+    c.clearance = hole.clearance
+    c.wall_stiffness = hole.wall_stiffness
+    c.wall_friction = hole.wall_friction
+    c.friction_regularisation = hole.friction_regularisation
+    c.a1, c.a2, c.a3, c.a4, c.a5 = tw.a1, tw.a2, tw.a3, tw.a4, tw.a5
+    c.epsilon = tw.epsilon
+    c.wob = tw.wob
+    c.force_from_contact = 1 if tw.force_source == "contact" else 0
+    c.damping_translational = dmp.translational
+    c.damping_rotational = dmp.rotational
+    c.integrator = _INTEGRATORS[num.integrator]
+    c.rho_inf = num.rho_inf
+    c.rtol = num.rtol
+    c.atol_position = num.atol_position
+    c.atol_rotation = num.atol_rotation
+    c.dt_initial = num.dt_initial
+    c.dt_min = num.dt_min
+    c.dt_max = num.dt_max
+    c.dt_explicit = num.explicit_dt
+    c.max_newton_iterations = num.max_newton_iterations
+    c.newton_tol = num.newton_tol
+    return c
+
+
+def imperfection(params: DrillStringParams) -> NDArray[np.float64]:
+    """Seeded lateral imperfection of the nodes, shape (n_elements + 1, 2), in metres.
+
+    A sum of the first five sine modes of the string (zero at both ends) with normally
+    distributed coefficients decaying as 1/k, scaled so that the largest component equals
+    ``numerics.imperfection_amplitude``. The same seed gives the same shape.
+    """
+    n = params.string.n_elements
+    amp = params.numerics.imperfection_amplitude
+    imp = np.zeros((n + 1, 2))
+    if amp == 0.0:
+        return imp
+    rng = np.random.default_rng(params.numerics.imperfection_seed)
+    s = np.linspace(0.0, 1.0, n + 1)
+    for k in range(1, 6):
+        imp += np.outer(np.sin(k * np.pi * s), rng.normal(size=2)) / k
+    peak = np.abs(imp).max()
+    return imp * (amp / peak) if peak > 0 else imp
+
+
+def _monitor_points(params: DrillStringParams) -> tuple[NDArray[np.int32], NDArray[np.float64]]:
+    n = params.string.n_elements
+    pos = np.asarray(params.numerics.monitor_depths, dtype=float) / params.string.element_length
+    nodes = np.minimum(np.floor(pos).astype(np.int32), n - 1)
+    weights = pos - nodes
+    return nodes.astype(np.int32), weights.astype(float)
+
+
+class RodModel:
+    """One drill-string model instance: compiled core, state and output buffer.
+
+    Most users call :func:`simulate`. The model object is for verification and
+    experiments: it exposes the state arrays (positions ``x`` (n+1, 3), velocities ``v``
+    (n+1, 3), quaternions ``q`` (n, 4) and spatial angular velocities ``w`` (n, 3)).
+
+    Parameters
+    ----------
+    params : DrillStringParams
+        Validated parameter set; ``numerics.t_end`` and ``output_dt`` define the grid.
+    core_overrides : mapping, optional
+        Raw fields of the compiled core's configuration to override after the mapping from
+        ``params`` (for verification set-ups the parameter classes deliberately reject,
+        such as a clamped top drive with an infinite inertia). Not validated.
+    """
+
+    def __init__(
+        self, params: DrillStringParams, *, core_overrides: dict[str, float] | None = None
+    ) -> None:
+        self.params = params
+        config = _core_config(params)
+        for name, value in (core_overrides or {}).items():
+            if not hasattr(config, name):
+                raise ValueError(f"unknown core configuration field {name!r}")
+            setattr(config, name, value)
+        self._rod = _core.Rod(config)
+        n = params.string.n_elements
+        self._rod.init_static(np.ascontiguousarray(imperfection(params)), n)
+        self.t = np.ascontiguousarray(params.numerics.output_times, dtype=float)
+        self._nodes, self._weights = _monitor_points(params)
+        self._n_channels = len(_SCALAR_NAMES) + 2 * len(self._nodes)
+        self._out = np.full((self.t.size, self._n_channels), np.nan)
+        self._rod.set_output(self.t, self._nodes, self._weights, self._out)
+
+    @property
+    def core(self) -> _core.Rod:
+        """The compiled rod object (advance, state access, counters)."""
+        return self._rod
+
+    def get_state(self) -> dict[str, NDArray[np.float64]]:
+        n = self.params.string.n_elements
+        x, v = np.zeros((n + 1, 3)), np.zeros((n + 1, 3))
+        q, w = np.zeros((n, 4)), np.zeros((n, 3))
+        self._rod.get_state(x, v, q, w)
+        return {"x": x, "v": v, "q": q, "w": w}
+
+    def set_state(self, *, x=None, v=None, q=None, w=None) -> None:  # type: ignore[no-untyped-def]
+        """Replace parts of the state; accelerations are made consistent with it."""
+        cur = self.get_state()
+        new = {
+            k: np.ascontiguousarray(val if val is not None else cur[k], dtype=float)
+            for k, val in (("x", x), ("v", v), ("q", q), ("w", w))
+        }
+        for k in new:
+            if new[k].shape != cur[k].shape:
+                raise ValueError(f"state array {k!r} must have shape {cur[k].shape}")
+        self._rod.set_state(new["x"], new["v"], new["q"], new["w"])
+
+    def run(
+        self,
+        t_end: float | None = None,
+        *,
+        progress: Callable[[float, float], None] | None = None,
+        chunk: float | None = None,
+    ) -> int:
+        """Integrate up to ``t_end`` (default: the end of the output grid); returns status."""
+        t_final = float(self.t[-1]) if t_end is None else min(float(t_end), float(self.t[-1]))
+        step = chunk if chunk is not None else max(t_final / 100.0, 0.1)
+        status = _core.STATUS_RUNNING
+        t_stop = self._rod.time
+        while status == _core.STATUS_RUNNING and self._rod.time < t_final - 1e-12:
+            t_stop = min(t_stop + step, t_final)
+            status = self._rod.advance(t_stop)
+            if progress is not None:
+                progress(min(self._rod.time, t_final), t_final)
+        return int(status) if status != _core.STATUS_RUNNING else _core.STATUS_OK
+
+    def channels(self) -> dict[str, NDArray[np.float64]]:
+        """Output buffer split into named channels (rows not yet reached are NaN)."""
+        ns = len(_SCALAR_NAMES)
+        ch = {name: self._out[:, i].copy() for i, name in enumerate(_SCALAR_NAMES)}
+        ch["lateral_x"] = self._out[:, ns::2].copy()
+        ch["lateral_y"] = self._out[:, ns + 1 :: 2].copy()
+        return ch
+
+    def failure_location(self) -> str:
+        i = self._rod.failure_index
+        if i < 0:
+            return "no location (global step-size failure)"
+        depth = i * self.params.string.element_length
+        return f"node/element {i} (about {depth:.0f} m below the top drive)"
+
+
+def simulate(
+    params: DrillStringParams,
+    *,
+    a1: float | None = None,
+    t_end: float | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> SimulationResult:
+    """Simulate the drill-string from static equilibrium; return channels on the output grid.
+
+    Parameters
+    ----------
+    params : DrillStringParams
+        The model and numerics (e.g. :func:`uqdrill.params.paper_parameters`).
+    a1 : float, optional
+        Overrides ``params.bit_torque.a1`` (m/s), the Tucker-Wang Stribeck parameter.
+    t_end : float, optional
+        Overrides ``params.numerics.t_end`` (s); must be a multiple of ``output_dt``.
+    progress : callable, optional
+        Called as ``progress(t_done, t_end)`` about a hundred times during the run.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        If the run diverges or produces non-finite values (says when and where).
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from uqdrill.params import paper_parameters
+    >>> p = paper_parameters()
+    >>> p = dataclasses.replace(p, string=dataclasses.replace(p.string, n_elements=10),
+    ...     analysis=dataclasses.replace(p.analysis, analysis_start=0.0))
+    >>> r = simulate(p, t_end=2.0)
+    >>> r.t.shape, r.success
+    ((21,), True)
+    """
+    if a1 is not None:
+        params = params.with_a1(float(a1))
+    if t_end is not None:
+        params = dataclasses.replace(
+            params, numerics=dataclasses.replace(params.numerics, t_end=float(t_end))
+        )
+    model = RodModel(params)
+    start = time.perf_counter()
+    status = model.run(progress=progress)
+    wall = time.perf_counter() - start
+    rod = model.core
+    if status != _core.STATUS_OK:
+        text = _STATUS_TEXT.get(status, f"status {status}")
+        where = model.failure_location()
+        raise SimulationError(
+            f"simulation failed at t = {rod.failure_time:.4f} s (a1 = "
+            f"{params.bit_torque.a1:.6g} m/s): {text}; at {where}. Try a smaller "
+            "numerics.dt_max or tighter tolerances, or check the parameters.",
+            status=status,
+            time=float(rod.failure_time),
+            location=where,
+        )
+    ch = model.channels()
+    for name, values in ch.items():
+        if not np.all(np.isfinite(values)):
+            raise SimulationError(
+                f"channel {name!r} holds non-finite values after a run reported as complete",
+                status=_core.STATUS_NONFINITE,
+                time=float(rod.time),
+            )
+    an = params.analysis
+    stick = analyse_bit_speed(
+        model.t,
+        ch["bit_speed"],
+        threshold=an.stick_threshold,
+        window=(an.analysis_start, float(model.t[-1])),
+    )
+    cnt = rod.counters
+    return SimulationResult(
+        t=model.t.copy(),
+        channels=ch,
+        monitor_depths=np.asarray(params.numerics.monitor_depths, dtype=float),
+        a1=float(params.bit_torque.a1),
+        stick=stick,
+        status=0,
+        message="success",
+        n_steps=int(cnt["steps"]),
+        n_rejected=int(cnt["rejected"]),
+        n_newton=int(cnt["newton_iterations"]),
+        n_jacobian=int(cnt["jacobians"]),
+        n_residual=int(cnt["residuals"]),
+        wall_time=wall,
+        max_penetration=float(rod.max_penetration),
+        integrator=params.numerics.integrator,
+        extras={"hook_load": float(rod.hook_load), "rock_depth": float(rod.rock_depth)},
+    )

@@ -2,8 +2,9 @@
 // fields, the Rod object and its state arrays. Validation, units and orchestration live in
 // Python (uqdrill/simulation/_simulate.py). Arrays are passed in preallocated by Python:
 //   x, v: (n + 1, 3) node positions [m] and velocities [m/s]
-//   q:    (n, 4) element unit quaternions (w, x, y, z), body -> lab
-//   w:    (n, 3) element spatial angular velocities [rad/s]
+//   q:    (n + 1, 4) link unit quaternions (w, x, y, z), body -> lab; link 0 is the top drive,
+//         link e + 1 is element e (the bit is fixed to the last element)
+//   w:    (n + 1, 3) link spatial angular velocities [rad/s]
 //   imperfection: (n + 1, 2) lateral offsets [m]
 //   output buffer: (n_times, n_channels), filled by advance()
 #include <nanobind/nanobind.h>

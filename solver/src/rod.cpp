@@ -152,6 +152,7 @@ void lu6_solve(const double* LU, const int* piv, double* b) {
 
 Rod::Rod(const RodConfig& cfg) : c_(cfg) {
     n_ = c_.n_elements;
+    nl_ = n_ + 1;
     nb_ = n_ + 1;
     ndof_ = 6 * nb_;
     h0_ = c_.length / n_;
@@ -165,52 +166,51 @@ Rod::Rod(const RodConfig& cfg) : c_(cfg) {
     gamma_ = 0.5 + af_ - am_;
     beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
 
-    node_mass_.assign(nb_, 0.0);
-    node_len_.assign(nb_, 0.0);
+    const int nn = n_ + 1;  // nodes
+    node_mass_.assign(nn, 0.0);
+    node_len_.assign(nn, 0.0);
     const double mline = c_.density * c_.area;
     for (int e = 0; e < n_; ++e) {
         node_len_[e] += 0.5 * h0_;
         node_len_[e + 1] += 0.5 * h0_;
     }
-    for (int i = 0; i < nb_; ++i) node_mass_[i] = mline * node_len_[i];
-    // Bending/torsion joints between elements k-1 and k. The top drive and the bit are rigid
-    // bodies fixed to the first and last elements, whose centres sit half an element from
-    // the ends; the two joints next to them also span that half element, so the joints add
-    // up to the string length and the end-to-end compliance is that of the continuum.
-    joint_len_.assign(n_, h0_);
-    if (n_ >= 2) {
-        joint_len_[1] += 0.5 * h0_;
-        joint_len_[n_ - 1] += 0.5 * h0_;
-    }
+    for (int i = 0; i < nn; ++i) node_mass_[i] = mline * node_len_[i];
     node_mass_[0] += c_.top_mass;
     node_mass_[n_] += c_.bit_mass;
-    elem_inertia_.assign(3 * n_, 0.0);
+    // Joints k = 0..n-1 between links k and k+1. The top drive sits at s = 0, half an element
+    // above the first element's centre (joint 0 spans h/2). The bit is rigidly fixed to the
+    // last element, whose centre is half an element above s = L; the last joint also spans
+    // that half element, so the joints add up to the string length and the end-to-end
+    // torsional and bending compliance is that of the continuum.
+    joint_len_.assign(n_, h0_);
+    joint_len_[0] = 0.5 * h0_;
+    joint_len_[n_ - 1] += 0.5 * h0_;
+    link_inertia_.assign(3 * nl_, 0.0);
+    link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway
+    link_inertia_[2] = c_.top_inertia;
     for (int e = 0; e < n_; ++e) {
-        elem_inertia_[3 * e + 0] = c_.density * c_.second_moment * h0_;
-        elem_inertia_[3 * e + 1] = c_.density * c_.second_moment * h0_;
-        elem_inertia_[3 * e + 2] = c_.density * 2.0 * c_.second_moment * h0_;
+        double* j = &link_inertia_[3 * (e + 1)];
+        j[0] = j[1] = c_.density * c_.second_moment * h0_;
+        j[2] = c_.density * 2.0 * c_.second_moment * h0_;
     }
-    elem_inertia_[2] += c_.top_inertia;
-    elem_inertia_[3 * (n_ - 1) + 2] += c_.bit_inertia;
+    link_inertia_[3 * n_ + 2] += c_.bit_inertia;  // bit/BHA spins with the last element
 
     fixed_.assign(ndof_, 0);
-    fixed_[0] = fixed_[1] = 1;                // top drive laterally fixed
-    if (c_.top_axial_fixed) fixed_[2] = 1;    // fixed height
-    fixed_[3] = fixed_[4] = 1;                // top element spins about z only
+    fixed_[0] = fixed_[1] = 1;              // top drive laterally fixed
+    if (c_.top_axial_fixed) fixed_[2] = 1;  // fixed height
+    fixed_[3] = fixed_[4] = 1;              // top drive spins about z only
     if (c_.bit_pinned) fixed_[6 * n_ + 0] = fixed_[6 * n_ + 1] = 1;
-    fixed_[6 * n_ + 3] = fixed_[6 * n_ + 4] = fixed_[6 * n_ + 5] = 1;  // dummy rotation
 
-    const int nx = 3 * nb_, nq = 4 * n_;
-    for (auto* v : {&x_, &xt_}) v->assign(nx, 0.0);
-    for (auto* v : {&q_, &qt_}) v->assign(nq, 0.0);
+    for (auto* v : {&x_, &xt_}) v->assign(3 * nn, 0.0);
+    for (auto* v : {&q_, &qt_}) v->assign(4 * nl_, 0.0);
     for (auto* v : {&vel_, &acc_, &pacc_, &velt_, &acct_, &pacct_, &d_, &dpert_, &r_, &rpert_,
                     &f_, &delta_})
         v->assign(ndof_, 0.0);
-    rot_.assign(9 * n_, 0.0);
+    rot_.assign(9 * nl_, 0.0);
     for (auto* v : {&jl_, &jd_, &ju_, &lu_, &ltil_}) v->assign(36 * nb_, 0.0);
     piv_.assign(6 * nb_, 0);
     h_ = c_.integrator == 0 ? c_.dt_initial : c_.dt_explicit;
-    for (int e = 0; e < n_; ++e) q_[4 * e] = 1.0;
+    for (int j = 0; j < nl_; ++j) q_[4 * j] = 1.0;
 }
 
 void Rod::init_static(const double* imp) {
@@ -222,8 +222,7 @@ void Rod::init_static(const double* imp) {
         tension[e] = below - c_.wob;
     }
     double z = 0.0;
-    x_[0] = x_[1] = 0.0;
-    x_[2] = 0.0;
+    std::fill(x_.begin(), x_.end(), 0.0);
     for (int e = 0; e < n_; ++e) {
         z += h0_ * (1.0 + tension[e] / ea_);
         x_[3 * (e + 1) + 2] = z;
@@ -231,18 +230,18 @@ void Rod::init_static(const double* imp) {
     z_rock_ = z - c_.wob / c_.rock_stiffness;
     hook_load_ = (below + node_mass_[0] * c_.gravity) - c_.wob;
     if (imp != nullptr) {
-        for (int i = 0; i < nb_; ++i) {
+        for (int i = 0; i <= n_; ++i) {
             if (!fixed_[6 * i + 0]) x_[3 * i + 0] += imp[2 * i + 0];
             if (!fixed_[6 * i + 1]) x_[3 * i + 1] += imp[2 * i + 1];
         }
     }
-    // element frames: minimal rotation taking e_z onto the element tangent (element 0 stays
-    // vertical: it belongs to the top drive and may only spin about z)
+    // frames: the top drive stays vertical; each element gets the minimal rotation taking e_z
+    // onto its tangent
+    q_[0] = 1.0; q_[1] = q_[2] = q_[3] = 0.0;
     for (int e = 0; e < n_; ++e) {
-        double* q = &q_[4 * e];
+        double* q = &q_[4 * (e + 1)];
         V3 t = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
         t = (1.0 / norm(t)) * t;
-        if (e == 0) t = {0.0, 0.0, 1.0};
         const V3 ez{0.0, 0.0, 1.0};
         const V3 ax = cross(ez, t);
         const double w = 1.0 + dot(ez, t);
@@ -250,10 +249,9 @@ void Rod::init_static(const double* imp) {
         q[0] = w / nrm; q[1] = ax.x / nrm; q[2] = ax.y / nrm; q[3] = ax.z / nrm;
     }
     std::fill(vel_.begin(), vel_.end(), 0.0);
-    std::fill(acc_.begin(), acc_.end(), 0.0);
     t_ = 0.0;
     phi_top_ = 0.0;
-    bit_angle_ = twist_angle(&q_[4 * (n_ - 1)]);
+    bit_angle_ = twist_angle(&q_[4 * n_]);
     ext_work_ = dissipated_ = 0.0;
     consistent_acceleration();
 }
@@ -269,16 +267,17 @@ double Rod::tucker_wang(double w, double F, double* rop) const {
            c_.a5 * Z;
 }
 
-// Generalised forces (lab frame): f[6i..6i+2] on node i, f[6e+3..6e+5] torque on element e.
-// Inertial terms are not included. With record = true the diagnostics are stored.
+// Generalised forces (lab frame): f[6i..6i+2] on node i, f[6j+3..6j+5] torque on link j
+// (0: top drive, 1..n: elements, n+1: bit). Inertial terms are not included. With
+// record = true the diagnostics are stored.
 void Rod::forces(const double* x, const double* q, const double* vel, double t, double phi_top,
                  double* f, bool record) {
     std::fill(f, f + ndof_, 0.0);
     double* R = rot_.data();
-    for (int e = 0; e < n_; ++e) quat_to_mat(&q[4 * e], &R[9 * e]);
-    // shear / extension
+    for (int j = 0; j < nl_; ++j) quat_to_mat(&q[4 * j], &R[9 * j]);
+    // shear / extension of element e (link e + 1)
     for (int e = 0; e < n_; ++e) {
-        const double* Re = &R[9 * e];
+        const double* Re = &R[9 * (e + 1)];
         const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
         V3 sig = mul_t(Re, dx);
         sig = (1.0 / h0_) * sig;
@@ -287,20 +286,20 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         const V3 nl = mul(Re, nb);
         add(&f[6 * e], nl);
         sub(&f[6 * (e + 1)], nl);
-        add(&f[6 * e + 3], cross(dx, nl));
+        add(&f[6 * (e + 1) + 3], cross(dx, nl));
     }
-    // bending / torsion at the interior Voronoi points
-    for (int k = 1; k < n_; ++k) {
+    // bending / torsion at the joints between links k and k + 1
+    for (int k = 0; k < n_; ++k) {
         const double l = joint_len_[k];
-        const V3 th = quat_rel_log(&q[4 * (k - 1)], &q[4 * k]);
+        const V3 th = quat_rel_log(&q[4 * k], &q[4 * (k + 1)]);
         const V3 m{ei_ * th.x / l, ei_ * th.y / l, gip_ * th.z / l};
-        const V3 tl = mul(&R[9 * k], jr_inv_t(th, m));
-        add(&f[6 * (k - 1) + 3], tl);
-        sub(&f[6 * k + 3], tl);
+        const V3 tl = mul(&R[9 * (k + 1)], jr_inv_t(th, m));
+        add(&f[6 * k + 3], tl);
+        sub(&f[6 * (k + 1) + 3], tl);
     }
     // gravity, damping, wall contact
     double p_diss = 0.0, wall = 0.0;
-    for (int i = 0; i < nb_; ++i) {
+    for (int i = 0; i <= n_; ++i) {
         f[6 * i + 2] += node_mass_[i] * c_.gravity;
         const V3 v = v3(&vel[6 * i]);
         const double ct = c_.damping_translational * node_len_[i];
@@ -317,51 +316,48 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
             if (record) max_penetration_ = std::max(max_penetration_, pen);
             if (c_.wall_friction > 0.0) {
                 // contact point velocity: node velocity without its normal part plus the
-                // surface speed of the spinning pipe
+                // surface speed of the spinning pipe (mean spin of the adjacent elements)
                 double spin = 0.0;
                 int ne = 0;
-                if (i > 0) { spin += vel[6 * (i - 1) + 5]; ++ne; }
-                if (i < n_) { spin += vel[6 * i + 5]; ++ne; }
+                if (i > 0) { spin += vel[6 * i + 5]; ++ne; }       // element i - 1 = link i
+                if (i < n_) { spin += vel[6 * (i + 1) + 5]; ++ne; }  // element i = link i + 1
                 spin /= ne;
                 const V3 tang{-nrm.y, nrm.x, 0.0};
-                const double r_ext = c_.r_ext;
-                V3 vc = v - dot(v, nrm) * nrm + (spin * r_ext) * tang;
+                const V3 vc = v - dot(v, nrm) * nrm + (spin * c_.r_ext) * tang;
                 const double sp = std::sqrt(dot(vc, vc) + c_.friction_regularisation *
                                                               c_.friction_regularisation);
                 const V3 ff = (-c_.wall_friction * fn / sp) * vc;
                 add(&f[6 * i], ff);
-                const V3 tq = cross(r_ext * nrm, ff);
-                if (i > 0) add(&f[6 * (i - 1) + 3], (1.0 / ne) * tq);
-                if (i < n_) add(&f[6 * i + 3], (1.0 / ne) * tq);
+                const V3 tq = cross(c_.r_ext * nrm, ff);
+                if (i > 0) add(&f[6 * i + 3], (1.0 / ne) * tq);
+                if (i < n_) add(&f[6 * (i + 1) + 3], (1.0 / ne) * tq);
                 p_diss -= dot(ff, vc);
             }
         }
     }
     for (int e = 0; e < n_; ++e) {
-        const V3 w = v3(&vel[6 * e + 3]);
+        const V3 w = v3(&vel[6 * (e + 1) + 3]);
         const double cr = c_.damping_rotational * h0_;
-        sub(&f[6 * e + 3], cr * w);
+        sub(&f[6 * (e + 1) + 3], cr * w);
         p_diss += cr * dot(w, w);
     }
     // top drive: PI controller about z; hook load if the height is free
     const double om_top = vel[5];
-    const double t_top = c_.kp * (c_.omega_target - om_top) + c_.ki * (c_.omega_target * t - phi_top);
+    const double t_top =
+        c_.kp * (c_.omega_target - om_top) + c_.ki * (c_.omega_target * t - phi_top);
     f[5] += t_top;
     double p_ext = t_top * om_top;
-    if (!c_.top_axial_fixed) {
-        f[2] -= hook_load_;
-    }
-    // bit: rock contact and Tucker-Wang torque about the bit element's axis
+    if (!c_.top_axial_fixed) f[2] -= hook_load_;
+    // bit: rock contact on the bottom node; the Tucker-Wang torque is the rock's reaction
+    // about the hole axis (lab z), a function of the bit's spin about that axis
     const double zb = x[3 * n_ + 2];
     const double fc = zb > z_rock_ ? c_.rock_stiffness * (zb - z_rock_) : 0.0;
     f[6 * n_ + 2] -= fc;
-    const double* Rb = &R[9 * (n_ - 1)];
-    const V3 d3{Rb[2], Rb[5], Rb[8]};
-    const double om_bit = dot(v3(&vel[6 * (n_ - 1) + 3]), d3);
+    const double om_bit = vel[6 * n_ + 5];
     double rop = 0.0;
     const double fbit = c_.force_from_contact ? fc : c_.wob;
     const double tob = tucker_wang(om_bit, fbit, &rop);
-    sub(&f[6 * (n_ - 1) + 3], tob * d3);
+    f[6 * n_ + 5] -= tob;
     p_ext -= tob * om_bit;
     if (record) {
         rec_top_torque_ = t_top;
@@ -383,9 +379,9 @@ void Rod::configure_from_increment(const double* d) {
         velt_[i] = vel_[i] + h * ((1.0 - gamma_) * pacc_[i] + gamma_ * a);
         acct_[i] = ((1.0 - am_) * a + am_ * pacc_[i] - af_ * acc_[i]) / (1.0 - af_);
     }
-    for (int i = 0; i < nb_; ++i)
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
-    for (int e = 0; e < n_; ++e) quat_left_exp(v3(&d[6 * e + 3]), &q_[4 * e], &qt_[4 * e]);
+    for (int j = 0; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     phit_ = phi_top_ + d[5];
 }
 
@@ -394,17 +390,16 @@ void Rod::residual(const double* d, double* r) {
     configure_from_increment(d);
     forces(xt_.data(), qt_.data(), velt_.data(), t_ + h_, phit_, r, false);
     // r = M acc + gyro - f
-    for (int i = 0; i < nb_; ++i) {
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
-        if (i < n_) {
-            const double* R = &rot_[9 * i];
-            const double* j = &elem_inertia_[3 * i];
-            const V3 w = v3(&velt_[6 * i + 3]);
-            const V3 ia = inertia_apply(R, j, v3(&acct_[6 * i + 3]));
-            const V3 g = cross(w, inertia_apply(R, j, w));
-            for (int k = 0; k < 3; ++k) r[6 * i + 3 + k] = -r[6 * i + 3 + k];
-            add(&r[6 * i + 3], ia + g);
-        }
+    for (int j = 0; j < nl_; ++j) {
+        const double* R = &rot_[9 * j];
+        const double* jj = &link_inertia_[3 * j];
+        const V3 w = v3(&velt_[6 * j + 3]);
+        const V3 ia = inertia_apply(R, jj, v3(&acct_[6 * j + 3]));
+        const V3 g = cross(w, inertia_apply(R, jj, w));
+        for (int k = 0; k < 3; ++k) r[6 * j + 3 + k] = -r[6 * j + 3 + k];
+        add(&r[6 * j + 3], ia + g);
     }
     for (int i = 0; i < ndof_; ++i)
         if (fixed_[i]) r[i] = 0.0;
@@ -580,74 +575,75 @@ bool Rod::implicit_step(double h, double* err_norm) {
     return false;
 }
 
+void Rod::normalise_quaternions() {
+    for (int j = 0; j < nl_; ++j) {
+        double* q = &q_[4 * j];
+        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int k = 0; k < 4; ++k) q[k] *= nq;
+    }
+}
+
+// After a step: diagnostics, energy bookkeeping (trapezoid on the external and dissipated
+// power between the old and the new state) and the unwrapped bit angle.
+void Rod::finish_step(double p_ext_old, double p_diss_old) {
+    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+    ext_work_ += 0.5 * h_ * (p_ext_old + rec_power_ext_);
+    dissipated_ += 0.5 * h_ * (p_diss_old + rec_power_diss_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * n_]), bit_angle_);
+}
+
 void Rod::accept_implicit() {
-    // energy bookkeeping: trapezoid on the external and dissipated power
     const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
     x_.swap(xt_);
     q_.swap(qt_);
     vel_.swap(velt_);
     acc_.swap(acct_);
     pacc_.swap(pacct_);
-    for (int e = 0; e < n_; ++e) {
-        double* q = &q_[4 * e];
-        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        for (int k = 0; k < 4; ++k) q[k] *= nq;
-    }
+    normalise_quaternions();
     phi_top_ = phit_;
     t_ += h_;
-    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
-    ext_work_ += 0.5 * h_ * (pe0 + rec_power_ext_);
-    dissipated_ += 0.5 * h_ * (pd0 + rec_power_diss_);
-    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
+    finish_step(pe0, pd0);
 }
 
-// Explicit reference integrator: position Verlet (kick-drift-kick on the half-step
-// configuration), fixed step. Velocity-dependent forces use the start-of-step velocities.
+// Explicit reference integrator: position Verlet (drift-kick-drift), fixed step.
+// Velocity-dependent forces use the start-of-step velocities.
 void Rod::explicit_step(double h) {
     h_ = h;
     const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
-    for (int i = 0; i < nb_; ++i)
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + 0.5 * h * vel_[6 * i + k];
-    for (int e = 0; e < n_; ++e) quat_left_exp(0.5 * h * v3(&vel_[6 * e + 3]), &q_[4 * e], &qt_[4 * e]);
+    for (int j = 0; j < nl_; ++j)
+        quat_left_exp(0.5 * h * v3(&vel_[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     const double phih = phi_top_ + 0.5 * h * vel_[5];
     forces(xt_.data(), qt_.data(), vel_.data(), t_ + 0.5 * h, phih, f_.data(), false);
-    for (int i = 0; i < nb_; ++i) {
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k)
             if (!fixed_[6 * i + k]) vel_[6 * i + k] += h * f_[6 * i + k] / node_mass_[i];
-        if (i < n_) {
-            const double* R = &rot_[9 * i];
-            const double* j = &elem_inertia_[3 * i];
-            const V3 w = v3(&vel_[6 * i + 3]);
-            const V3 rhs = v3(&f_[6 * i + 3]) - cross(w, inertia_apply(R, j, w));
-            V3 b = mul_t(R, rhs);
-            b = {b.x / j[0], b.y / j[1], b.z / j[2]};
-            const V3 dw = mul(R, b);
-            double* wv = &vel_[6 * i + 3];
-            if (!fixed_[6 * i + 3]) wv[0] += h * dw.x;
-            if (!fixed_[6 * i + 4]) wv[1] += h * dw.y;
-            if (!fixed_[6 * i + 5]) wv[2] += h * dw.z;
-        }
+    for (int j = 0; j < nl_; ++j) {
+        const double* R = &rot_[9 * j];
+        const double* jj = &link_inertia_[3 * j];
+        const V3 w = v3(&vel_[6 * j + 3]);
+        const V3 rhs = v3(&f_[6 * j + 3]) - cross(w, inertia_apply(R, jj, w));
+        V3 b = mul_t(R, rhs);
+        b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
+        const V3 dw = mul(R, b);
+        double* wv = &vel_[6 * j + 3];
+        if (!fixed_[6 * j + 3]) wv[0] += h * dw.x;
+        if (!fixed_[6 * j + 4]) wv[1] += h * dw.y;
+        if (!fixed_[6 * j + 5]) wv[2] += h * dw.z;
     }
-    for (int i = 0; i < nb_; ++i)
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) x_[3 * i + k] = xt_[3 * i + k] + 0.5 * h * vel_[6 * i + k];
-    for (int e = 0; e < n_; ++e) {
-        quat_left_exp(0.5 * h * v3(&vel_[6 * e + 3]), &qt_[4 * e], &q_[4 * e]);
-        double* q = &q_[4 * e];
-        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        for (int k = 0; k < 4; ++k) q[k] *= nq;
-    }
+    for (int j = 0; j < nl_; ++j)
+        quat_left_exp(0.5 * h * v3(&vel_[6 * j + 3]), &qt_[4 * j], &q_[4 * j]);
+    normalise_quaternions();
     phi_top_ = phih + 0.5 * h * vel_[5];
     t_ += h;
-    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
-    ext_work_ += 0.5 * h * (pe0 + rec_power_ext_);
-    dissipated_ += 0.5 * h * (pd0 + rec_power_diss_);
-    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
+    finish_step(pe0, pd0);
 }
 
 void Rod::channels_now(double* ch) const {
-    const double* Rb = &rot_[9 * (n_ - 1)];
-    const V3 d3{Rb[2], Rb[5], Rb[8]};
-    ch[CH_BIT_SPEED] = dot(v3(&vel_[6 * (n_ - 1) + 3]), d3);
+    ch[CH_BIT_SPEED] = vel_[6 * n_ + 5];
     ch[CH_TOP_SPEED] = vel_[5];
     ch[CH_BIT_ANGLE] = bit_angle_;
     ch[CH_TOP_ANGLE] = phi_top_;
@@ -659,12 +655,11 @@ void Rod::channels_now(double* ch) const {
     ch[CH_TOP_Z] = x_[2];
     ch[CH_WALL_FORCE] = rec_wall_force_;
     double rmax = 0.0;
-    for (int i = 0; i < nb_; ++i)
-        rmax = std::max(rmax, std::hypot(x_[3 * i], x_[3 * i + 1]));
+    for (int i = 0; i <= n_; ++i) rmax = std::max(rmax, std::hypot(x_[3 * i], x_[3 * i + 1]));
     ch[CH_MAX_RADIAL] = rmax;
     // energies
     double ke = 0.0, pe = 0.0;
-    for (int i = 0; i < nb_; ++i) {
+    for (int i = 0; i <= n_; ++i) {
         const V3 v = v3(&vel_[6 * i]);
         ke += 0.5 * node_mass_[i] * dot(v, v);
         pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
@@ -674,16 +669,18 @@ void Rod::channels_now(double* ch) const {
             pe += 0.5 * c_.wall_stiffness * node_len_[i] * pen * pen;
         }
     }
+    for (int j = 0; j < nl_; ++j) {
+        const V3 w = v3(&vel_[6 * j + 3]);
+        ke += 0.5 * dot(w, inertia_apply(&rot_[9 * j], &link_inertia_[3 * j], w));
+    }
     for (int e = 0; e < n_; ++e) {
-        const V3 w = v3(&vel_[6 * e + 3]);
-        ke += 0.5 * dot(w, inertia_apply(&rot_[9 * e], &elem_inertia_[3 * e], w));
         const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
-        V3 sig = (1.0 / h0_) * mul_t(&rot_[9 * e], dx);
+        V3 sig = (1.0 / h0_) * mul_t(&rot_[9 * (e + 1)], dx);
         sig.z -= 1.0;
         pe += 0.5 * h0_ * (ga_ * (sig.x * sig.x + sig.y * sig.y) + ea_ * sig.z * sig.z);
     }
-    for (int k = 1; k < n_; ++k) {
-        const V3 th = quat_rel_log(&q_[4 * (k - 1)], &q_[4 * k]);
+    for (int k = 0; k < n_; ++k) {
+        const V3 th = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
         pe += 0.5 / joint_len_[k] * (ei_ * (th.x * th.x + th.y * th.y) + gip_ * th.z * th.z);
     }
     const double zb = x_[3 * n_ + 2];
@@ -727,33 +724,24 @@ void Rod::record_outputs(double t_old, const double* a, double t_new, const doub
 }
 
 int Rod::check_state() {
-    for (int i = 0; i < nb_; ++i) {
-        for (int k = 0; k < 3; ++k) {
-            if (!std::isfinite(x_[3 * i + k]) || !std::isfinite(vel_[6 * i + k])) {
-                fail_index_ = i;
-                fail_time_ = t_;
-                return STATUS_NONFINITE;
-            }
-        }
-        if (std::hypot(x_[3 * i], x_[3 * i + 1]) > 10.0 * c_.clearance) {
-            fail_index_ = i;
-            fail_time_ = t_;
-            return STATUS_DIVERGED;
-        }
-    }
-    for (int e = 0; e < n_; ++e) {
+    auto fail = [&](int index, int status) {
+        fail_index_ = index;
+        fail_time_ = t_;
+        return status;
+    };
+    for (int i = 0; i <= n_; ++i) {
         for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(vel_[6 * e + 3 + k])) {
-                fail_index_ = e;
-                fail_time_ = t_;
-                return STATUS_NONFINITE;
-            }
+            if (!std::isfinite(x_[3 * i + k]) || !std::isfinite(vel_[6 * i + k]))
+                return fail(i, STATUS_NONFINITE);
+        if (std::hypot(x_[3 * i], x_[3 * i + 1]) > 10.0 * c_.clearance)
+            return fail(i, STATUS_DIVERGED);
+    }
+    for (int j = 0; j < nl_; ++j)
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(vel_[6 * j + 3 + k])) return fail(std::min(j, n_), STATUS_NONFINITE);
+    for (int e = 0; e < n_; ++e) {
         const double len = norm(v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]));
-        if (len > 1.1 * h0_ || len < 0.9 * h0_) {
-            fail_index_ = e;
-            fail_time_ = t_;
-            return STATUS_DIVERGED;
-        }
+        if (len > 1.1 * h0_ || len < 0.9 * h0_) return fail(e, STATUS_DIVERGED);
     }
     return STATUS_RUNNING;
 }
@@ -808,45 +796,43 @@ int Rod::advance(double t_stop) {
 
 void Rod::get_state(double* x, double* v, double* q, double* w) const {
     std::copy(x_.begin(), x_.end(), x);
-    for (int i = 0; i < nb_; ++i)
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) v[3 * i + k] = vel_[6 * i + k];
     std::copy(q_.begin(), q_.end(), q);
-    for (int e = 0; e < n_; ++e)
-        for (int k = 0; k < 3; ++k) w[3 * e + k] = vel_[6 * e + 3 + k];
+    for (int j = 0; j < nl_; ++j)
+        for (int k = 0; k < 3; ++k) w[3 * j + k] = vel_[6 * j + 3 + k];
 }
 
 void Rod::set_state(const double* x, const double* v, const double* q, const double* w) {
-    std::copy(x, x + 3 * nb_, x_.begin());
-    for (int i = 0; i < nb_; ++i)
+    std::copy(x, x + 3 * (n_ + 1), x_.begin());
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) vel_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : v[3 * i + k];
-    std::copy(q, q + 4 * n_, q_.begin());
-    for (int e = 0; e < n_; ++e)
-        for (int k = 0; k < 3; ++k) vel_[6 * e + 3 + k] = fixed_[6 * e + 3 + k] ? 0.0 : w[3 * e + k];
+    std::copy(q, q + 4 * nl_, q_.begin());
+    normalise_quaternions();
+    for (int j = 0; j < nl_; ++j)
+        for (int k = 0; k < 3; ++k) vel_[6 * j + 3 + k] = fixed_[6 * j + 3 + k] ? 0.0 : w[3 * j + k];
     // angles follow the new orientations (continuously from their previous values)
     phi_top_ = unwrap_to(twist_angle(&q_[0]), phi_top_);
-    bit_angle_ = unwrap_to(twist_angle(&q_[4 * (n_ - 1)]), bit_angle_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * n_]), bit_angle_);
     consistent_acceleration();
 }
 
 // M acc = f(x, q, vel) at the current state; resets the generalized-alpha history.
 void Rod::consistent_acceleration() {
     forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
-    for (int i = 0; i < nb_; ++i) {
+    for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k)
             acc_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : f_[6 * i + k] / node_mass_[i];
-        if (i < n_) {
-            const double* R = &rot_[9 * i];
-            const double* j = &elem_inertia_[3 * i];
-            const V3 wv = v3(&vel_[6 * i + 3]);
-            const V3 rhs = v3(&f_[6 * i + 3]) - cross(wv, inertia_apply(R, j, wv));
-            V3 b = mul_t(R, rhs);
-            b = {b.x / j[0], b.y / j[1], b.z / j[2]};
-            put(&acc_[6 * i + 3], mul(R, b));
-            for (int k = 3; k < 6; ++k)
-                if (fixed_[6 * i + k]) acc_[6 * i + k] = 0.0;
-        } else {
-            for (int k = 3; k < 6; ++k) acc_[6 * i + k] = 0.0;
-        }
+    for (int j = 0; j < nl_; ++j) {
+        const double* R = &rot_[9 * j];
+        const double* jj = &link_inertia_[3 * j];
+        const V3 wv = v3(&vel_[6 * j + 3]);
+        const V3 rhs = v3(&f_[6 * j + 3]) - cross(wv, inertia_apply(R, jj, wv));
+        V3 b = mul_t(R, rhs);
+        b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
+        put(&acc_[6 * j + 3], mul(R, b));
+        for (int k = 3; k < 6; ++k)
+            if (fixed_[6 * j + k]) acc_[6 * j + k] = 0.0;
     }
     pacc_ = acc_;
     jac_valid_ = false;

@@ -4,12 +4,14 @@
 // no allocation inside the time loop (all work arrays are sized in the constructor).
 //
 // Discretisation (staggered, as in PyElastica): positions and translational velocities live on
-// the n+1 nodes, orientations (unit quaternions, body -> lab) and spatial angular velocities on
-// the n elements. The lab frame has z pointing down (depth); s = 0 is the top drive.
+// the n+1 nodes; orientations (unit quaternions, body -> lab) and spatial angular velocities on
+// n+1 rotating "links": link 0 is the top drive (spins about z only), link e+1 is element e;
+// the bit/BHA is rigidly fixed to the last element. Joint k (k = 0..n-1) is a bending/torsion
+// spring between links k and k+1 (lengths h/2, h, ..., h, 3h/2, adding up to the string
+// length). The lab frame has z pointing down (depth); s = 0 is the top drive.
 // Unknowns of one implicit step are ordered in n+1 blocks of 6: block i holds the increment of
-// node i's position (3) and of element i's rotation vector (3, spatial); block n's rotation part
-// is a dummy fixed to zero. Every residual block couples only with its neighbours, so the
-// Newton matrix is block tridiagonal.
+// node i's position (3) and of link i's rotation vector (3, spatial). Every residual block
+// couples only with its neighbours, so the Newton matrix is block tridiagonal.
 #pragma once
 
 #include <cstdint>
@@ -111,7 +113,7 @@ public:
 
     // Static equilibrium: string hanging, bit on bottom at the WOB, not rotating; the lateral
     // imperfection (n+1 x 2, metres) is added to the node positions and the element frames are
-    // aligned with the perturbed centre-line.
+    // aligned with the perturbed centre-line (x: (n+1, 3), q: (n+1, 4), w: (n+1, 3)).
     void init_static(const double* imperfection_xy);
 
     // Output grid and monitor points (node index and linear weight towards index+1).
@@ -150,6 +152,8 @@ private:
     void solve(double* rhs) const;
     bool implicit_step(double h, double* err_norm);
     void accept_implicit();
+    void normalise_quaternions();
+    void finish_step(double p_ext_old, double p_diss_old);
     void explicit_step(double h);
     void record_outputs(double t_old, const double* ch_old, double t_new, const double* ch_new);
     int check_state();
@@ -157,6 +161,7 @@ private:
 
     RodConfig c_;
     int n_;        // elements
+    int nl_;       // rotating links = n + 1 (top drive, n elements)
     int nb_;       // blocks = n + 1
     int ndof_;
     double h0_;    // reference element length
@@ -166,7 +171,7 @@ private:
 
     // lumped properties
     std::vector<double> node_mass_, node_len_, joint_len_;
-    std::vector<double> elem_inertia_;  // body diag, 3 per element
+    std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
 
     // state at t_

@@ -125,8 +125,10 @@ class RodModel:
     """One drill-string model instance: compiled core, state and output buffer.
 
     Most users call :func:`simulate`. The model object is for verification and
-    experiments: it exposes the state arrays (positions ``x`` (n+1, 3), velocities ``v``
-    (n+1, 3), quaternions ``q`` (n, 4) and spatial angular velocities ``w`` (n, 3)).
+    experiments: it exposes the state arrays: node positions ``x`` (n+1, 3) and velocities
+    ``v`` (n+1, 3); unit quaternions ``q`` (n+1, 4) and spatial angular velocities ``w``
+    (n+1, 3) of the rotating links (0: top drive, e+1: element e, which carries the bit
+    for e = n-1).
 
     Parameters
     ----------
@@ -164,7 +166,7 @@ class RodModel:
     def get_state(self) -> dict[str, NDArray[np.float64]]:
         n = self.params.string.n_elements
         x, v = np.zeros((n + 1, 3)), np.zeros((n + 1, 3))
-        q, w = np.zeros((n, 4)), np.zeros((n, 3))
+        q, w = np.zeros((n + 1, 4)), np.zeros((n + 1, 3))
         self._rod.get_state(x, v, q, w)
         return {"x": x, "v": v, "q": q, "w": w}
 

@@ -387,8 +387,8 @@ class NumericsParams:
     atol_rotation: float = 1e-4
     dt_initial: float = 1e-3
     dt_min: float = 1e-7
-    dt_max: float = 2e-2
-    explicit_dt: float = 2.0e-5
+    dt_max: float = 1e-2
+    explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
     newton_tol: float = 1e-8
     t_end: float = 100.0
@@ -476,14 +476,18 @@ class AnalysisParams:
     Attributes
     ----------
     stick_threshold : float
-        Bit speed (rad/s), > 0: ``|omega_bit| < stick_threshold`` counts as stick.
+        Bit speed (rad/s), > 0: ``|omega_bit| < stick_threshold`` counts as stick. The default,
+        3.5 rad/s (33 rpm), is about the speed sqrt(3)*epsilon at which the Stribeck term of
+        the regularised Tucker-Wang torque peaks: below it the law rises with speed like a
+        regularised static friction (the bit creeps instead of stopping exactly), above it
+        the torque weakens with speed (slip).
     analysis_start : float
         Start of the analysis window (s), >= 0; the derived quantities are computed on
         ``[analysis_start, t_end]`` so that the start-up transient is left out. Must be smaller
         than ``numerics.t_end`` (checked by :class:`DrillStringParams`).
     """
 
-    stick_threshold: float = 1.0
+    stick_threshold: float = 3.5
     analysis_start: float = 20.0
 
     def __post_init__(self) -> None:

@@ -1,0 +1,99 @@
+"""Shared plumbing of the propagation methods."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import chaospy
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.uq._input import RestrictedLaw, restrict
+from uqdrill.uq._propagated import PropagatedDistribution
+from uqdrill.uq.qoi import (
+    ConditionalLaws,
+    PooledChannel,
+    ScalarDerived,
+    StickDurations,
+)
+
+__all__ = ["as_qoi", "bracket", "node_distribution", "prepare"]
+
+_DERIVED = ("ssi", "stick_fraction", "stick_slip", "n_stick_phases", "mean_stick_duration")
+
+
+def as_qoi(qoi: Any) -> Any:
+    """Accept a QoI object or a name: ``"stick_duration"``, a derived name, or a channel."""
+    if not isinstance(qoi, str):
+        return qoi
+    if qoi in ("stick_duration", "stick_durations"):
+        return StickDurations()
+    if qoi in _DERIVED:
+        return ScalarDerived(qoi)
+    return PooledChannel(qoi)
+
+
+def prepare(
+    db: Any, dist: chaospy.Distribution, qoi: Any, *, truncate: bool, mass_tol: float
+) -> tuple[ConditionalLaws, RestrictedLaw]:
+    """Conditional laws of ``qoi`` on the sweep and the input law restricted to it.
+
+    ``db`` may also be a :class:`ConditionalLaws` already extracted (``qoi`` is then ignored),
+    which saves the extraction when many input laws are propagated through one sweep.
+    """
+    laws = db if isinstance(db, ConditionalLaws) else as_qoi(qoi).conditional(db)
+    if laws.n < 2:
+        raise ValueError(f"the sweep has {laws.n} sample(s); at least 2 are needed")
+    if np.any(np.diff(laws.a1) <= 0.0):
+        raise ValueError("the sweep's a1 must be strictly ascending")
+    law = restrict(dist, laws.a1[0], laws.a1[-1], truncate=truncate, mass_tol=mass_tol)
+    return laws, law
+
+
+def bracket(grid: NDArray, x: NDArray) -> tuple[NDArray, NDArray]:
+    """Left index ``i`` (``grid[i] <= x <= grid[i+1]``) and fraction ``theta`` in [0, 1]."""
+    idx = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
+    theta = np.clip((x - grid[idx]) / (grid[idx + 1] - grid[idx]), 0.0, 1.0)
+    return idx, theta
+
+
+def node_distribution(
+    node_weights: NDArray,
+    atom_probs: NDArray,
+    quantiles: NDArray,
+    laws: ConditionalLaws,
+    law: RestrictedLaw,
+    *,
+    method: str,
+    bins: int | None,
+    info: dict | None = None,
+) -> PropagatedDistribution:
+    """Mix conditional laws given at quadrature nodes.
+
+    ``node_weights`` (N,), ``atom_probs`` (N, n_atoms) (clipped to [0, 1] and scaled so they
+    sum to at most 1: a surrogate may overshoot), ``quantiles`` (N, K) of the continuous part
+    at levels ``(k + 0.5) / K``.
+    """
+    atom_probs = np.clip(atom_probs, 0.0, 1.0)
+    total = atom_probs.sum(axis=1, keepdims=True)
+    atom_probs = np.where(total > 1.0, atom_probs / np.maximum(total, 1e-300), atom_probs)
+    cont = np.clip(1.0 - atom_probs.sum(axis=1), 0.0, 1.0)
+    k = quantiles.shape[1]
+    if k:
+        values = quantiles.ravel()
+        weights = np.repeat(node_weights * cont / k, k)
+    else:
+        values = weights = np.empty(0)
+    return PropagatedDistribution.from_mixture(
+        values,
+        weights,
+        laws.atom_values,
+        node_weights @ atom_probs,
+        atom_labels=dict(zip(laws.atom_values.tolist(), laws.atom_labels, strict=True)),
+        mass_outside=law.mass_outside,
+        method=method,
+        qoi=laws.name,
+        unit=laws.unit,
+        bins=bins,
+        info=info,
+    )

@@ -1,0 +1,208 @@
+"""Accuracy report: every propagation method against direct Monte Carlo (issue 4, item 5).
+
+For each input law (by default the paper's uniform, gamma and lognormal at the paper's mean and
+variance), ``n_mc`` values of ``a1`` are drawn, simulated directly, and the surrogates' output
+laws (pooled bit speed, stick duration, ...) are compared with the Monte Carlo law by
+:func:`uqdrill.uq.validate`. The result is plain data for a committed JSON file.
+
+Run on the real case (the lead's job; needs the solver and the shipped database)::
+
+    python -m uqdrill.uq._report --db data/sweep.h5 --n-mc 200 --out data/accuracy_report.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import chaospy
+import numpy as np
+
+from uqdrill.uq._base import as_qoi
+from uqdrill.uq.distributions import PAPER_MEAN, PAPER_VARIANCE, paper_distributions
+from uqdrill.uq.propagate import make_propagator
+from uqdrill.uq.validate import monte_carlo_from_results, validate
+
+__all__ = ["DEFAULT_METHODS", "TARGET_KS", "accuracy_report", "main", "write_report"]
+
+#: Methods compared by default (``gp`` is added for scalar QoIs).
+DEFAULT_METHODS = ("reweight", "interpolate", "pce", "pce_piecewise")
+#: Issue 4's target for the best method.
+TARGET_KS = 0.02
+
+
+def accuracy_report(
+    db: Any,
+    simulate_fn: Callable[[float], Any],
+    *,
+    n_mc: int = 200,
+    rng: np.random.Generator | int | None = None,
+    distributions: Mapping[str, chaospy.Distribution] | None = None,
+    qois: Sequence[Any] = ("bit_speed", "stick_duration"),
+    methods: Sequence[str] = DEFAULT_METHODS,
+    truncate: bool = True,
+    mass_tol: float = 1e-3,
+    method_options: Mapping[str, Mapping[str, Any]] | None = None,
+    command: str = "",
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Compare every method with direct Monte Carlo; return JSON-ready data.
+
+    Parameters
+    ----------
+    db : sweep reader
+        The cached sweep (``SweepDatabase`` interface).
+    simulate_fn : callable
+        ``simulate_fn(a1) -> SimulationResult``-like, for the direct Monte Carlo runs.
+    n_mc : int
+        Simulations per input law (issue 4 asks for >= 200).
+    rng : numpy Generator or seed
+        Draws of ``a1``; the same simulations serve all QoIs and methods of one law.
+    distributions : mapping, optional
+        Name -> chaospy law; default :func:`paper_distributions`.
+    qois, methods : sequences
+        QoIs (objects or names) and method names to compare.
+    truncate, mass_tol : see :func:`uqdrill.uq.propagate`.
+    method_options : mapping, optional
+        Method name -> extra settings.
+    command : str
+        The command line that made the report (recorded).
+    progress : callable, optional
+        Called with a short message after each stage.
+
+    Returns
+    -------
+    dict
+        ``{"meta": ..., "results": {law: {qoi: {method: {...report, "wall_time": s}}}},
+        "best": {law: {qoi: {"method", "ks", "meets_target"}}}}``.
+    """
+    rng = np.random.default_rng(rng)
+    distributions = dict(distributions or paper_distributions())
+    method_options = dict(method_options or {})
+    qois = [as_qoi(q) for q in qois]
+    laws_by_qoi = {q.name: q.conditional(db) for q in qois}
+    results: dict[str, Any] = {}
+    best: dict[str, Any] = {}
+    mc_time = {}
+    for law_name, dist in distributions.items():
+        a1 = np.asarray(dist.inv(rng.random(int(n_mc))), dtype=float).ravel()
+        start = time.perf_counter()
+        runs = [simulate_fn(float(a)) for a in a1]
+        mc_time[law_name] = time.perf_counter() - start
+        if progress:
+            progress(f"{law_name}: {len(runs)} direct simulations in {mc_time[law_name]:.1f} s")
+        results[law_name], best[law_name] = {}, {}
+        for qoi in qois:
+            mc = monte_carlo_from_results(a1, runs, qoi)
+            laws = laws_by_qoi[qoi.name]
+            per_method = {}
+            names = list(methods) + (["gp"] if laws.scalar and "gp" not in methods else [])
+            for method in names:
+                estimator = make_propagator(
+                    method, truncate=truncate, mass_tol=mass_tol, **method_options.get(method, {})
+                )
+                start = time.perf_counter()
+                out = estimator.fit(laws, dist, qoi).distribution_
+                wall = time.perf_counter() - start
+                entry = validate(out, mc).to_dict()
+                entry.update(wall_time=wall, mass_outside=out.mass_outside, mean=out.mean)
+                per_method[method] = entry
+            results[law_name][qoi.name] = {
+                "monte_carlo": {
+                    "n": mc.n,
+                    "mean": mc.distribution.mean,
+                    "std": mc.distribution.std,
+                    "atoms": [[v, p] for v, p in mc.distribution.atoms],
+                },
+                "methods": per_method,
+            }
+            top = min(per_method, key=lambda m: per_method[m]["ks"])
+            best[law_name][qoi.name] = {
+                "method": top,
+                "ks": per_method[top]["ks"],
+                "w1": per_method[top]["w1"],
+                "ks_noise": per_method[top]["ks_noise"],
+                "meets_target": per_method[top]["ks"] <= TARGET_KS,
+            }
+            if progress:
+                progress(f"{law_name}/{qoi.name}: best {top} KS={per_method[top]['ks']:.4f}")
+    a1_grid = np.asarray(db.a1, dtype=float)
+    meta = {
+        "command": command,
+        "n_mc": int(n_mc),
+        "sweep": {
+            "n": int(a1_grid.size),
+            "a1_min": float(a1_grid[0]),
+            "a1_max": float(a1_grid[-1]),
+        },
+        "distributions": {k: str(v) for k, v in distributions.items()},
+        "paper_moments": {"mean": PAPER_MEAN, "variance": PAPER_VARIANCE},
+        "truncate": truncate,
+        "mass_tol": mass_tol,
+        "target_ks": TARGET_KS,
+        "mc_wall_time": mc_time,
+        "python": platform.python_version(),
+        "note": (
+            "ks_noise = 0.87/sqrt(n_mc) is the median KS of the exact law against n_mc samples: "
+            "surrogate KS values below it are not resolved by the Monte Carlo reference"
+        ),
+    }
+    return {"meta": meta, "results": results, "best": best}
+
+
+def write_report(report: Mapping[str, Any], path: str | Path) -> Path:
+    """Write ``report`` as indented JSON (numpy scalars converted)."""
+
+    def default(obj: Any) -> Any:
+        if isinstance(obj, np.generic):
+            return obj.item()
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+        raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(report, indent=2, default=default, allow_nan=True) + "\n")
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line for the real case (needs ``uqdrill.sweep`` and ``uqdrill.simulation``)."""
+    parser = argparse.ArgumentParser(prog="python -m uqdrill.uq._report", description=__doc__)
+    parser.add_argument("--db", required=True, help="sweep database (HDF5)")
+    parser.add_argument("--out", required=True, help="JSON file to write")
+    parser.add_argument("--n-mc", type=int, default=200, help="direct simulations per law")
+    parser.add_argument("--seed", type=int, default=20240401, help="seed of the a1 draws")
+    parser.add_argument("--t-end", type=float, default=None, help="simulated time (s)")
+    args = parser.parse_args(argv)
+
+    from uqdrill.simulation import simulate
+    from uqdrill.sweep import SweepDatabase
+
+    db = SweepDatabase(args.db)
+    params = db.params
+
+    def simulate_fn(a1: float) -> Any:
+        return simulate(params, a1=a1, t_end=args.t_end)
+
+    report = accuracy_report(
+        db,
+        simulate_fn,
+        n_mc=args.n_mc,
+        rng=args.seed,
+        command=" ".join(["python -m uqdrill.uq._report", *sys.argv[1:]]),
+        progress=lambda msg: print(msg, file=sys.stderr),
+    )
+    write_report(report, args.out)
+    print(json.dumps(report["best"], indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

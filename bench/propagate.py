@@ -16,6 +16,7 @@ import statistics
 import time
 
 import numpy as np
+
 from uqdrill.uq import (
     PAPER_MEAN,
     PAPER_VARIANCE,

@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
 from uqdrill.params import paper_parameters, params_hash, save_toml, to_toml_string
 
 N_T, N_MON = 51, 4
@@ -116,6 +117,7 @@ def test_write_rejects_inconsistent_a1(tmp_path, params):
 
 def test_read_rejects_other_files(tmp_path):
     import h5py
+
     from uqdrill.simulation._io import read_result_h5
 
     path = tmp_path / "other.h5"

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from uqdrill.params import BitTorqueParams
 from uqdrill.simulation._tucker_wang import rate_of_penetration, tucker_wang_torque
 

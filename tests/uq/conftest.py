@@ -6,6 +6,7 @@ import functools
 
 import numpy as np
 import pytest
+
 from uqdrill.uq import (
     PAPER_MEAN,
     PAPER_VARIANCE,

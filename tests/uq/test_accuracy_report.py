@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 from conftest import sweep
+
 from uqdrill.uq import paper_distributions
 from uqdrill.uq._report import accuracy_report, write_report
 

@@ -11,6 +11,7 @@ from conftest import TOL
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
+
 from uqdrill.uq import (
     PAPER_MEAN,
     PAPER_VARIANCE,

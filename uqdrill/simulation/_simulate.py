@@ -170,7 +170,14 @@ class RodModel:
         self._rod.get_state(x, v, q, w)
         return {"x": x, "v": v, "q": q, "w": w}
 
-    def set_state(self, *, x=None, v=None, q=None, w=None) -> None:  # type: ignore[no-untyped-def]
+    def set_state(
+        self,
+        *,
+        x: NDArray[np.float64] | None = None,
+        v: NDArray[np.float64] | None = None,
+        q: NDArray[np.float64] | None = None,
+        w: NDArray[np.float64] | None = None,
+    ) -> None:
         """Replace parts of the state; accelerations are made consistent with it."""
         cur = self.get_state()
         new = {

@@ -1,0 +1,105 @@
+# Type stub of the compiled solver core (solver/src/bindings.cpp).
+import numpy as np
+from numpy.typing import NDArray
+
+STATUS_RUNNING: int
+STATUS_OK: int
+STATUS_NONFINITE: int
+STATUS_STEP_TOO_SMALL: int
+STATUS_DIVERGED: int
+
+def build_info() -> str: ...
+def scalar_channel_names() -> list[str]: ...
+
+class RodConfig:
+    n_elements: int
+    length: float
+    density: float
+    area: float
+    second_moment: float
+    youngs_modulus: float
+    shear_modulus: float
+    gravity: float
+    top_mass: float
+    top_inertia: float
+    kp: float
+    ki: float
+    omega_target: float
+    top_axial_fixed: int
+    bit_mass: float
+    bit_inertia: float
+    rock_stiffness: float
+    bit_pinned: int
+    clearance: float
+    wall_stiffness: float
+    wall_friction: float
+    friction_regularisation: float
+    r_ext: float
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+    a5: float
+    epsilon: float
+    wob: float
+    force_from_contact: int
+    damping_translational: float
+    damping_rotational: float
+    integrator: int
+    rho_inf: float
+    rtol: float
+    atol_position: float
+    atol_rotation: float
+    dt_initial: float
+    dt_min: float
+    dt_max: float
+    dt_explicit: float
+    max_newton_iterations: int
+    newton_tol: float
+    def __init__(self) -> None: ...
+
+class Rod:
+    rock_depth: float
+    @property
+    def hook_load(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def n_channels(self) -> int: ...
+    @property
+    def n_outputs_written(self) -> int: ...
+    @property
+    def failure_index(self) -> int: ...
+    @property
+    def failure_time(self) -> float: ...
+    @property
+    def max_penetration(self) -> float: ...
+    @property
+    def counters(self) -> dict[str, int]: ...
+    def __init__(self, config: RodConfig) -> None: ...
+    def init_static(self, imperfection: NDArray[np.float64], n: int) -> None: ...
+    def set_output(
+        self,
+        times: NDArray[np.float64],
+        nodes: NDArray[np.int32],
+        weights: NDArray[np.float64],
+        out: NDArray[np.float64],
+    ) -> None: ...
+    def advance(self, t_stop: float) -> int: ...
+    def get_state(
+        self,
+        x: NDArray[np.float64],
+        v: NDArray[np.float64],
+        q: NDArray[np.float64],
+        w: NDArray[np.float64],
+    ) -> None: ...
+    def set_state(
+        self,
+        x: NDArray[np.float64],
+        v: NDArray[np.float64],
+        q: NDArray[np.float64],
+        w: NDArray[np.float64],
+    ) -> None: ...
+    def channels_now(self, out: NDArray[np.float64]) -> None: ...

@@ -513,7 +513,8 @@ bool Rod::implicit_step(double h, double* err_norm) {
         d_[i] = fixed_[i] ? 0.0 : h * vel_[i] + h * h * ((0.5 - beta_) * pacc_[i] + beta_ * a);
     }
     for (int attempt = 0; attempt < 2; ++attempt) {
-        if (!jac_valid_ || jac_h_ != h) {
+        // a matrix from a step size within 10 % is still a good Newton matrix
+        if (!jac_valid_ || std::fabs(h - jac_h_) > 0.1 * jac_h_) {
             assemble_jacobian(d_.data());
             if (!factorise()) return false;
             jac_valid_ = true;
@@ -761,12 +762,14 @@ int Rod::advance(double t_stop) {
             explicit_step(c_.dt_explicit);
             ++counters_.steps;
         } else {
-            double h = std::min(h_, c_.dt_max);
+            double h = std::min({h_, c_.dt_max, h_cap_});
             double err = 0.0;
             while (true) {
                 const bool ok = implicit_step(h, &err);
                 if (ok && err <= 1.0) break;
                 ++counters_.rejected;
+                // Newton failed at this size: remember it, so growth stops short of it
+                if (!ok) h_cap_ = 0.7 * h;
                 const double fac = ok ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 3.0)) : 0.25;
                 h *= fac;
                 if (h < c_.dt_min) {
@@ -784,6 +787,7 @@ int Rod::advance(double t_stop) {
             if (fac > 1.5) hn = h * std::min(fac, 2.0);
             else if (fac < 1.0) hn = h * std::max(fac, 0.5);
             h_ = std::min(hn, c_.dt_max);
+            h_cap_ = std::min(c_.dt_max, h_cap_ * 1.01);  // and creeps back up slowly
         }
         const int st = check_state();
         if (st != STATUS_RUNNING) return st;

@@ -176,6 +176,7 @@ private:
 
     // state at t_
     double t_ = 0.0, h_ = 0.0;
+    double h_cap_ = 1e300;  // step cap after a Newton failure
     double phi_top_ = 0.0, bit_angle_ = 0.0, hook_load_ = 0.0, z_rock_ = 0.0;
     double ext_work_ = 0.0, dissipated_ = 0.0;
     std::vector<double> x_, q_, vel_, acc_, pacc_;  // acc: true acceleration, pacc: gen-alpha a

@@ -1,0 +1,15 @@
+"""Exceptions raised by the sweep database."""
+
+from __future__ import annotations
+
+
+class SweepError(RuntimeError):
+    """A sweep cannot be run or its database cannot be read as asked."""
+
+
+class ParameterMismatchError(SweepError):
+    """An existing database was written with a different parameter set."""
+
+
+class SweepLockedError(SweepError):
+    """Another process is writing the same database."""

@@ -1,0 +1,133 @@
+"""One sweep sample: run the solver at one ``a1`` and reduce its result to plain data.
+
+`evaluate` runs on the workers (a process, a thread or a Dask worker). It never raises for a failed
+simulation: it returns a `Failure` holding the error's type and message, so that nothing but
+numpy arrays, numbers and strings crosses process boundaries and the writer decides what to store.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: ``simulate(params, a1) -> result``; the result has the fields of
+#: `uqdrill.simulation.SimulationResult`. Must be picklable (a module-level function or an
+#: instance of a module-level class) for the process and Dask executors.
+SimulateFn = Callable[[Any, float], Any]
+
+
+@dataclass(frozen=True, eq=False)
+class Sample:
+    """A successful simulation, reduced to arrays (one row of the database)."""
+
+    a1: float
+    t: np.ndarray
+    channels: Mapping[str, np.ndarray]
+    monitor_depths: np.ndarray
+    status: int
+    message: str
+    n_steps: int
+    n_rejected: int
+    n_newton: int
+    n_jacobian: int
+    wall_time: float
+    max_penetration: float
+    stick_starts: np.ndarray
+    stick_durations: np.ndarray
+    stick_censored: np.ndarray
+    stick_fraction: float
+    ssi: float
+    stick_slip: bool
+    stick_threshold: float
+    window: tuple[float, float]
+    finished_at: float = field(default_factory=time.time)
+
+    @property
+    def mean_stick_duration(self) -> float:
+        """Mean stick-phase duration in s, censored phases included; NaN without phases."""
+        if self.stick_durations.size == 0:
+            return float("nan")
+        return float(np.mean(self.stick_durations))
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A simulation that raised (or returned a non-zero status, or non-finite output)."""
+
+    a1: float
+    error_type: str
+    message: str
+    wall_time: float
+    finished_at: float = field(default_factory=time.time)
+
+
+def solver_simulate(params: Any, a1: float) -> Any:
+    """The default ``simulate``: the project's solver, ``uqdrill.simulation.simulate``."""
+    from uqdrill.simulation import simulate
+
+    return simulate(params, a1=a1)
+
+
+def evaluate(simulate: SimulateFn, params: Any, a1: float) -> Sample | Failure:
+    """Run ``simulate(params, a1)`` and return a `Sample`, or a `Failure` if it did not succeed."""
+    start = time.perf_counter()
+    try:
+        result = simulate(params, a1)
+        return to_sample(result, a1)
+    except Exception as exc:  # every failure is recorded, never raised here
+        return Failure(
+            a1=float(a1),
+            error_type=type(exc).__name__,
+            message=str(exc) or repr(exc),
+            wall_time=time.perf_counter() - start,
+        )
+
+
+class InvalidResultError(RuntimeError):
+    """The solver returned something that must not be stored as data."""
+
+
+def to_sample(result: Any, a1: float) -> Sample:
+    """Reduce a result-like object to a `Sample`, checking it is storable."""
+    status = int(result.status)
+    if status != 0:
+        raise InvalidResultError(f"solver returned status {status}: {result.message}")
+    t = np.asarray(result.t, dtype=np.float64)
+    channels = {
+        name: np.asarray(values, dtype=np.float64) for name, values in result.channels.items()
+    }
+    for name, values in channels.items():
+        if values.shape[:1] != t.shape:
+            raise InvalidResultError(
+                f"channel {name!r} has shape {values.shape}, expected ({t.size}, ...)"
+            )
+        if not np.all(np.isfinite(values)):
+            raise InvalidResultError(f"channel {name!r} holds non-finite values")
+    stick = result.stick
+    window = tuple(float(w) for w in stick.window)
+    return Sample(
+        a1=float(a1),
+        t=t,
+        channels=channels,
+        monitor_depths=np.asarray(result.monitor_depths, dtype=np.float64),
+        status=status,
+        message=str(result.message),
+        n_steps=int(result.n_steps),
+        n_rejected=int(result.n_rejected),
+        n_newton=int(result.n_newton),
+        n_jacobian=int(result.n_jacobian),
+        wall_time=float(result.wall_time),
+        max_penetration=float(result.max_penetration),
+        stick_starts=np.asarray(stick.starts, dtype=np.float64).reshape(-1),
+        stick_durations=np.asarray(stick.durations, dtype=np.float64).reshape(-1),
+        stick_censored=np.asarray(stick.censored, dtype=bool).reshape(-1),
+        stick_fraction=float(stick.fraction),
+        ssi=float(stick.ssi),
+        stick_slip=bool(stick.stick_slip),
+        stick_threshold=float(stick.threshold),
+        window=(window[0], window[1]),
+    )

@@ -7,7 +7,7 @@ laws (pooled bit speed, stick duration, ...) are compared with the Monte Carlo l
 
 Run on the real case (the lead's job; needs the solver and the shipped database)::
 
-    python -m uqdrill.uq._report --db data/sweep.h5 --n-mc 200 --out data/accuracy_report.json
+    python -m uqdrill.uq._report --db data/paper_sweep.h5 --n-mc 200 --out data/accuracy_report.json
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import platform
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +52,8 @@ def accuracy_report(
     method_options: Mapping[str, Mapping[str, Any]] | None = None,
     command: str = "",
     progress: Callable[[str], None] | None = None,
+    design: str = "stratified",
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Compare every method with direct Monte Carlo; return JSON-ready data.
 
@@ -75,6 +78,14 @@ def accuracy_report(
         The command line that made the report (recorded).
     progress : callable, optional
         Called with a short message after each stage.
+    design : {"stratified", "random"}
+        How the ``a1`` of the direct simulations are drawn. ``"random"``: plain Monte Carlo,
+        ``u_i`` iid uniform. ``"stratified"`` (default): one uniform draw in each of ``n_mc``
+        equal-probability strata, ``u_i = (i + U_i) / n_mc``, mapped by the inverse CDF: still
+        an unbiased sample of the law, with a CDF error of order ``1/n_mc`` instead of
+        ``1/sqrt(n_mc)``, so KS values near the 0.02 target are resolved with 200 runs.
+    workers : int
+        Threads running the direct simulations (the solver releases the GIL).
 
     Returns
     -------
@@ -90,10 +101,19 @@ def accuracy_report(
     results: dict[str, Any] = {}
     best: dict[str, Any] = {}
     mc_time = {}
+    if design not in ("stratified", "random"):
+        raise ValueError(f"design={design!r} must be 'stratified' or 'random'")
     for law_name, dist in distributions.items():
-        a1 = np.asarray(dist.inv(rng.random(int(n_mc))), dtype=float).ravel()
+        u = rng.random(int(n_mc))
+        if design == "stratified":
+            u = (np.arange(int(n_mc)) + u) / int(n_mc)
+        a1 = np.asarray(dist.inv(u), dtype=float).ravel()
         start = time.perf_counter()
-        runs = [simulate_fn(float(a)) for a in a1]
+        if workers > 1:
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                runs = list(pool.map(simulate_fn, (float(a) for a in a1)))
+        else:
+            runs = [simulate_fn(float(a)) for a in a1]
         mc_time[law_name] = time.perf_counter() - start
         if progress:
             progress(f"{law_name}: {len(runs)} direct simulations in {mc_time[law_name]:.1f} s")
@@ -136,6 +156,7 @@ def accuracy_report(
     meta = {
         "command": command,
         "n_mc": int(n_mc),
+        "design": design,
         "sweep": {
             "n": int(a1_grid.size),
             "a1_min": float(a1_grid[0]),
@@ -149,8 +170,9 @@ def accuracy_report(
         "mc_wall_time": mc_time,
         "python": platform.python_version(),
         "note": (
-            "ks_noise = 0.87/sqrt(n_mc) is the median KS of the exact law against n_mc samples: "
-            "surrogate KS values below it are not resolved by the Monte Carlo reference"
+            "ks_noise = 0.87/sqrt(n_mc) is the median KS of the exact law against n_mc plain "
+            "Monte Carlo samples; with the stratified design the reference is far more accurate "
+            "than that (its CDF error is of order 1/n_mc)"
         ),
     }
     return {"meta": meta, "results": results, "best": best}
@@ -180,6 +202,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--n-mc", type=int, default=200, help="direct simulations per law")
     parser.add_argument("--seed", type=int, default=20240401, help="seed of the a1 draws")
     parser.add_argument("--t-end", type=float, default=None, help="simulated time (s)")
+    parser.add_argument("--design", choices=("stratified", "random"), default="stratified")
+    parser.add_argument("--workers", type=int, default=2, help="threads for the simulations")
     args = parser.parse_args(argv)
 
     from uqdrill.simulation import simulate
@@ -198,6 +222,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         rng=args.seed,
         command=" ".join(["python -m uqdrill.uq._report", *sys.argv[1:]]),
         progress=lambda msg: print(msg, file=sys.stderr),
+        design=args.design,
+        workers=args.workers,
     )
     write_report(report, args.out)
     print(json.dumps(report["best"], indent=2))

@@ -40,8 +40,9 @@ def sweeps(tmp_path_factory):
     out = {}
     for n in (13, 49):
         path = tmp_path_factory.mktemp("sweep") / f"s{n}.h5"
-        run_sweep(PARAMS, np.linspace(0.0, 0.012, n), path, executor="thread", workers=2,
-                  progress=False)
+        run_sweep(
+            PARAMS, np.linspace(0.0, 0.012, n), path, executor="thread", workers=2, progress=False
+        )
         out[n] = SweepDatabase(path)
     return out
 

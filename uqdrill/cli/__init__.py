@@ -21,13 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"uqdrill {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in _SUBCOMMANDS:
-        try:
-            module = importlib.import_module(f"uqdrill.cli._{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"uqdrill.cli._{name}":
-                raise
-            continue
-        module.add_parser(subparsers)
+        importlib.import_module(f"uqdrill.cli._{name}").add_parser(subparsers)
     return parser
 
 

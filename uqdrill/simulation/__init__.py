@@ -8,6 +8,7 @@ from uqdrill.simulation._derived import (
 )
 from uqdrill.simulation._result import CHANNELS, SimulationError, SimulationResult
 from uqdrill.simulation._simulate import RodModel, build_info, imperfection, simulate
+from uqdrill.simulation._tucker_wang import rate_of_penetration, tucker_wang_torque
 
 __all__ = [
     "CHANNELS",
@@ -18,7 +19,9 @@ __all__ = [
     "analyse_bit_speed",
     "build_info",
     "imperfection",
+    "rate_of_penetration",
     "simulate",
     "stick_phases",
     "stick_slip_severity",
+    "tucker_wang_torque",
 ]

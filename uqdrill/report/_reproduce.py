@@ -1,0 +1,247 @@
+"""`reproduce`: run every study from the cached sweep and write one self-contained report."""
+
+from __future__ import annotations
+
+import os
+import runpy
+import shlex
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uqdrill.report._io import jsonable, open_database, write_json
+from uqdrill.report._paths import default_database_path, studies_dir
+from uqdrill.report._statements import check_statements
+from uqdrill.report._writer import write_markdown
+
+__all__ = [
+    "PAPER_SWEEP_GRID",
+    "STUDIES",
+    "ReproduceSummary",
+    "load_study",
+    "reproduce",
+    "summary_table",
+]
+
+#: Study scripts in ``studies/``, in report order.
+STUDIES = (
+    "friction_curves",
+    "time_histories",
+    "distribution_type",
+    "lognormal_variance",
+    "stick_duration",
+    "trajectories",
+    "surrogate_accuracy",
+)
+#: The shipped sweep: ``uqdrill sweep --a1 0:0.02:201 --refine`` (``data/README.md``).
+PAPER_SWEEP_GRID = (0.0, 0.02, 201)
+_SMALL_SWEEP_GRID = (0.0, 0.02, 21)
+
+TABLE_COLUMNS = (
+    ("law", "input law of a1"),
+    ("p_stick_slip", "P(stick-slip)"),
+    ("modes_rpm", "PDF modes (rpm)"),
+    ("mean_stick_duration_s", "mean stick duration (s)"),
+    ("p_no_stick", "P(no stick phase)"),
+    ("mass_outside", "mass outside sweep"),
+)
+
+
+@dataclass
+class ReproduceSummary:
+    """What :func:`reproduce` made.
+
+    Attributes
+    ----------
+    out_dir : Path
+        The output folder (report, figures and each study's numbers).
+    report_path : Path
+        ``report.md`` (self-contained with the PNGs next to it).
+    database : str
+        The sweep the studies read.
+    results : dict
+        Study name -> the dict its ``main`` returned.
+    table : list of dict
+        One row per input law (see :data:`TABLE_COLUMNS`).
+    statements : list of dict
+        The paper's statements checked with numbers (``id``, ``statement``, ``verdict``,
+        ``evidence``, ``disagreement``).
+    wall_times : dict
+        Study name -> seconds.
+    """
+
+    out_dir: Path
+    report_path: Path
+    database: str
+    results: dict[str, dict[str, Any]]
+    table: list[dict[str, Any]]
+    statements: list[dict[str, Any]]
+    wall_times: dict[str, float] = field(default_factory=dict)
+
+    def format_table(self) -> str:
+        """The summary table as aligned plain text."""
+        header = [title for _, title in TABLE_COLUMNS]
+        body = [[format_cell(key, row[key]) for key, _ in TABLE_COLUMNS] for row in self.table]
+        widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
+        lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
+        lines.append("  ".join("-" * w for w in widths))
+        lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in body]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        verdicts = "\n".join(f"  [{s['verdict']}] {s['statement']}" for s in self.statements)
+        return (
+            f"{self.format_table()}\n\npaper statements:\n{verdicts}\n\nreport: {self.report_path}"
+        )
+
+
+def format_cell(key: str, value: Any) -> str:
+    """Text of one summary-table cell."""
+    if value is None:
+        return "—"
+    if key == "modes_rpm":
+        return (
+            ", ".join(
+                f"{m['value']:.0f}" + (f" (atom {m['height']:.2f})" if m["kind"] == "atom" else "")
+                for m in value
+            )
+            or "—"
+        )
+    if key == "mass_outside":
+        return f"{value:.2e}"
+    if isinstance(value, float):
+        return f"{value:.3f}" if key.startswith("p_") else f"{value:.2f}"
+    return str(value)
+
+
+def load_study(name: str, directory: str | os.PathLike[str] | None = None) -> Callable[..., dict]:
+    """The ``main`` function of ``studies/<name>.py`` (loaded by file path with ``runpy``)."""
+    folder = Path(directory) if directory is not None else studies_dir()
+    path = folder / f"{name}.py"
+    if not path.exists():
+        raise FileNotFoundError(f"no study script {path}")
+    namespace = runpy.run_path(str(path), run_name=f"uqdrill_study_{name}")
+    return namespace["main"]
+
+
+def summary_table(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One row per input law: the paper's three laws, then the lognormal variances."""
+    rows = []
+    for name, s in results["distribution_type"]["laws"].items():
+        rows.append({"law": f"{name} (paper mean, variance)", **s})
+    for factor, s in results["lognormal_variance"]["laws"].items():
+        if float(factor) != 1.0:
+            rows.append({"law": f"lognormal, {factor} × variance", **s})
+    return [{key: row.get(key) for key, _ in TABLE_COLUMNS} for row in rows]
+
+
+def _recompute(db_path: Path, small: bool, progress: bool) -> None:
+    from uqdrill.params import paper_parameters
+    from uqdrill.sweep import refine_sweep, run_sweep
+
+    start, stop, n = _SMALL_SWEEP_GRID if small else PAPER_SWEEP_GRID
+    params = paper_parameters()
+    words = ["uqdrill", "sweep", "--a1", f"{start:g}:{stop:g}:{n}", "--out", str(db_path)]
+    if not small:
+        words += ["--refine", "--a1-tol", repr(1e-6), "--max-refine", "64", "--float32"]
+    command = shlex.join(words)
+    db_path.parent.mkdir(parents=True, exist_ok=True)
+    run_sweep(
+        params,
+        np.linspace(start, stop, n),
+        db_path,
+        progress=progress,
+        command=command,
+        dtype="float64" if small else "float32",
+    )
+    if not small:
+        refine_sweep(
+            params, db_path, a1_tol=1e-6, max_new_points=64, progress=progress, command=command
+        )
+
+
+def reproduce(
+    out_dir: str | os.PathLike[str],
+    db_path: Any = None,
+    *,
+    recompute: bool = False,
+    small: bool = False,
+    accuracy_report: str | os.PathLike[str] | None = None,
+    studies: str | os.PathLike[str] | None = None,
+    progress: bool = False,
+) -> ReproduceSummary:
+    """Run every study from the cached sweep and write ``report.md`` with its figures.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder; each study writes into ``out_dir/<study>/``, the report and a copy of
+        every figure into ``out_dir``.
+    db_path : path or sweep reader, optional
+        The sweep database (default: the shipped ``data/paper_sweep.h5``), or any object with
+        the ``SweepDatabase`` reader interface (e.g. :class:`uqdrill.uq.SyntheticSweep`).
+    recompute : bool
+        Run the sweep first (the shipped database's command, ``uqdrill sweep --a1 0:0.02:201
+        --refine``; resumable: samples already in the file are kept). With ``small``, a coarse
+        21-point grid into ``out_dir/sweep_small.h5`` unless ``db_path`` is given.
+    small : bool
+        Quick settings in every study (for tests).
+    accuracy_report : path, optional
+        The surrogate-accuracy JSON (default ``data/accuracy_report.json``).
+    studies : path, optional
+        The folder of the study scripts (default: the repository's ``studies/``).
+    progress : bool
+        Show a progress bar over the studies.
+
+    Returns
+    -------
+    ReproduceSummary
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    mains = {name: load_study(name, studies) for name in STUDIES}
+    if recompute:
+        if db_path is not None and not isinstance(db_path, (str, os.PathLike)):
+            raise TypeError("recompute=True needs a database path, not a reader object")
+        if db_path is None:
+            db_path = out / "sweep_small.h5" if small else default_database_path()
+        _recompute(Path(db_path), small, progress)
+    db = open_database(db_path)
+    database = str(getattr(db, "path", None) or type(db).__name__)
+    results: dict[str, dict[str, Any]] = {}
+    wall: dict[str, float] = {}
+    names: Any = STUDIES
+    if progress:
+        from tqdm import tqdm
+
+        names = tqdm(STUDIES, desc="studies", unit="study")
+    for name in names:
+        if progress:
+            names.set_postfix_str(name)
+        kwargs: dict[str, Any] = {"small": small}
+        if name == "surrogate_accuracy" and accuracy_report is not None:
+            kwargs["report_path"] = accuracy_report
+        t0 = time.perf_counter()
+        results[name] = mains[name](out / name, db, **kwargs)
+        wall[name] = time.perf_counter() - t0
+    table = summary_table(results)
+    statements = check_statements(results)
+    report_path = write_markdown(
+        out, db, database, results, table, statements, wall, TABLE_COLUMNS, format_cell
+    )
+    summary = ReproduceSummary(out, report_path, database, results, table, statements, wall)
+    write_json(
+        {
+            "database": database,
+            "table": table,
+            "statements": statements,
+            "wall_times": wall,
+            "results": jsonable(results),
+        },
+        out / "summary.json",
+    )
+    return summary

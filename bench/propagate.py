@@ -1,10 +1,12 @@
 """Benchmark: wall time of ``uqdrill.uq.propagate`` per method and QoI (JSON on stdout).
 
-A synthetic 250-point sweep with 1001 time steps (t = 0:0.1:100 s) stands in for the shipped
-database; each (method, QoI) pair is timed ``--repeat`` times (QoI extraction included) and
-the median is reported. Target: <= 1 s each (issue 4).
+By default the shipped database ``data/paper_sweep.h5`` is used (opened once, as a user
+would; the time counts the QoI extraction from the loaded arrays and the fit); ``--synthetic``
+uses a synthetic sweep of ``--points`` points with 1001 time steps instead. Each
+(method, QoI) pair is timed ``--repeat`` times and the median is reported. Target: <= 1 s
+each (issue 4).
 
-    python bench/propagate.py [--points 250] [--repeat 5]
+    python bench/propagate.py [--db data/paper_sweep.h5 | --synthetic] [--repeat 5]
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import time
 
 import numpy as np
 
+from uqdrill.sweep import SweepDatabase
 from uqdrill.uq import (
     PAPER_MEAN,
     PAPER_VARIANCE,
@@ -31,12 +34,19 @@ METHODS = ("reweight", "interpolate", "pce", "pce_piecewise", "gp")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--points", type=int, default=250)
+    parser.add_argument("--db", default="data/paper_sweep.h5")
+    parser.add_argument("--synthetic", action="store_true", help="use a synthetic sweep")
+    parser.add_argument("--points", type=int, default=250, help="synthetic sweep size")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     dist = lognormal_from_moments(PAPER_MEAN, PAPER_VARIANCE)
-    db = SyntheticSweep(np.linspace(1.0e-3, 9.0e-3, args.points))
-    db.channel("bit_speed")  # "load" the stored channel once, as a database reader would
+    if args.synthetic:
+        db = SyntheticSweep(np.linspace(1.0e-3, 9.0e-3, args.points))
+        source = f"synthetic, {args.points} points"
+    else:
+        db = SweepDatabase(args.db)
+        source = args.db
+    db.channel("bit_speed")  # load the stored channel once, as a user's session would
     results = {}
     for qoi in QOIS:
         for method in METHODS:
@@ -57,7 +67,8 @@ def main() -> None:
         json.dumps(
             {
                 "benchmark": "propagate",
-                "sweep_points": args.points,
+                "database": source,
+                "sweep_points": int(np.asarray(db.a1).size),
                 "time_steps": int(db.t.size),
                 "repeat": args.repeat,
                 "python": platform.python_version(),

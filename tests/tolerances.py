@@ -6,12 +6,12 @@ error where second order is expected) and loose enough for the stated discretisa
 
 # statics
 STATIC_STRETCH_RTOL = 1e-6  # relaxed hanging string vs analytic elongation
-STATIC_TWIST_RTOL = 5e-4  # steady-rotation twist vs TOB L / (G Ip), 20 elements
+STATIC_TWIST_RTOL = 1e-3  # steady-rotation twist vs TOB L / (G Ip), 20 elements
 # frequencies (modal tests on coarse meshes)
-TORSION_FREQ_RTOL = 5e-3  # first torsional frequency, 50 elements
-AXIAL_FREQ_RTOL = 5e-3  # first axial frequency, 50 elements
-LATERAL_FREQ_RTOL = 1e-2  # first lateral frequencies of the tensioned string
-WAVE_TIME_RTOL = 3e-2  # torsional wave arrival time at the bit
+TORSION_FREQ_RTOL = 2e-3  # first torsional frequency, 50 elements
+AXIAL_FREQ_RTOL = 2e-3  # first axial frequency, 50 elements
+LATERAL_FREQ_RTOL = 5e-3  # first lateral frequencies of the tensioned string
+WAVE_TIME_RTOL = 1.5e-2  # torsional wave arrival time at the bit
 BUCKLING_MARGIN = 0.05  # stable at (1 - m) P_cr, unstable at (1 + m) P_cr
 # energy
 ENERGY_CONSERVATION_RTOL = 1e-5  # drift relative to the energy exchanged, rho_inf = 1

@@ -26,6 +26,7 @@ import chaospy
 import numpy as np
 
 from uqdrill.uq._base import as_qoi
+from uqdrill.uq._threshold import detect_thresholds
 from uqdrill.uq.distributions import PAPER_MEAN, PAPER_VARIANCE, paper_distributions
 from uqdrill.uq.propagate import make_propagator
 from uqdrill.uq.validate import monte_carlo_from_results, validate
@@ -95,7 +96,11 @@ def accuracy_report(
     """
     rng = np.random.default_rng(rng)
     distributions = dict(distributions or paper_distributions())
-    method_options = dict(method_options or {})
+    method_options = {k: dict(v) for k, v in (method_options or {}).items()}
+    # the piecewise expansion splits where the sweep's stick-slip flag changes; the flags live
+    # in the database, not in the per-QoI conditional laws the methods are fitted on
+    thresholds = detect_thresholds(db)
+    method_options.setdefault("pce_piecewise", {}).setdefault("thresholds", thresholds)
     qois = [as_qoi(q) for q in qois]
     laws_by_qoi = {q.name: q.conditional(db) for q in qois}
     results: dict[str, Any] = {}
@@ -166,6 +171,7 @@ def accuracy_report(
         "paper_moments": {"mean": PAPER_MEAN, "variance": PAPER_VARIANCE},
         "truncate": truncate,
         "mass_tol": mass_tol,
+        "piecewise_thresholds": [float(x) for x in thresholds],
         "target_ks": TARGET_KS,
         "mc_wall_time": mc_time,
         "python": platform.python_version(),

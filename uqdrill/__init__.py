@@ -3,7 +3,8 @@
 The data flows ``parameters -> solver -> sweep database -> surrogate -> propagated
 distributions -> figures/reports``; each stage is a subpackage (``uqdrill.params``,
 ``uqdrill.simulation``, ``uqdrill.sweep``, ``uqdrill.uq``, ``uqdrill.report``) and its main
-entry points are re-exported here.
+entry points are re-exported here. They are imported on first use, so that a sweep worker
+or ``uqdrill --help`` does not pay for loading the UQ stack (chaospy, scikit-learn).
 
 Examples
 --------
@@ -13,11 +14,48 @@ Examples
 0.003429
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from uqdrill._version import __version__
-from uqdrill.params import DrillStringParams, load_toml, paper_parameters, save_toml
-from uqdrill.simulation import SimulationError, SimulationResult, simulate
-from uqdrill.sweep import SweepDatabase, refine_sweep, run_sweep
-from uqdrill.uq import PropagatedDistribution, propagate, validate
+
+_EXPORTS = {
+    "DrillStringParams": "uqdrill.params",
+    "load_toml": "uqdrill.params",
+    "paper_parameters": "uqdrill.params",
+    "save_toml": "uqdrill.params",
+    "SimulationError": "uqdrill.simulation",
+    "SimulationResult": "uqdrill.simulation",
+    "simulate": "uqdrill.simulation",
+    "SweepDatabase": "uqdrill.sweep",
+    "refine_sweep": "uqdrill.sweep",
+    "run_sweep": "uqdrill.sweep",
+    "PropagatedDistribution": "uqdrill.uq",
+    "propagate": "uqdrill.uq",
+    "validate": "uqdrill.uq",
+}
+
+if TYPE_CHECKING:
+    from uqdrill.params import DrillStringParams, load_toml, paper_parameters, save_toml
+    from uqdrill.simulation import SimulationError, SimulationResult, simulate
+    from uqdrill.sweep import SweepDatabase, refine_sweep, run_sweep
+    from uqdrill.uq import PropagatedDistribution, propagate, validate
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'uqdrill' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "DrillStringParams",

@@ -7,11 +7,12 @@ import json
 from typing import Any
 
 _QOIS = ("bit_speed", "stick_duration", "ssi", "stick_fraction", "stick_slip")
+#: The propagation methods (the keys of ``uqdrill.uq.propagate.METHODS``), spelled out here so
+#: that building the command line does not import the UQ stack; a test keeps them in sync.
+METHODS = ("reweight", "interpolate", "pce", "pce_piecewise", "gp")
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
-    from uqdrill.uq.propagate import METHODS
-
     parser = subparsers.add_parser(
         "propagate",
         help="propagate an input law of a1 through a cached sweep (no new simulations)",

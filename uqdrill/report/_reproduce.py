@@ -35,6 +35,7 @@ STUDIES = (
     "lognormal_variance",
     "stick_duration",
     "trajectories",
+    "model_sensitivity",
     "surrogate_accuracy",
 )
 #: The shipped sweep: ``uqdrill sweep --a1 0:0.02:201 --refine`` (``data/README.md``).

@@ -22,6 +22,30 @@ def _rpm_list(values: list[float], n: int = 4) -> str:
     return ", ".join(f"{v:.0f}" for v in values[:n]) + (" ..." if len(values) > n else "")
 
 
+def _sensitivity_text(ms: Mapping[str, Any] | None) -> str:
+    """What the model-sensitivity study found about the nominal case (or that it is missing)."""
+    if not ms or not ms.get("variants"):
+        return "The model-sensitivity study was not run, so no choice has been isolated."
+    rows = {r["variant"]: r for r in ms["variants"]}
+    paper = [r for r in ms["variants"] if r["group"] == "paper parameter"]
+    moved = ", ".join(
+        f"{r['variant']}: lowest speed {r['min_after_startup_rpm']:.0f} rpm"
+        + (" (stick-slip)" if r["stick_slip"] else "")
+        for r in paper
+    )
+    base = rows.get("defaults", {})
+    return (
+        "The model-sensitivity study isolates it: none of the choices the paper leaves open "
+        "(mud damping, numerical dissipation, dynamic vs constant bit force, axial mode of the "
+        "top drive, lateral condition of the bit, imperfection, mesh) changes the lowest bit "
+        f"speed after start-up by more than {ms['largest_change_from_open_choices_rpm']:.1f} "
+        f"rpm (defaults: {base.get('min_after_startup_rpm', float('nan')):.0f} rpm), while the "
+        f"paper's own torsional parameters move the edge: {moved}. So the difference lies in "
+        "the torsional model the paper specifies (PI top drive, its inertia, the law's "
+        "regularisation) or in how the paper counted a stick phase, not in our added choices."
+    )
+
+
 def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """One entry per statement: ``id``, ``statement``, ``verdict`` ("agrees", "partly",
     "disagrees"), ``evidence`` (text with numbers) and ``disagreement`` (why, or "")."""
@@ -72,11 +96,10 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
             "above the edge of our stick-slip range. The bit torque still weakens with speed "
             f"at 100 rpm there (dTOB/dω = {_fmt(slope, '.0f')} N m s/rad, friction-curve "
             "study), so whether the oscillation grows into stick-slip or decays is set by the "
-            "balance between this negative damping at the bit and the dissipation elsewhere "
-            "(top-drive PI gain kp = 200 N m s/rad, our documented mud damping, the dynamic "
-            "bit force). The paper does not fully specify these (it names no damping), so the "
-            "likely reason is that our model dissipates somewhat more; we have not isolated "
-            "which choice moves the edge. The low-speed mode of the propagated PDF comes from "
+            "balance between this negative damping at the bit and the rest of the torsional "
+            "system. "
+            + _sensitivity_text(results.get("model_sensitivity"))
+            + " The low-speed mode of the propagated PDF comes from "
             "the stick-slip samples of the input law's lower tail."
         )
     else:

@@ -36,6 +36,9 @@ FIGURE_CAPTIONS = {
     "stick_duration.png": "Stick-phase duration: PDF of the continuous part, CDF with the jump "
     "at 0 s, and the probability of no stick phase at all as separate bars, against the "
     "variance (paper Figs 9–10).",
+    "model_sensitivity.png": "The nominal case simulated with each modelling choice the paper "
+    "leaves open changed, and with the paper's torsional parameters changed: bit speed over "
+    "time and its lowest value after start-up against the stick threshold.",
     "trajectories.png": "Lateral trajectories of the drill-string axis at the monitor depths "
     "inside the wall-clearance circle, for a stick-slip and a steady case.",
     "surrogate_accuracy.png": "KS distance of each propagation method to direct Monte Carlo, "

@@ -5,9 +5,11 @@ variance), ``n_mc`` values of ``a1`` are drawn, simulated directly, and the surr
 laws (pooled bit speed, stick duration, ...) are compared with the Monte Carlo law by
 :func:`uqdrill.uq.validate`. The result is plain data for a committed JSON file.
 
-Run on the real case (the lead's job; needs the solver and the shipped database)::
+Run on the real case (needs the solver and the shipped database; the committed
+``data/accuracy_report.json`` was made with this command)::
 
-    python -m uqdrill.uq._report --db data/paper_sweep.h5 --n-mc 200 --out data/accuracy_report.json
+    python -m uqdrill.uq._report --db data/paper_sweep.h5 --n-mc 200 --workers 2 \
+        --out data/accuracy_report.json
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 Reads ``data/accuracy_report.json`` (written by ``python -m uqdrill.uq._report``; see that
 module) and plots the KS distance of every propagation method for each input law and QoI,
-against the Monte Carlo noise level and the target. Writes ``surrogate_accuracy.png``,
-``surrogate_accuracy.csv`` and ``surrogate_accuracy.json``; when the report is missing, the JSON
+against the noise level of plain Monte Carlo with as many runs (the committed report uses
+stratified draws, whose reference is much more accurate than that) and the target. Writes
+``surrogate_accuracy.png``, ``.csv`` and ``.json``; when the report is missing, the JSON
 says so (``"available": false``) and no figure is made.
 """
 
@@ -64,7 +65,7 @@ def main(
         ax.bar(range(len(methods)), ks, color=[f"C{i}" for i in range(len(methods))])
         noise = next((entry[m].get("ks_noise") for m in entry if "ks_noise" in entry[m]), None)
         if noise is not None:
-            ax.axhline(noise, color="k", ls=":", lw=0.8, label="Monte Carlo noise")
+            ax.axhline(noise, color="k", ls=":", lw=0.8, label="plain MC noise, 0.87/sqrt(n)")
         ax.axhline(target, color="C3", ls="--", lw=0.8, label=f"target {target:g}")
         ax.set_xticks(range(len(methods)), methods, rotation=45, ha="right", fontsize=7)
         ax.set_yscale("log")

@@ -17,6 +17,7 @@ BUCKLING_MARGIN = 0.05  # stable at (1 - m) P_cr, unstable at (1 + m) P_cr
 ENERGY_CONSERVATION_RTOL = 1e-5  # drift relative to the energy exchanged, rho_inf = 1
 ENERGY_BALANCE_RTOL = 2e-3  # with forcing and damping, relative to the external work
 QUATERNION_NORM_ATOL = 1e-12
+DIRECTOR_ALIGNMENT_RAD = 1e-6  # d3 vs element tangent (shear strain is ~1e-8 here)
 # convergence orders
 DT_ORDER_MIN = 1.7  # generalized-alpha is second order
 MESH_ORDER_MIN = 1.7  # first torsional frequency converges at second order in the mesh

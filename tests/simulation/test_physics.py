@@ -307,11 +307,23 @@ def test_energy_balance_with_forcing_and_damping():
     assert np.ptp(balance) < tol.ENERGY_BALANCE_RTOL * work
 
 
-def test_quaternions_stay_unit():
-    model = RodModel(_params(n=20, t_end=5.0))
+def test_quaternions_stay_unit_and_directors_follow_the_centre_line():
+    """After 20 s of stick-slip spinning (up to ~20 rad/s) the element frames are still unit
+    quaternions and each element's d3 director is aligned with its tangent up to the tiny
+    shear strain (|n|/GA): a wrong rotation update (body vs spatial increments, a missing
+    gyroscopic term) would tear them apart."""
+    model = RodModel(_params(n=20, t_end=20.0, bit_torque={"a1": 0.0}))
     model.run()
-    q = model.get_state()["q"]
+    st = model.get_state()
+    q = st["q"]
     assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1.0)) < tol.QUATERNION_NORM_ATOL
+    assert np.max(np.abs(st["w"][:, 2])) > 10.0  # it did spin
+    w, a, b, c = q[1:].T  # the elements (link 0 is the top drive)
+    d3 = np.stack([2 * (a * c + w * b), 2 * (b * c - w * a), 1 - 2 * (a * a + b * b)], axis=1)
+    tangent = np.diff(st["x"], axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    misalignment = np.arccos(np.clip(np.sum(d3 * tangent, axis=1), -1.0, 1.0))
+    assert np.max(misalignment) < tol.DIRECTOR_ALIGNMENT_RAD
 
 
 def _fixed_step_bit_speed(dt, t_end=6.0):

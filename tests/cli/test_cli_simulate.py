@@ -224,4 +224,3 @@ def test_cli_with_solver(tmp_path, capsys):
     assert back["status"] == 0
     assert back["params"] == p
     assert (tmp_path / "f.png").exists()
-

@@ -98,11 +98,11 @@ def accuracy_report(
     """
     rng = np.random.default_rng(rng)
     distributions = dict(distributions or paper_distributions())
-    method_options = {k: dict(v) for k, v in (method_options or {}).items()}
+    options: dict[str, dict[str, Any]] = {k: dict(v) for k, v in (method_options or {}).items()}
     # the piecewise expansion splits where the sweep's stick-slip flag changes; the flags live
     # in the database, not in the per-QoI conditional laws the methods are fitted on
     thresholds = detect_thresholds(db)
-    method_options.setdefault("pce_piecewise", {}).setdefault("thresholds", thresholds)
+    options.setdefault("pce_piecewise", {}).setdefault("thresholds", thresholds)
     qois = [as_qoi(q) for q in qois]
     laws_by_qoi = {q.name: q.conditional(db) for q in qois}
     results: dict[str, Any] = {}
@@ -132,7 +132,7 @@ def accuracy_report(
             names = list(methods) + (["gp"] if laws.scalar and "gp" not in methods else [])
             for method in names:
                 estimator = make_propagator(
-                    method, truncate=truncate, mass_tol=mass_tol, **method_options.get(method, {})
+                    method, truncate=truncate, mass_tol=mass_tol, **options.get(method, {})
                 )
                 start = time.perf_counter()
                 out = estimator.fit(laws, dist, qoi).distribution_

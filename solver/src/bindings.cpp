@@ -64,16 +64,25 @@ NB_MODULE(_core, m) {
 #undef F
 
     nb::class_<Rod>(m, "Rod")
-        .def(nb::init<const RodConfig&>())
+        .def("__init__",
+             [](Rod* r, const RodConfig& c) {
+                 if (c.n_elements < 2)
+                     throw std::invalid_argument("RodConfig.n_elements must be >= 2");
+                 new (r) Rod(c);
+             })
         .def("init_static",
-             [](Rod& r, Arr imp, int n) {
-                 require_size(imp, static_cast<size_t>(2 * (n + 1)), "imperfection");
+             [](Rod& r, Arr imp) {
+                 require_size(imp, static_cast<size_t>(2 * (r.n_elements() + 1)), "imperfection");
                  r.init_static(imp.data());
              })
         .def("set_output",
              [](Rod& r, Arr times, IArr nodes, Arr weights, Arr out) {
+                 if (times.size() < 1) throw std::invalid_argument("the output grid is empty");
                  if (nodes.size() != weights.size())
                      throw std::invalid_argument("monitor nodes and weights differ in length");
+                 for (size_t k = 0; k < nodes.size(); ++k)
+                     if (nodes.data()[k] < 0 || nodes.data()[k] > r.n_elements())
+                         throw std::invalid_argument("monitor node index out of range");
                  const size_t nc = N_SCALAR_CHANNELS + 2 * nodes.size();
                  require_size(out, times.size() * nc, "output buffer");
                  r.set_output(times.data(), static_cast<int>(times.size()), nodes.data(),
@@ -81,13 +90,24 @@ NB_MODULE(_core, m) {
              })
         .def("advance", &Rod::advance, nb::call_guard<nb::gil_scoped_release>())
         .def("get_state",
-             [](const Rod& r, Arr x, Arr v, Arr q, Arr w) { r.get_state(x.data(), v.data(), q.data(), w.data()); })
+             [](const Rod& r, Arr x, Arr v, Arr q, Arr w) {
+                 const size_t nn = r.n_elements() + 1;
+                 require_size(x, 3 * nn, "x"); require_size(v, 3 * nn, "v");
+                 require_size(q, 4 * nn, "q"); require_size(w, 3 * nn, "w");
+                 r.get_state(x.data(), v.data(), q.data(), w.data());
+             })
         .def("set_state",
-             [](Rod& r, Arr x, Arr v, Arr q, Arr w) { r.set_state(x.data(), v.data(), q.data(), w.data()); })
+             [](Rod& r, Arr x, Arr v, Arr q, Arr w) {
+                 const size_t nn = r.n_elements() + 1;
+                 require_size(x, 3 * nn, "x"); require_size(v, 3 * nn, "v");
+                 require_size(q, 4 * nn, "q"); require_size(w, 3 * nn, "w");
+                 r.set_state(x.data(), v.data(), q.data(), w.data());
+             })
         .def("channels_now", [](const Rod& r, Arr out) {
             require_size(out, static_cast<size_t>(r.n_channels()), "channels");
             r.channels_now(out.data());
         })
+        .def_prop_ro("n_elements", &Rod::n_elements)
         .def_prop_rw("rock_depth", &Rod::rock_depth, &Rod::set_rock_depth)
         .def_prop_ro("hook_load", &Rod::hook_load)
         .def_prop_ro("time", &Rod::time)

@@ -317,13 +317,14 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
             if (c_.wall_friction > 0.0) {
                 // contact point velocity: node velocity without its normal part plus the
                 // surface speed of the spinning pipe (mean spin of the adjacent elements)
-                double spin = 0.0;
+                // (mean angular velocity of the adjacent elements, the links the friction
+                // torque acts on, so the friction power is exactly -ff . vc)
+                V3 wm{0.0, 0.0, 0.0};
                 int ne = 0;
-                if (i > 0) { spin += vel[6 * i + 5]; ++ne; }       // element i - 1 = link i
-                if (i < n_) { spin += vel[6 * (i + 1) + 5]; ++ne; }  // element i = link i + 1
-                spin /= ne;
-                const V3 tang{-nrm.y, nrm.x, 0.0};
-                const V3 vc = v - dot(v, nrm) * nrm + (spin * c_.r_ext) * tang;
+                if (i > 0) { wm = wm + v3(&vel[6 * i + 3]); ++ne; }          // element i - 1
+                if (i < n_) { wm = wm + v3(&vel[6 * (i + 1) + 3]); ++ne; }  // element i
+                wm = (1.0 / ne) * wm;
+                const V3 vc = v - dot(v, nrm) * nrm + cross(wm, c_.r_ext * nrm);
                 const double sp = std::sqrt(dot(vc, vc) + c_.friction_regularisation *
                                                               c_.friction_regularisation);
                 const V3 ff = (-c_.wall_friction * fn / sp) * vc;
@@ -516,7 +517,10 @@ bool Rod::implicit_step(double h, double* err_norm) {
         // a matrix from a step size within 10 % is still a good Newton matrix
         if (!jac_valid_ || std::fabs(h - jac_h_) > 0.1 * jac_h_) {
             assemble_jacobian(d_.data());
-            if (!factorise()) return false;
+            if (!factorise()) {
+                jac_valid_ = false;  // the stored factors are partly overwritten
+                return false;
+            }
             jac_valid_ = true;
             jac_h_ = h;
             attempt = 1;  // a fresh matrix gets no second chance

@@ -139,6 +139,7 @@ public:
     int n_outputs_written() const { return out_next_; }
     double max_penetration() const { return max_penetration_; }
     int n_channels() const { return N_SCALAR_CHANNELS + 2 * n_monitor_; }
+    int n_elements() const { return n_; }
 
 private:
     // residual of the implicit step for increments d (size ndof)

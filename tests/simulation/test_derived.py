@@ -52,7 +52,8 @@ def test_window_cuts_and_interpolates():
     np.testing.assert_allclose(stats.durations, [0.25, 1.0, 1.0, 1.0], atol=EXACT)
     assert stats.censored.tolist() == [True, False, False, False]
     assert stats.fraction == pytest.approx(3.25 / 34.75, abs=EXACT)
-    assert stats.mean_duration == pytest.approx(1.0, abs=EXACT)
+    assert stats.mean_duration == pytest.approx(3.25 / 4, abs=EXACT)  # the cut phase counts
+    assert stats.mean_complete_duration == pytest.approx(1.0, abs=EXACT)
     assert stats.window == (10.25, 45.0)
     assert stats.threshold == 2.0
 
@@ -112,6 +113,7 @@ def test_no_stick():
     assert stats.stick_slip is False
     assert stats.n_phases == 0
     assert math.isnan(stats.mean_duration)
+    assert math.isnan(stats.mean_complete_duration)
 
 
 def test_all_stick():
@@ -123,7 +125,8 @@ def test_all_stick():
     assert stats.censored.tolist() == [True]
     assert stats.fraction == 1.0
     assert stats.stick_slip is True
-    assert math.isnan(stats.mean_duration)
+    assert stats.mean_duration == pytest.approx(7.0, abs=EXACT)  # the observed part
+    assert math.isnan(stats.mean_complete_duration)  # no phase seen whole
 
 
 def test_backward_rotation_is_not_stick():

@@ -141,3 +141,30 @@ def test_runs_in_threads_give_the_same_result_as_serial():
         t.join()
     for r in out.values():
         np.testing.assert_array_equal(r["bit_speed"], serial["bit_speed"])
+
+
+def test_the_core_refuses_arrays_of_the_wrong_size():
+    from uqdrill.simulation import RodModel, _core
+
+    model = RodModel(_small())
+    n = model.params.string.n_elements
+    bad = np.zeros((n, 3))  # one row short
+    good_q = np.zeros((n + 1, 4))
+    with pytest.raises(ValueError, match="x"):
+        model.core.get_state(bad, np.zeros((n + 1, 3)), good_q, np.zeros((n + 1, 3)))
+    with pytest.raises(ValueError, match="imperfection"):
+        model.core.init_static(np.zeros((n, 2)))
+    with pytest.raises(ValueError, match="out of range"):
+        model.core.set_output(
+            np.zeros(2), np.array([n + 5], dtype=np.int32), np.zeros(1), np.zeros((2, 18))
+        )
+    with pytest.raises(ValueError, match="empty"):
+        model.core.set_output(
+            np.zeros(0), np.zeros(0, dtype=np.int32), np.zeros(0), np.zeros((0, 16))
+        )
+    with pytest.raises(ValueError, match="cannot change"):
+        RodModel(_small(), core_overrides={"n_elements": 40})
+    config = _core.RodConfig()
+    config.n_elements = 1
+    with pytest.raises(ValueError, match="n_elements"):
+        _core.Rod(config)

@@ -91,3 +91,25 @@ def test_non_finite_output_and_bad_status_are_failures(tmp_path):
     assert "status -1" in failures[GRID[2]].message
     assert "non-finite" in failures[GRID[3]].message
     assert len(SweepDatabase(path)) == 4
+
+
+def test_reader_ignores_a_half_logged_failure(tmp_path):
+    """A writer killed inside the failure log leaves rows beyond the commit record
+    (failures/a1): the reader must ignore them, not refuse the file."""
+    path = tmp_path / "s.h5"
+    solver = StandinSolver(fail_at=(3e-3,))
+    run_sweep(
+        standin_params(),
+        [2e-3, 3e-3, 5e-3],
+        path,
+        executor="serial",
+        progress=False,
+        simulate=solver,
+    )
+    with h5py.File(path, "a", libver="earliest") as f:
+        for name in ("seq", "finished_at", "error_type", "message", "wall_time"):
+            ds = f["failures"][name]
+            ds.resize(ds.shape[0] + 1, axis=0)
+    db = SweepDatabase(path)
+    assert len(db.a1) == 2
+    assert [round(x.a1, 6) for x in db.failed] == [3e-3]

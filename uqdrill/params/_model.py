@@ -363,7 +363,9 @@ class NumericsParams:
     max_newton_iterations : int
         Newton iterations per step before the step is rejected, >= 1.
     newton_tol : float
-        Convergence threshold on the scaled Newton increment norm (-), > 0.
+        Newton convergence threshold, > 0: the largest component of the increment correction
+        (m for positions, rad for rotations), or its estimated remaining error from the
+        observed contraction rate, must fall below it.
     t_end : float
         Simulated time (s), > 0.
     output_dt : float

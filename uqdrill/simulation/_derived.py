@@ -220,7 +220,16 @@ class StickStats:
 
     @property
     def mean_duration(self) -> float:
-        """Mean duration of the uncensored stick phases (s); nan when there is none."""
+        """Mean duration of the stick phases in the window (s); nan when there is none.
+
+        Phases cut by the window ends count with the part inside the window, as in the sweep
+        database's ``mean_stick_duration`` and the stick-duration law of ``uqdrill.uq``.
+        """
+        return float(self.durations.mean()) if self.durations.size else math.nan
+
+    @property
+    def mean_complete_duration(self) -> float:
+        """Mean duration of the stick phases not cut by the window ends (s); nan if none."""
         complete = self.durations[~self.censored]
         return float(complete.mean()) if complete.size else math.nan
 

@@ -13,7 +13,7 @@ Layout (SI units, ``unit`` attribute on every dataset)::
     /stick/durations   (k,) s
     /stick/censored    (k,) bool
     /stick             attrs: fraction, ssi, stick_slip, threshold, window, n_phases,
-                              mean_duration
+                              mean_duration (all phases), mean_complete_duration (uncensored)
 
 The parameters are stored as their canonical TOML text, so a file identifies its run
 exactly (``params_hash`` is :func:`uqdrill.params.params_hash` of the stored set).
@@ -110,8 +110,8 @@ def write_result_h5(result: Any, path: str | os.PathLike[str], params: DrillStri
         group.attrs["threshold"] = float(stick.threshold)
         group.attrs["window"] = np.asarray(stick.window, dtype=float)
         group.attrs["n_phases"] = int(np.asarray(stick.starts).size)
-        complete = np.asarray(stick.durations, dtype=float)[~np.asarray(stick.censored, bool)]
-        group.attrs["mean_duration"] = float(complete.mean()) if complete.size else np.nan
+        group.attrs["mean_duration"] = float(stick.mean_duration)
+        group.attrs["mean_complete_duration"] = float(stick.mean_complete_duration)
 
 
 def read_result_h5(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -158,6 +158,7 @@ def read_result_h5(path: str | os.PathLike[str]) -> dict[str, Any]:
         stick["window"] = tuple(float(w) for w in group.attrs["window"])
         stick["n_phases"] = int(group.attrs["n_phases"])
         stick["mean_duration"] = float(group.attrs["mean_duration"])
+        stick["mean_complete_duration"] = float(group.attrs.get("mean_complete_duration", np.nan))
         out["stick"] = stick
     out["a1"] = float(attrs["a1"])
     out["status"] = int(attrs["status"])

@@ -148,10 +148,14 @@ class RodModel:
         for name, value in (core_overrides or {}).items():
             if not hasattr(config, name):
                 raise ValueError(f"unknown core configuration field {name!r}")
+            if name in ("n_elements", "length"):
+                raise ValueError(
+                    f"core_overrides cannot change {name!r}: the buffers follow "
+                    "params.string; change the parameters instead"
+                )
             setattr(config, name, value)
         self._rod = _core.Rod(config)
-        n = params.string.n_elements
-        self._rod.init_static(np.ascontiguousarray(imperfection(params)), n)
+        self._rod.init_static(np.ascontiguousarray(imperfection(params)))
         self.t = np.ascontiguousarray(params.numerics.output_times, dtype=float)
         self._nodes, self._weights = _monitor_points(params)
         self._n_channels = len(_SCALAR_NAMES) + 2 * len(self._nodes)

@@ -439,10 +439,16 @@ def successful_a1(f: h5py.File) -> np.ndarray:
 
 
 def failure_log(f: h5py.File) -> tuple[np.ndarray, list[str], list[str]]:
-    """``(a1, error_type, message)`` of every logged failure, completion order."""
+    """``(a1, error_type, message)`` of every logged failure, completion order.
+
+    ``failures/a1`` is written last and is the commit record: rows of the other datasets
+    beyond its length belong to a failure whose logging was interrupted and are ignored.
+    """
     failures = f["failures"]
+    a1 = failures["a1"][:]
+    n = a1.size
     return (
-        failures["a1"][:],
-        read_strings(failures["error_type"]),
-        read_strings(failures["message"]),
+        a1,
+        read_strings(failures["error_type"])[:n],
+        read_strings(failures["message"])[:n],
     )

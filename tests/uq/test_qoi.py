@@ -94,3 +94,10 @@ def test_gp_needs_scalar(paper_lognormal):
         propagate(sweep(40), paper_lognormal, "bit_speed", "gp")
     with pytest.raises(ValueError, match="unknown method"):
         propagate(sweep(40), paper_lognormal, "bit_speed", "kriging")
+
+
+def test_infinite_ssi_is_refused_with_a_clear_message():
+    from uqdrill.uq import ScalarDerived
+
+    with pytest.raises(ValueError, match="undefined when the mean bit speed"):
+        ScalarDerived("ssi")._build(np.array([1e-3, 2e-3]), np.array([0.5, np.inf]))

@@ -384,6 +384,14 @@ class ScalarDerived:
 
     def _build(self, a1: NDArray, values: NDArray) -> ConditionalLaws:
         values = np.asarray(values, dtype=float).ravel()
+        infinite = np.isinf(values)
+        if infinite.any():
+            where = ", ".join(f"{x:.6g}" for x in np.asarray(a1, dtype=float).ravel()[infinite][:5])
+            raise ValueError(
+                f"{self.name} is infinite for the samples at a1 = {where} m/s (the SSI is "
+                "undefined when the mean bit speed over the window is <= 0); propagate "
+                "stick_fraction or the pooled bit speed instead, or restrict the sweep"
+            )
         is_nan = np.isnan(values)
         finite = values[~is_nan]
         if self.name in _DISCRETE:

@@ -195,34 +195,20 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     ax.set_ylabel("bit speed (rpm)")
     ax.legend(fontsize=7)
     save_figure(fig, out / "time_histories_sweep.png")
+    columns = (
+        "a1",
+        "min_rpm",
+        "max_rpm",
+        "tail_min_rpm",
+        "tail_max_rpm",
+        "stick_slip",
+        "sustained",
+        "steady",
+    )
     write_csv(
         out / "time_histories_sweep.csv",
-        [
-            "a1",
-            "min_rpm",
-            "max_rpm",
-            "tail_min_rpm",
-            "tail_max_rpm",
-            "stick_slip",
-            "sustained",
-            "steady",
-        ],
-        zip(
-            *(
-                np.asarray(reg[k]).tolist()
-                for k in (
-                    "a1",
-                    "min_rpm",
-                    "max_rpm",
-                    "tail_min_rpm",
-                    "tail_max_rpm",
-                    "stick_slip",
-                    "sustained",
-                    "steady",
-                )
-            ),
-            strict=True,
-        ),
+        list(columns),
+        zip(*(np.asarray(reg[k]).tolist() for k in columns), strict=True),
     )
     i_nom = int(np.argmin(np.abs(a1 - nominal)))
     nom = describe(t, bit[i_nom], reg["window"], thr)

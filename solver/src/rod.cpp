@@ -625,13 +625,9 @@ void Rod::explicit_step(double h) {
         for (int k = 0; k < 3; ++k)
             if (!fixed_[6 * i + k]) vel_[6 * i + k] += h * f_[6 * i + k] / node_mass_[i];
     for (int j = 0; j < nl_; ++j) {
-        const double* R = &rot_[9 * j];
-        const double* jj = &link_inertia_[3 * j];
-        const V3 w = v3(&vel_[6 * j + 3]);
-        const V3 rhs = v3(&f_[6 * j + 3]) - cross(w, inertia_apply(R, jj, w));
-        V3 b = mul_t(R, rhs);
-        b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
-        const V3 dw = mul(R, b);
+        double a[3];
+        angular_acceleration(j, a);
+        const V3 dw{a[0], a[1], a[2]};
         double* wv = &vel_[6 * j + 3];
         if (!fixed_[6 * j + 3]) wv[0] += h * dw.x;
         if (!fixed_[6 * j + 4]) wv[1] += h * dw.y;
@@ -825,6 +821,18 @@ void Rod::set_state(const double* x, const double* v, const double* q, const dou
     consistent_acceleration();
 }
 
+// Spatial angular acceleration of link j from the torques in f_ and the frames in rot_ (as
+// left by the last forces() call): I_s dw = tau - w x I_s w, I_s = R J R^T.
+void Rod::angular_acceleration(int j, double* out) const {
+    const double* R = &rot_[9 * j];
+    const double* jj = &link_inertia_[3 * j];
+    const V3 w = v3(&vel_[6 * j + 3]);
+    const V3 rhs = v3(&f_[6 * j + 3]) - cross(w, inertia_apply(R, jj, w));
+    V3 b = mul_t(R, rhs);
+    b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
+    put(out, mul(R, b));
+}
+
 // M acc = f(x, q, vel) at the current state; resets the generalized-alpha history.
 void Rod::consistent_acceleration() {
     forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
@@ -832,13 +840,7 @@ void Rod::consistent_acceleration() {
         for (int k = 0; k < 3; ++k)
             acc_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : f_[6 * i + k] / node_mass_[i];
     for (int j = 0; j < nl_; ++j) {
-        const double* R = &rot_[9 * j];
-        const double* jj = &link_inertia_[3 * j];
-        const V3 wv = v3(&vel_[6 * j + 3]);
-        const V3 rhs = v3(&f_[6 * j + 3]) - cross(wv, inertia_apply(R, jj, wv));
-        V3 b = mul_t(R, rhs);
-        b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
-        put(&acc_[6 * j + 3], mul(R, b));
+        angular_acceleration(j, &acc_[6 * j + 3]);
         for (int k = 3; k < 6; ++k)
             if (fixed_[6 * j + k]) acc_[6 * j + k] = 0.0;
     }

@@ -144,6 +144,7 @@ public:
 private:
     // residual of the implicit step for increments d (size ndof)
     void consistent_acceleration();
+    void angular_acceleration(int j, double* out) const;
     void configure_from_increment(const double* d);
     void forces(const double* x, const double* q, const double* vel, double t, double phi_top,
                 double* f, bool record);

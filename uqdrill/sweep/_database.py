@@ -17,18 +17,7 @@ from uqdrill.sweep._summary import FailedSample
 #: Names accepted by `SweepDatabase.derived`.
 DERIVED = tuple(_schema.DERIVED_FIELDS)
 #: Names accepted by `SweepDatabase.info` (per-sample solver status and cost).
-INFO = (
-    "seq",
-    "finished_at",
-    "status",
-    "message",
-    "n_steps",
-    "n_rejected",
-    "n_newton",
-    "n_jacobian",
-    "wall_time",
-    "max_penetration",
-)
+INFO = ("seq", "finished_at", *_schema.SAMPLE_RESULT_FIELDS)
 
 
 class SweepDatabase:

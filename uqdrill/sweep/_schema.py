@@ -149,6 +149,20 @@ _DATA_OBJECTS = ("t", "monitor_depths", "samples", "derived", "stick", "channels
 _COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 
 
+#: Per-sample fields of ``/samples`` copied from the solver result (besides ``a1``, ``seq``
+#: and ``finished_at``, which the writer sets).
+SAMPLE_RESULT_FIELDS = (
+    "status",
+    "message",
+    "n_steps",
+    "n_rejected",
+    "n_newton",
+    "n_jacobian",
+    "wall_time",
+    "max_penetration",
+)
+
+
 def _resizable(
     group: h5py.Group,
     name: str,
@@ -343,16 +357,7 @@ def append_sample(f: h5py.File, sample: Sample, seq: int, channel_dtype: Any = n
         _put(f["channels"][name], row, values)
     _put(samples["seq"], row, seq)
     _put(samples["finished_at"], row, sample.finished_at)
-    for name in (
-        "status",
-        "message",
-        "n_steps",
-        "n_rejected",
-        "n_newton",
-        "n_jacobian",
-        "wall_time",
-        "max_penetration",
-    ):
+    for name in SAMPLE_RESULT_FIELDS:
         _put(samples[name], row, getattr(sample, name))
     k = sample.stick_durations.size
     _put(derived["ssi"], row, sample.ssi)

@@ -8,7 +8,13 @@ from uqdrill.simulation._derived import (
 )
 from uqdrill.simulation._result import CHANNELS, SimulationError, SimulationResult
 from uqdrill.simulation._simulate import RodModel, build_info, imperfection, simulate
-from uqdrill.simulation._tucker_wang import rate_of_penetration, tucker_wang_torque
+from uqdrill.simulation._tucker_wang import (
+    rate_of_penetration,
+    torque_reversal,
+    torque_reversal_onset,
+    torque_reversal_speeds,
+    tucker_wang_torque,
+)
 
 __all__ = [
     "CHANNELS",
@@ -23,5 +29,8 @@ __all__ = [
     "simulate",
     "stick_phases",
     "stick_slip_severity",
+    "torque_reversal",
+    "torque_reversal_onset",
+    "torque_reversal_speeds",
     "tucker_wang_torque",
 ]

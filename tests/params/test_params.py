@@ -20,6 +20,7 @@ from uqdrill.params import (
     NumericsParams,
     StringParams,
     TopDriveParams,
+    allow_implausible,
     from_toml_string,
     load_toml,
     paper_parameters,
@@ -231,7 +232,7 @@ def test_toml_round_trip(tmp_path):
     p = paper_parameters().replace(
         top_drive={"axial_mode": "hook_load"},
         numerics={"monitor_depths": (10.0, 2999.5), "imperfection_seed": 7},
-        bit_torque={"a1": 0.1 + 0.2},
+        bit_torque={"a1": 0.001 + 0.002},  # not exactly 0.003: repr must round-trip
     )
     assert from_toml_string(to_toml_string(p)) == p
     path = tmp_path / "p.toml"
@@ -289,12 +290,14 @@ positive_floats = st.floats(min_value=1e-300, max_value=1e300, allow_nan=False)
     depth=st.floats(min_value=0.0, max_value=3000.0),
 )
 def test_toml_round_trip_property(a1, wob, damping, clearance, depth):
-    p = paper_parameters().replace(
-        bit_torque={"a1": a1, "wob": wob},
-        damping={"rotational": damping},
-        borehole={"clearance": clearance},
-        numerics={"monitor_depths": (depth,)},
-    )
-    q = from_toml_string(to_toml_string(p))
+    # every finite value must round-trip, plausible for a drill string or not
+    with allow_implausible():
+        p = paper_parameters().replace(
+            bit_torque={"a1": a1, "wob": wob},
+            damping={"rotational": damping},
+            borehole={"clearance": clearance},
+            numerics={"monitor_depths": (depth,)},
+        )
+        q = from_toml_string(to_toml_string(p))
     assert q == p
     assert params_hash(q) == params_hash(p)

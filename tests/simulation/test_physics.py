@@ -15,7 +15,7 @@ import tolerances as tol
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from uqdrill.params import paper_parameters
+from uqdrill.params import allow_implausible, paper_parameters
 from uqdrill.simulation import RodModel, simulate
 from uqdrill.simulation._tucker_wang import tucker_wang_torque
 
@@ -242,18 +242,19 @@ def _tensioned_beam_frequencies(length, m_bit, n_modes, m=1500):
 def test_lateral_frequencies_of_a_tensioned_string():
     """Lateral modes of a hanging string under a heavy bit vs a converged beam reference."""
     length, n, m_bit = 200.0, 50, 2.0e4
-    p = _params(
-        n=n,
-        t_end=30.0,
-        dt_max=5e-3,
-        string={"length": length},
-        bit={"mass": m_bit},
-        bit_torque={"wob": 1.0},
-        borehole={"clearance": 1.0},
-        numerics={"imperfection_amplitude": 1e-3, "monitor_depths": (0.37 * length,)},
-        **NO_FORCING,
-        **NO_DAMPING,
-    )
+    with allow_implausible():  # 1 N on the bit: no drilling, a hanging string
+        p = _params(
+            n=n,
+            t_end=30.0,
+            dt_max=5e-3,
+            string={"length": length},
+            bit={"mass": m_bit},
+            bit_torque={"wob": 1.0},
+            borehole={"clearance": 1.0},
+            numerics={"imperfection_amplitude": 1e-3, "monitor_depths": (0.37 * length,)},
+            **NO_FORCING,
+            **NO_DAMPING,
+        )
     r = simulate(p)
     ref = _tensioned_beam_frequencies(length, m_bit, n_modes=3)
     # measured: spectrum peak of the lateral motion at one monitor depth

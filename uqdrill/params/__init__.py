@@ -1,7 +1,10 @@
 """Parameters of the drill-string model: frozen dataclasses in SI units, TOML I/O, named sets.
 
 The top-level object is :class:`DrillStringParams` with one section per concern;
-:func:`paper_parameters` returns the paper's set (Tables 1-2).
+:func:`paper_parameters` returns the paper's set (Tables 1-2). Values are in SI; parameter
+files and the command line also take quantities with units (:func:`parse_quantity`,
+:data:`FIELD_UNITS`), and magnitudes implausible for a drill string are refused with a
+message that suggests the unit meant (:func:`plausible_range`, :func:`allow_implausible`).
 """
 
 from uqdrill.params._model import (
@@ -23,21 +26,35 @@ from uqdrill.params._toml import (
     save_toml,
     to_toml_string,
 )
+from uqdrill.params._units import (
+    FIELD_UNITS,
+    ImplausibleParameterError,
+    PlausibleRange,
+    allow_implausible,
+    parse_quantity,
+    plausible_range,
+)
 
 __all__ = [
+    "FIELD_UNITS",
     "AnalysisParams",
     "BitParams",
     "BitTorqueParams",
     "BoreholeParams",
     "DampingParams",
     "DrillStringParams",
+    "ImplausibleParameterError",
     "NumericsParams",
+    "PlausibleRange",
     "StringParams",
     "TopDriveParams",
+    "allow_implausible",
     "from_toml_string",
     "load_toml",
     "paper_parameters",
     "params_hash",
+    "parse_quantity",
+    "plausible_range",
     "save_toml",
     "to_toml_string",
 ]

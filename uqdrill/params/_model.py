@@ -7,11 +7,19 @@ scalars, ...) and are stored as ``float``; integer fields accept integers only.
 
 The top-level object is :class:`DrillStringParams`; it also runs the checks that involve
 more than one section (monitor depths inside the string, imperfection inside the
-clearance, analysis window inside the simulated time).
+clearance, analysis window inside the simulated time, stick threshold below the target
+speed).
+
+Besides these hard checks, fields whose magnitude can be judged physically have a plausible
+range for a real drill string (``uqdrill.params.plausible_range``); a value outside it raises
+:class:`~uqdrill.params.ImplausibleParameterError` with the physical reason and the unit the
+number was probably meant in. Deliberate non-drilling values (verification cases) are
+built inside :func:`~uqdrill.params.allow_implausible`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import numbers
@@ -20,6 +28,16 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+from uqdrill.params._units import (
+    _PLAUSIBLE,
+    A1_MAX_OVER_A2_WOB,
+    MIN_WINDOW_INTERVALS,
+    ImplausibleParameterError,
+    allow_implausible,
+    implausible_allowed,
+    implausible_message,
+)
 
 __all__ = [
     "AnalysisParams",
@@ -78,6 +96,61 @@ def _nonnegative(obj: object, name: str, meaning: str = "") -> float:
     if not value >= 0.0:
         raise _fail(obj, name, value, f"must be >= 0{meaning}")
     return value
+
+
+#: TOML section of each section class (the field paths of the unit and plausibility tables).
+_SECTION_NAMES = {
+    "StringParams": "string",
+    "TopDriveParams": "top_drive",
+    "BitParams": "bit",
+    "BoreholeParams": "borehole",
+    "BitTorqueParams": "bit_torque",
+    "DampingParams": "damping",
+    "NumericsParams": "numerics",
+    "AnalysisParams": "analysis",
+}
+
+
+def _check_plausible(
+    obj: object,
+    name: str,
+    value: float,
+    high: float | None = None,
+    reason: str | None = None,
+    owner: str | None = None,
+) -> None:
+    """Refuse ``value`` of field ``name`` of ``obj`` outside its plausible range.
+
+    ``high`` and ``reason`` override the table's upper bound and reason (for bounds that
+    depend on other fields); ``owner`` replaces the class name in the message.
+    """
+    if implausible_allowed():
+        return
+    field_path = f"{_SECTION_NAMES[type(obj).__name__]}.{name}"
+    spec = _PLAUSIBLE[field_path]
+    upper = spec.high if high is None else high
+    if spec.low <= value <= upper:
+        return
+    raise ImplausibleParameterError(
+        implausible_message(
+            owner or type(obj).__name__,
+            name,
+            value,
+            field_path,
+            spec.low,
+            upper,
+            spec.reason if reason is None else reason,
+            spec.suggest,
+        )
+    )
+
+
+def _plausible_fields(obj: object) -> None:
+    """Check every field of ``obj`` that has a plausible range."""
+    section = _SECTION_NAMES[type(obj).__name__]
+    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
+        if f"{section}.{f.name}" in _PLAUSIBLE:
+            _check_plausible(obj, f.name, getattr(obj, f.name))
 
 
 def _choice(obj: object, name: str, allowed: tuple[str, ...]) -> str:
@@ -149,6 +222,7 @@ class StringParams:
         if not -1.0 < nu < 0.5:
             raise _fail(self, "poisson_ratio", nu, "must satisfy -1 < poisson_ratio < 0.5")
         _nonnegative(self, "gravity")
+        _plausible_fields(self)
 
     @property
     def area(self) -> float:
@@ -189,7 +263,8 @@ class TopDriveParams:
     ki : float
         Integral gain (N m/rad), >= 0.
     omega_target : float
-        Target speed Omega (rad/s); default 100 rpm = 100 * 2 pi / 60 rad/s.
+        Target speed Omega (rad/s), > 0; default 100 rpm = 100 * 2 pi / 60 rad/s. Plausible
+        range 1 to 600 rpm.
     axial_mode : {"fixed", "hook_load"}
         ``"fixed"`` (default): the top is held at a fixed height chosen so that the static bit
         force equals the WOB. ``"hook_load"``: the top hangs on a constant hook load computed
@@ -208,8 +283,13 @@ class TopDriveParams:
         _positive(self, "rotary_inertia")
         _nonnegative(self, "kp")
         _nonnegative(self, "ki")
-        _real(self, "omega_target")
+        _positive(
+            self,
+            "omega_target",
+            " (rad/s, the top drive turns the string forwards; 100 rpm = 10.47 rad/s)",
+        )
         _choice(self, "axial_mode", ("fixed", "hook_load"))
+        _plausible_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -239,6 +319,7 @@ class BitParams:
         _positive(self, "rotary_inertia")
         _positive(self, "rock_stiffness", " (Hooke axial contact with the rock)")
         _choice(self, "lateral", ("pinned", "free"))
+        _plausible_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -268,6 +349,7 @@ class BoreholeParams:
         _positive(self, "wall_stiffness")
         _nonnegative(self, "wall_friction", " (Coulomb coefficient; 0 switches friction off)")
         _positive(self, "friction_regularisation")
+        _plausible_fields(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -281,7 +363,11 @@ class BitTorqueParams:
     ----------
     a1 : float
         Model parameter 1 (m/s), finite and >= 0. The uncertain parameter of the study; the
-        Stribeck effect vanishes when ``a1 >= a2 F``.
+        Stribeck effect vanishes when ``a1 >= a2 F``. ``a1 / a2`` is the bit force below
+        which the law's rate of penetration vanishes at low speed, so ``a1`` is refused
+        beyond ``10 a2 wob`` (a bit that never cuts; 5.67e-2 m/s for the paper's law).
+        Between about ``a2 wob`` and that bound the torque can turn negative at low speed;
+        :func:`uqdrill.simulation.torque_reversal` says where.
     a2 : float
         Model parameter 2 (m/(N s)), >= 0.
     a3 : float
@@ -294,7 +380,7 @@ class BitTorqueParams:
         Regularisation speed e (rad/s), > 0.
     wob : float
         Weight on bit (N), > 0: the static bit force of the initial equilibrium, and F in the
-        law when ``force_source == "wob"``.
+        law when ``force_source == "wob"``. Plausible range 1 kN to 2 MN.
     force_source : {"contact", "wob"}
         F in the law: ``"contact"`` (default) the dynamic rock contact force of the bit, or
         ``"wob"`` the constant weight on bit.
@@ -313,8 +399,28 @@ class BitTorqueParams:
         for name in ("a1", "a2", "a3", "a4", "a5"):
             _nonnegative(self, name)
         _positive(self, "epsilon", " (regularisation speed, rad/s)")
-        _positive(self, "wob", " (weight on bit, N)")
+        wob = _positive(self, "wob", " (weight on bit, N)")
         _choice(self, "force_source", ("contact", "wob"))
+        _plausible_fields(self)
+        if implausible_allowed():
+            return
+        a1_max = A1_MAX_OVER_A2_WOB * self.a2 * wob
+        if self.a1 > a1_max:
+            raise ImplausibleParameterError(
+                implausible_message(
+                    type(self).__name__,
+                    "a1",
+                    self.a1,
+                    "bit_torque.a1",
+                    0.0,
+                    a1_max,
+                    f"a1 / a2 is the bit force below which the law's rate of penetration "
+                    f"vanishes at low speed; beyond {A1_MAX_OVER_A2_WOB:g} a2 wob = "
+                    f"{a1_max:.4g} m/s it exceeds {A1_MAX_OVER_A2_WOB:g} times the weight on "
+                    f"bit: the bit never cuts",
+                    ("mm/s", "m/hr"),
+                )
+            )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -380,6 +486,16 @@ class NumericsParams:
         smaller than the borehole clearance (checked by :class:`DrillStringParams`).
     imperfection_seed : int
         Seed of the imperfection's random shape, >= 0.
+    max_steps : int
+        Budget of step attempts (accepted + rejected) of one simulation, >= 0; a run that uses
+        it up stops with a ``SimulationError`` saying so. 0 (default): 20 times the steps of
+        a run at the largest step, ``max(1000, ceil(20 t_end / min(dt_max, 0.01 s)))``, for the
+        implicit integrator (a typical run needs about 1 times that), and the run's fixed step
+        count plus 1 % for the explicit one; see ``uqdrill.simulation.step_budget``.
+    max_wall_time : float
+        Wall-clock budget of one simulation (s), > 0; ``inf`` (default) for none. Checked
+        about every 0.1 s; a run that exceeds it stops with a ``SimulationError``. Results do
+        not depend on either budget: a run that completes is the same with any budget.
     """
 
     integrator: Literal["generalized_alpha", "explicit"] = "generalized_alpha"
@@ -398,6 +514,8 @@ class NumericsParams:
     monitor_depths: tuple[float, ...] = (500.0, 1500.0, 2500.0, 2900.0)
     imperfection_amplitude: float = 1.0e-3
     imperfection_seed: int = 0
+    max_steps: int = 0
+    max_wall_time: float = math.inf
 
     def __post_init__(self) -> None:
         _choice(self, "integrator", ("generalized_alpha", "explicit"))
@@ -438,6 +556,12 @@ class NumericsParams:
         seed = _integer(self, "imperfection_seed")
         if seed < 0:
             raise _fail(self, "imperfection_seed", seed, "must be >= 0")
+        if _integer(self, "max_steps") < 0:
+            raise _fail(self, "max_steps", self.max_steps, "must be >= 0 (0: the default budget)")
+        wall = self.max_wall_time
+        if isinstance(wall, bool) or not isinstance(wall, numbers.Real) or not wall > 0.0:
+            raise _fail(self, "max_wall_time", wall, "must be a time > 0 (s), or inf for none")
+        object.__setattr__(self, "max_wall_time", float(wall))
 
     def _set_monitor_depths(self) -> None:
         raw = self.monitor_depths
@@ -486,7 +610,11 @@ class AnalysisParams:
     analysis_start : float
         Start of the analysis window (s), >= 0; the derived quantities are computed on
         ``[analysis_start, t_end]`` so that the start-up transient is left out. Must be smaller
-        than ``numerics.t_end`` (checked by :class:`DrillStringParams`).
+        than ``numerics.t_end``, with at least 10 output intervals in the window (checked
+        by :class:`DrillStringParams`).
+
+    ``stick_threshold`` must lie below ``top_drive.omega_target`` (also checked there):
+    otherwise steady rotation at the target speed would count as stick.
     """
 
     stick_threshold: float = 3.5
@@ -538,7 +666,9 @@ class DrillStringParams:
     -----
     Cross-section checks run at construction: every ``numerics.monitor_depths`` entry lies in
     ``[0, string.length]``, ``numerics.imperfection_amplitude < borehole.clearance`` and
-    ``analysis.analysis_start < numerics.t_end``.
+    ``analysis.analysis_start < numerics.t_end``. Plausibility: the analysis window
+    ``[analysis_start, t_end]`` holds at least 10 output intervals, and
+    ``analysis.stick_threshold < top_drive.omega_target``.
     """
 
     string: StringParams = field(default_factory=StringParams)
@@ -577,10 +707,39 @@ class DrillStringParams:
                 f"AnalysisParams.analysis_start={start!r} must be smaller than "
                 f"numerics.t_end={t_end!r} (the analysis window is [analysis_start, t_end])"
             )
+        object.__setattr__(self, "_implausible_allowed", implausible_allowed())
+        if implausible_allowed():
+            return
+        output_dt = self.numerics.output_dt
+        if t_end - start < MIN_WINDOW_INTERVALS * output_dt * (1.0 - _GRID_RTOL):
+            raise ImplausibleParameterError(
+                f"NumericsParams.t_end={t_end!r} leaves an analysis window [analysis_start="
+                f"{start!r}, t_end] of {t_end - start:.6g} s, fewer than {MIN_WINDOW_INTERVALS} "
+                f"output intervals of {output_dt!r} s: SSI, stick fraction and stick phases "
+                f"from so few samples are no statistics of the motion. Set t_end >= "
+                f"{start + MIN_WINDOW_INTERVALS * output_dt:.6g} s or an earlier "
+                f"analysis.analysis_start (or a finer numerics.output_dt)."
+            )
+        threshold = self.analysis.stick_threshold
+        omega = self.top_drive.omega_target
+        if not threshold < omega:
+            raise ImplausibleParameterError(
+                f"AnalysisParams.stick_threshold={threshold!r} must be smaller than "
+                f"top_drive.omega_target={omega!r} (rad/s): a bit turning steadily at the "
+                f"target speed would count as stuck. Both are angular speeds in rad/s "
+                f"(1 rpm = {2.0 * math.pi / 60.0:.6g} rad/s)."
+            )
+
+    def _context(self) -> Any:
+        """Context of a derived copy: keeps accepting implausible values if ``self`` did."""
+        if getattr(self, "_implausible_allowed", False):
+            return allow_implausible()
+        return contextlib.nullcontext()
 
     def with_a1(self, a1: float) -> DrillStringParams:
         """Return a copy with ``bit_torque.a1`` replaced by ``a1`` (m/s)."""
-        return dataclasses.replace(self, bit_torque=dataclasses.replace(self.bit_torque, a1=a1))
+        with self._context():
+            return dataclasses.replace(self, bit_torque=dataclasses.replace(self.bit_torque, a1=a1))
 
     def replace(self, **section_updates: Any) -> DrillStringParams:
         """Return a copy with some sections replaced or updated.
@@ -605,11 +764,12 @@ class DrillStringParams:
         (10.0, 2.0)
         """
         changes: dict[str, Any] = {}
-        for name, value in section_updates.items():
-            if name not in _SECTION_TYPES:
-                allowed = ", ".join(_SECTION_TYPES)
-                raise ValueError(f"unknown section {name!r}; allowed sections: {allowed}")
-            if isinstance(value, dict):
-                value = dataclasses.replace(getattr(self, name), **value)
-            changes[name] = value
-        return dataclasses.replace(self, **changes)
+        with self._context():
+            for name, value in section_updates.items():
+                if name not in _SECTION_TYPES:
+                    allowed = ", ".join(_SECTION_TYPES)
+                    raise ValueError(f"unknown section {name!r}; allowed sections: {allowed}")
+                if isinstance(value, dict):
+                    value = dataclasses.replace(getattr(self, name), **value)
+                changes[name] = value
+            return dataclasses.replace(self, **changes)

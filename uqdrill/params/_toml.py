@@ -1,11 +1,13 @@
 """TOML input and output of :class:`~uqdrill.params.DrillStringParams`.
 
 The file holds one table per section (``[string]``, ``[top_drive]``, ...) with the field
-names as keys, in SI units. A partial file is completed with the defaults of
-``DrillStringParams()``; unknown sections or keys are rejected. The text written by
-:func:`to_toml_string` is canonical (fixed section and key order, floats written with
-``repr`` so they round-trip exactly), which makes :func:`params_hash` a stable identifier
-of a parameter set.
+names as keys. Values are numbers in SI units or strings with units read by
+:func:`~uqdrill.params.parse_quantity` (``wob = "80 kN"``, ``omega_target = "100 rpm"``,
+``length = "10000 ft"``, ``monitor_depths = ["500 m", "1 km"]``). A partial file is
+completed with the defaults of ``DrillStringParams()``; unknown sections or keys are
+rejected. The text written by :func:`to_toml_string` is canonical (SI floats, fixed section
+and key order, floats written with ``repr`` so they round-trip exactly), which makes
+:func:`params_hash` a stable identifier of a parameter set.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from typing import Any
 import tomli_w
 
 from uqdrill.params._model import _SECTION_TYPES, DrillStringParams
+from uqdrill.params._units import FIELD_UNITS, parse_quantity
 
 __all__ = ["from_toml_string", "load_toml", "params_hash", "save_toml", "to_toml_string"]
 
@@ -73,7 +76,16 @@ def from_toml_string(text: str) -> DrillStringParams:
     ------
     ValueError
         For invalid TOML, an unknown section or key (the message lists the allowed ones),
-        or a value that fails validation.
+        a quantity that cannot be read or has the wrong dimension, or a value that fails
+        validation (:class:`~uqdrill.params.ImplausibleParameterError` for a magnitude
+        implausible for a drill string).
+
+    Examples
+    --------
+    >>> text = '[bit_torque]\\nwob = "80 kN"\\n[top_drive]\\nomega_target = "120 rpm"'
+    >>> p = from_toml_string(text)
+    >>> p.bit_torque.wob, round(p.top_drive.omega_target, 4)
+    (80000.0, 12.5664)
     """
     try:
         document = tomllib.loads(text)
@@ -94,8 +106,21 @@ def from_toml_string(text: str) -> DrillStringParams:
                 raise ValueError(
                     f"unknown key {key!r} in [{name}]; allowed keys: {', '.join(allowed_keys)}"
                 )
-        sections[name] = dataclasses.replace(getattr(defaults, name), **table)
+        values = {key: _with_units(name, key, value) for key, value in table.items()}
+        sections[name] = dataclasses.replace(getattr(defaults, name), **values)
     return dataclasses.replace(defaults, **sections)
+
+
+def _with_units(section: str, key: str, value: Any) -> Any:
+    """SI value of ``[section] key = value`` when the value carries units (strings)."""
+    field = f"{section}.{key}"
+    if field not in FIELD_UNITS:
+        return value
+    if isinstance(value, str):
+        return parse_quantity(value, field)
+    if isinstance(value, list):
+        return [parse_quantity(v, field) if isinstance(v, str) else v for v in value]
+    return value
 
 
 def save_toml(params: DrillStringParams, path: str | os.PathLike[str]) -> None:

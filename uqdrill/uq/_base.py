@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any
 
 import chaospy
@@ -17,9 +19,61 @@ from uqdrill.uq.qoi import (
     StickDurations,
 )
 
-__all__ = ["as_qoi", "bracket", "node_distribution", "prepare"]
+__all__ = ["as_qoi", "bracket", "check_settings", "node_distribution", "prepare"]
 
 _DERIVED = ("ssi", "stick_fraction", "stick_slip", "n_stick_phases", "mean_stick_duration")
+
+
+def _integer(name: str, value: Any, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ValueError(f"{name}={value!r} must be an integer >= {low}")
+
+
+def _real(name: str, value: Any, low: float, high: float, meaning: str) -> None:
+    ok = (
+        not isinstance(value, bool)
+        and isinstance(value, numbers.Real)
+        and math.isfinite(value)
+        and low <= value <= high
+    )
+    if not ok:
+        raise ValueError(
+            f"{name}={value!r} must be a finite number in [{low:g}, {high:g}] {meaning}"
+        )
+
+
+#: Settings shared by the propagation methods: name -> check (run when the estimator has it).
+_SETTINGS = {
+    "n_nodes": lambda v: _integer("n_nodes", v, 1),
+    "n_levels": lambda v: v is None or _integer("n_levels", v, 1),
+    "max_levels": lambda v: _integer("max_levels", v, 1),
+    "bins": lambda v: v is None or _integer("bins", v, 1),
+    "order": lambda v: _integer("order", v, 0),
+    "n_restarts_optimizer": lambda v: _integer("n_restarts_optimizer", v, 0),
+    "mass_tol": lambda v: _real(
+        "mass_tol",
+        v,
+        0.0,
+        1.0,
+        "(the input probability allowed outside the sweep range; NaN would switch the check off)",
+    ),
+    "alpha": lambda v: _real("alpha", v, 0.0, math.inf, "(the GP nugget)"),
+    "truncate": lambda v: (
+        isinstance(v, bool | np.bool_)
+        or (_ for _ in ()).throw(ValueError(f"truncate={v!r} must be True or False"))
+    ),
+}
+
+
+def check_settings(estimator: Any) -> None:
+    """Validate the settings of a propagation method at ``fit`` (scikit-learn's contract).
+
+    Every numeric setting must be finite and in range (``mass_tol = nan`` would silently
+    switch the outside-mass check off); the message names the setting and the allowed range.
+    """
+    for name, check in _SETTINGS.items():
+        if hasattr(estimator, name):
+            check(getattr(estimator, name))
 
 
 def as_qoi(qoi: Any) -> Any:

@@ -8,7 +8,7 @@ from typing import Any
 import chaospy
 import numpy as np
 
-from uqdrill.uq._base import bracket, node_distribution, prepare
+from uqdrill.uq._base import bracket, check_settings, node_distribution, prepare
 
 __all__ = ["GPPropagator"]
 
@@ -63,6 +63,7 @@ class GPPropagator:
         self.bins = bins
 
     def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> GPPropagator:
+        check_settings(self)
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.gaussian_process import GaussianProcessRegressor
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel

@@ -122,6 +122,13 @@ def restrict(
         If the input probability mass outside the range exceeds ``mass_tol`` and ``truncate``
         is false (the message gives the amount below and above), or if no mass is inside.
     """
+    if isinstance(mass_tol, bool) or not (
+        isinstance(mass_tol, int | float | np.floating) and 0.0 <= mass_tol <= 1.0
+    ):
+        raise ValueError(
+            f"mass_tol={mass_tol!r} must be a finite number in [0, 1] (the input probability "
+            "allowed outside the sweep range; NaN would switch the check off)"
+        )
     if not isinstance(dist, chaospy.Distribution) or len(dist) != 1:
         raise TypeError(f"dist must be a univariate chaospy distribution, got {dist!r}")
     if not (np.isfinite(lower) and np.isfinite(upper) and upper > lower):

@@ -7,7 +7,7 @@ from typing import Any
 import chaospy
 import numpy as np
 
-from uqdrill.uq._base import bracket, node_distribution, prepare
+from uqdrill.uq._base import bracket, check_settings, node_distribution, prepare
 
 __all__ = ["InterpolationPropagator"]
 
@@ -56,6 +56,7 @@ class InterpolationPropagator:
         self.bins = bins
 
     def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> InterpolationPropagator:
+        check_settings(self)
         laws, law = prepare(db, dist, qoi, truncate=self.truncate, mass_tol=self.mass_tol)
         self.laws_, self.law_ = laws, law
         n_levels = self.n_levels

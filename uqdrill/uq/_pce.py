@@ -9,7 +9,7 @@ import chaospy
 import numpy as np
 from numpy.typing import NDArray
 
-from uqdrill.uq._base import node_distribution, prepare
+from uqdrill.uq._base import check_settings, node_distribution, prepare
 from uqdrill.uq._threshold import detect_thresholds
 
 __all__ = ["PCEPropagator"]
@@ -93,6 +93,7 @@ class PCEPropagator:
         raise ValueError(f"basis must be 'legendre' or 'stieltjes', got {self.basis!r}")
 
     def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> PCEPropagator:
+        check_settings(self)
         if int(self.order) < 0:
             raise ValueError(f"order must be >= 0, got {self.order!r}")
         laws, law = prepare(db, dist, qoi, truncate=self.truncate, mass_tol=self.mass_tol)

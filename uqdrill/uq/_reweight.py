@@ -6,7 +6,7 @@ from typing import Any
 
 import chaospy
 
-from uqdrill.uq._base import prepare
+from uqdrill.uq._base import check_settings, prepare
 from uqdrill.uq._propagated import PropagatedDistribution
 
 __all__ = ["ReweightPropagator"]
@@ -53,6 +53,7 @@ class ReweightPropagator:
         self.bins = bins
 
     def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> ReweightPropagator:
+        check_settings(self)
         if self.weights not in ("linear", "nearest"):
             raise ValueError(f"weights must be 'linear' or 'nearest', got {self.weights!r}")
         self.laws_, self.law_ = prepare(

@@ -236,9 +236,15 @@ class PooledChannel:
     ----------
     name : str
         Channel name (``DESIGN.md``), SI units (rad/s for speeds).
-    t_start, t_end, step : float
-        Pooling window and step (s); the default is the paper's ``t = 1:0.1:100``. Times
-        that are not on the stored grid are linearly interpolated.
+    t_start : float
+        Start of the pooling window (s); the paper's 1 s by default.
+    t_end : float, optional
+        End of the pooling window (s); by default the end of the stored time grid of the
+        database (or of each simulation result), so the window follows the data: the
+        paper's ``t = 1:0.1:100`` for a 100 s database, ``1:0.1:50`` for a 50 s one.
+    step : float, optional
+        Pooling step (s); by default the spacing of the stored grid (0.1 s in the paper).
+        Times that are not on the stored grid are linearly interpolated.
     monitor : int, optional
         Monitor-depth index for the ``(n, n_t, n_monitor)`` channels (``lateral_x``, ...).
     atom_min_fraction : float
@@ -247,10 +253,49 @@ class PooledChannel:
 
     name: str = "bit_speed"
     t_start: float = 1.0
-    t_end: float = 100.0
-    step: float = 0.1
+    t_end: float | None = None
+    step: float | None = None
     monitor: int | None = None
     atom_min_fraction: float = 0.01
+
+    def __post_init__(self) -> None:
+        for key in ("t_start", "t_end", "step"):
+            value = getattr(self, key)
+            if value is None and key != "t_start":
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+                raise ValueError(f"PooledChannel.{key}={value!r} must be a number of seconds")
+            if not math.isfinite(value):
+                raise ValueError(f"PooledChannel.{key}={value!r} must be finite (s)")
+        if self.step is not None and not self.step > 0.0:
+            raise ValueError(f"PooledChannel.step={self.step!r} must be > 0 (s)")
+        if self.t_end is not None and not self.t_end > self.t_start:
+            raise ValueError(
+                f"PooledChannel window [t_start={self.t_start!r}, t_end={self.t_end!r}] s is "
+                "empty or reversed; t_end must be larger than t_start"
+            )
+        fraction = self.atom_min_fraction
+        if not (isinstance(fraction, int | float) and 0.0 < fraction <= 1.0):
+            raise ValueError(
+                f"PooledChannel.atom_min_fraction={fraction!r} must be in (0, 1] (the fraction "
+                "of exact repeats of a value that makes it an atom)"
+            )
+
+    def window(self, t: ArrayLike) -> tuple[float, float, float]:
+        """``(t_start, t_end, step)`` (s) used on the stored time grid ``t``."""
+        t = np.asarray(t, dtype=float)
+        t_end = float(t[-1]) if self.t_end is None else float(self.t_end)
+        if self.step is not None:
+            step = float(self.step)
+        else:
+            # the mean spacing (t[-1] - t[0]) / (n - 1): exact on the uniform output grids
+            step = float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
+        if not t_end > self.t_start:
+            raise ValueError(
+                f"the stored time grid ends at {float(t[-1]):g} s, not after the pooling "
+                f"window's start t_start={self.t_start:g} s; pass an earlier t_start"
+            )
+        return float(self.t_start), t_end, step
 
     @property
     def unit(self) -> str:
@@ -261,7 +306,8 @@ class PooledChannel:
             if self.monitor is None:
                 raise ValueError(f"channel {self.name!r} has monitor depths; pass monitor=")
             data = data[:, :, self.monitor]
-        idx, frac = _window_index(np.asarray(t, float), self.t_start, self.t_end, self.step)
+        t = np.asarray(t, float)
+        idx, frac = _window_index(t, *self.window(t))
         if frac is None:
             return data[:, idx]
         return data[:, idx] * (1.0 - frac) + data[:, idx + 1] * frac

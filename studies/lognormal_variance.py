@@ -1,108 +1,15 @@
 """Lognormal variance study: a1 lognormal at the paper's mean with several variances
-(paper Figs 7-8).
 
-Output PDF and CDF of the bit speed pooled over t = 1:0.1:100 s (rpm), propagated through the
-cached sweep. Writes ``lognormal_variance_input.png``, ``lognormal_variance_output.png``,
-``lognormal_variance.csv`` (output CDFs) and ``lognormal_variance.json`` (per variance: mass
-outside the sweep, probability within 5 rpm of the 100-rpm target, modes, stick-slip
-probability, ...).
+Command-line entry point of :func:`uqdrill.studies.lognormal_variance.main`; the study
+itself lives in the package, so that ``uqdrill reproduce`` runs it from an installed wheel.
+Run ``python studies/lognormal_variance.py --help``.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-from typing import Any
 
-import numpy as np
-
-from uqdrill.report import (
-    new_figure,
-    open_database,
-    output_laws,
-    plot_law,
-    save_figure,
-    write_csv,
-    write_json,
-)
-from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments
-
-#: Variances as multiples of the paper's.
-FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
-BAND_KEY = "p_within_5rpm_of_100"
-
-
-def colors(n: int) -> list[Any]:
-    from matplotlib import colormaps
-
-    return [colormaps["plasma"](x) for x in np.linspace(0.0, 0.85, n)]
-
-
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
-    """Propagate lognormal laws of growing variance; plot and return the key numbers."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    db = open_database(db)
-    a1 = np.asarray(db.a1, dtype=float)
-    factors = (0.25, 1.0, 4.0) if small else FACTORS
-    method = "reweight" if small else "interpolate"
-    dists = {f: lognormal_from_moments(PAPER_MEAN, f * PAPER_VARIANCE) for f in factors}
-    laws = {f: output_laws(db, d, method=method) for f, d in dists.items()}
-    cols = colors(len(factors))
-
-    fig, ax = new_figure(figsize=(6.0, 3.6))
-    x = np.linspace(0.0, max(a1[-1], 1.2e-2), 1500)
-    for c, (f, d) in zip(cols, dists.items(), strict=True):
-        ax.plot(x * 1e3, np.asarray(d.pdf(x)) * 1e-3, color=c, label=f"{f:g} × paper variance")
-    ax.axvspan(a1[0] * 1e3, a1[-1] * 1e3, color="0.92", zorder=0, label="sweep range")
-    ax.set_xlabel("a1 (10⁻³ m/s)")
-    ax.set_ylabel("input PDF (per 10⁻³ m/s)")
-    ax.set_title(f"lognormal a1, mean {PAPER_MEAN:.4g} m/s", fontsize=9)
-    ax.legend(fontsize=7)
-    save_figure(fig, out / "lognormal_variance_input.png")
-
-    fig, axes = new_figure(1, 2, figsize=(10.0, 3.8))
-    ax_pdf, ax_cdf = axes.ravel()
-    bins = np.arange(0.0, 302.0, 5.0 if small else 2.0)
-    for k, (c, (f, law)) in enumerate(zip(cols, laws.items(), strict=True)):
-        label = f"{f:g} × var (outside sweep {law.mass_outside:.1e})"
-        plot_law(ax_pdf, ax_cdf, law.bit_speed_rpm, label=label, color=c, bins=bins, atom_offset=k)
-    for ax in (ax_pdf, ax_cdf):
-        ax.set_xlabel("bit speed (rpm), pooled over t = 1–100 s")
-        ax.set_xlim(bins[0], bins[-1])
-    ax_pdf.set_ylabel("PDF (1/rpm)")
-    ax_cdf.set_ylabel("CDF")
-    ax_pdf.legend(fontsize=7)
-    save_figure(fig, out / "lognormal_variance_output.png")
-
-    grid = np.linspace(0.0, 300.0, 301)
-    write_csv(
-        out / "lognormal_variance.csv",
-        ["bit_speed_rpm", *[f"cdf_var_x{f:g}" for f in factors]],
-        zip(
-            grid.tolist(),
-            *[law.bit_speed_rpm.cdf(grid).tolist() for law in laws.values()],
-            strict=True,
-        ),
-    )
-    summaries = {
-        f"{f:g}": {"variance": f * PAPER_VARIANCE, **law.summary()} for f, law in laws.items()
-    }
-    band = [summaries[f"{f:g}"][BAND_KEY] for f in factors]
-    result = {
-        "mean": PAPER_MEAN,
-        "paper_variance": PAPER_VARIANCE,
-        "factors": list(factors),
-        "method": method,
-        "laws": summaries,
-        "p_near_100rpm": band,
-        "p_near_100rpm_increasing": bool(np.all(np.diff(band) > 0.0)),
-        "max_mass_outside": max(law.mass_outside for law in laws.values()),
-        "figures": ["lognormal_variance_input.png", "lognormal_variance_output.png"],
-    }
-    write_json(result, out / "lognormal_variance.json")
-    return result
-
+from uqdrill.studies.lognormal_variance import main
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -29,9 +29,12 @@ def test_version_and_no_command(capsys):
 
 def test_cli_method_names_match_the_library():
     from uqdrill.cli._propagate import METHODS as CLI_METHODS
+    from uqdrill.cli._propagate import PAPER_MOMENTS
+    from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE
     from uqdrill.uq.propagate import METHODS
 
     assert tuple(CLI_METHODS) == tuple(METHODS)
+    assert PAPER_MOMENTS == (PAPER_MEAN, PAPER_VARIANCE)
 
 
 def test_building_the_parser_does_not_import_the_uq_stack():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uqdrill.cli import main as cli_main
-from uqdrill.report import STUDIES, _paths, reproduce
+from uqdrill.report import STUDIES, reproduce
 from uqdrill.uq import SyntheticSweep
 
 STATEMENT_IDS = (
@@ -62,9 +62,3 @@ def test_missing_database_is_clear(tmp_path, capsys):
     code = cli_main(["reproduce", "--out", str(tmp_path), "--db", str(tmp_path / "none.h5")])
     assert code == 2
     assert "no sweep database" in capsys.readouterr().err
-
-
-def test_missing_studies_folder(tmp_path, monkeypatch):
-    monkeypatch.setattr(_paths, "repo_root", lambda: tmp_path)
-    with pytest.raises(FileNotFoundError, match="study scripts are not installed"):
-        _paths.studies_dir()

@@ -45,3 +45,53 @@ def test_cli_propagate_stick_duration(capsys):
     )
     out = json.loads(capsys.readouterr().out)
     assert out["atoms"][0]["label"] == "no stick phase"
+
+
+def test_law_exports_rebuild_the_law(tmp_path):
+    """to_csv and to_xarray hold the whole law: rebuilt from either, the CDF is the same."""
+    import numpy as np
+    import pytest
+
+    from uqdrill.uq import PropagatedDistribution
+
+    law = PropagatedDistribution.from_mixture(
+        [0.5, 1.5, 2.5, 3.0],
+        [0.1, 0.2, 0.3, 0.1],
+        [0.0],
+        [0.3],
+        atom_labels={0.0: "no stick phase"},
+        qoi="stick_duration",
+        unit="s",
+        method="interpolate",
+        mass_outside=0.01,
+    )
+    rows = np.genfromtxt(
+        law.to_csv(tmp_path / "law.csv"), delimiter=",", names=True, dtype=None, encoding="utf-8"
+    )
+    assert tuple(rows.dtype.names) == PropagatedDistribution.CSV_COLUMNS
+    atom = rows["kind"] == "atom"
+    back = PropagatedDistribution.from_mixture(
+        rows["value"][~atom],
+        rows["probability"][~atom],
+        rows["value"][atom],
+        rows["probability"][atom],
+    )
+    y = np.linspace(-1.0, 4.0, 101)
+    np.testing.assert_array_equal(back.cdf(y), law.cdf(y))
+    assert rows["label"][atom].tolist() == ["no stick phase"]
+    assert set(rows["unit"].tolist()) == {"s"}
+
+    pytest.importorskip("xarray")
+    ds = law.to_xarray()
+    is_atom = ds["is_atom"].values.astype(bool)
+    again = PropagatedDistribution.from_mixture(
+        ds["value"].values[~is_atom],
+        ds["probability"].values[~is_atom],
+        ds["value"].values[is_atom],
+        ds["probability"].values[is_atom],
+    )
+    np.testing.assert_array_equal(again.cdf(y), law.cdf(y))
+    assert ds.attrs["mass_outside"] == 0.01
+    assert float((ds["density"] * (ds["bin_upper"] - ds["bin_lower"])).sum()) == pytest.approx(
+        law.continuous_mass
+    )

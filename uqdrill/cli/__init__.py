@@ -1,37 +1,83 @@
-"""The ``uqdrill`` command line: thin subcommands over the library API."""
+"""The ``uqdrill`` command line: thin subcommands over the library API.
+
+Every command ends in a sentence: on success its output, on a problem one line
+``uqdrill <command>: error: <what>`` and one ``  hint: <what to change>``, with exit code 2
+when the command line asks for something impossible (argparse's own code) and 1 when the work
+failed. ``--traceback`` shows the Python traceback of an unexpected error instead.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import sys
 from collections.abc import Sequence
 
 from uqdrill._version import __version__
+from uqdrill.cli._common import (
+    EXIT_FAILURE,
+    EXIT_USAGE,
+    CommandError,
+    describe,
+    join_negative_values,
+)
 
 # Each module defines ``add_parser(subparsers)`` which registers one subcommand and sets
 # ``func`` (a callable taking the parsed namespace and returning an exit code).
 _SUBCOMMANDS = ("simulate", "sweep", "propagate", "reproduce")
+#: Exit code after Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``uqdrill`` parser with every subcommand registered."""
     parser = argparse.ArgumentParser(
         prog="uqdrill",
         description="Surrogate-based uncertainty quantification for drill-string dynamics.",
     )
     parser.add_argument("--version", action="version", version=f"uqdrill {__version__}")
+    parser.add_argument(
+        "--traceback",
+        action="store_true",
+        help="show the Python traceback of an unexpected error (for bug reports)",
+    )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in _SUBCOMMANDS:
         importlib.import_module(f"uqdrill.cli._{name}").add_parser(subparsers)
     return parser
 
 
+def _error(command: str, message: str, hint: str) -> None:
+    print(f"uqdrill {command}: error: {message}", file=sys.stderr)
+    if hint:
+        print(f"  hint: {hint}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``uqdrill`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(join_negative_values(words))
     if args.command is None:
         parser.print_help()
-        return 2
-    return int(args.func(args) or 0)
+        return EXIT_USAGE
+    try:
+        return int(args.func(args) or 0)
+    except CommandError as exc:
+        _error(args.command, exc.message, exc.hint)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        _error(args.command, "interrupted", "rerun the same command to continue where possible")
+        return EXIT_INTERRUPTED
+    except Exception as exc:
+        if args.traceback:
+            raise
+        _error(
+            args.command,
+            f"unexpected {type(exc).__name__}: {describe(exc)}",
+            "this is a bug in uqdrill; rerun with `uqdrill --traceback ...` and report the output",
+        )
+        return EXIT_FAILURE
 
 
-__all__ = ["build_parser", "main"]
+__all__ = ["EXIT_INTERRUPTED", "build_parser", "main"]

@@ -3,35 +3,44 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import json
+from pathlib import Path
 from typing import Any
+
+from uqdrill.cli._common import (
+    UsageError,
+    add_command,
+    check_input_file,
+    check_output_dir,
+    check_output_file,
+    describe,
+)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``uqdrill reproduce``."""
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "reproduce",
         help="reproduce the paper's figures and checks from the shipped sweep database",
         description=(
-            "Run every study script (studies/) from the cached sweep database, print a summary "
-            "table per input law of a1 and write a self-contained report (report.md with its "
-            "PNG figures) that checks the paper's statements with numbers."
+            "Run every study (uqdrill.studies) from the cached sweep database, print a summary "
+            "table per input law of a1 and write the report: report.md with its PNG figures, "
+            "and report.html, one self-contained page (figures embedded) to open in a browser."
         ),
     )
-    parser.add_argument(
-        "--out", default="reproduce", metavar="DIR", help="output folder (default: ./reproduce)"
-    )
+    parser.add_argument("--out", default="reproduce", metavar="DIR", help="output folder")
     parser.add_argument(
         "--db",
         default=None,
-        metavar="PATH",
-        help="sweep database (default: data/paper_sweep.h5 in the repository)",
+        metavar="PATH.h5",
+        help="sweep database (default: the shipped paper_sweep.h5, installed with the package)",
     )
     parser.add_argument(
         "--recompute",
         action="store_true",
-        help="run (or resume) the sweep first, with the shipped database's "
-        "command (hours with the full grid)",
+        help="run (or resume) the sweep first with the shipped database's command, into --db "
+        "or else DIR/paper_sweep.h5 (hours with the full grid; with --small a 21-point grid)",
     )
     parser.add_argument(
         "--small", action="store_true", help="quick settings in every study (a smoke test)"
@@ -40,27 +49,73 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--accuracy-report",
         default=None,
         metavar="JSON",
-        help="surrogate-accuracy report (default: data/accuracy_report.json)",
+        help="surrogate-accuracy report (default: the shipped accuracy_report.json)",
     )
     parser.set_defaults(func=run)
     return parser
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the studies; exit code 0, or 2 when the database or the studies are missing."""
-    from uqdrill.report import reproduce
+def _recompute_name(small: bool) -> str:
+    from uqdrill.report import recompute_database_name
+
+    return recompute_database_name(small)
+
+
+def _check_accuracy_report(path: str) -> None:
+    p = check_input_file(path, "--accuracy-report", "accuracy report")
+    try:
+        report = json.loads(p.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise UsageError(
+            f"--accuracy-report: {p} is not JSON ({describe(exc)})",
+            "give the JSON written by `python -m uqdrill.uq._report`",
+        ) from None
+    if not isinstance(report, dict) or "results" not in report:
+        raise UsageError(
+            f"--accuracy-report: {p} is JSON but not an accuracy report (no 'results')",
+            "give the JSON written by `python -m uqdrill.uq._report`",
+        )
+
+
+def _open_database(path: str) -> Any:
+    p = check_input_file(path, "--db", "sweep database")
+    from uqdrill.sweep import SweepDatabase, SweepError
 
     try:
-        summary = reproduce(
-            args.out,
-            args.db,
-            recompute=args.recompute,
-            small=args.small,
-            accuracy_report=args.accuracy_report,
-            progress=True,
-        )
-    except FileNotFoundError as exc:
-        print(f"uqdrill reproduce: error: {exc}", file=sys.stderr)
-        return 2
+        return SweepDatabase(p)
+    except (SweepError, OSError) as exc:
+        raise UsageError(
+            f"--db: {describe(exc)}", "give a sweep database written by `uqdrill sweep`"
+        ) from exc
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check every path first, then run the studies and write the report."""
+    from uqdrill.report import default_database_path, reproduce
+
+    out = check_output_dir(args.out, "--out")
+    if args.accuracy_report is not None:
+        _check_accuracy_report(args.accuracy_report)
+    if args.recompute:
+        target = Path(args.db) if args.db else out / _recompute_name(args.small)
+        db: Any = check_output_file(target, "--db")
+    elif args.db is not None:
+        db = _open_database(args.db)
+    else:
+        shipped = default_database_path()
+        if not shipped.exists():
+            raise UsageError(
+                f"the shipped sweep database is missing (expected at {shipped})",
+                "pass one with --db, or compute it with `uqdrill reproduce --recompute`",
+            )
+        db = _open_database(str(shipped))
+    summary = reproduce(
+        out,
+        db,
+        recompute=args.recompute,
+        small=args.small,
+        accuracy_report=args.accuracy_report,
+        progress=True,
+    )
     print(summary)
     return 0

@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from uqdrill.cli._common import (
+    CommandFailure,
+    add_command,
+    check_input_file,
+    check_output_file,
+    describe,
+    usage_errors,
+)
 
 _EPILOG = """\
 Examples:
@@ -18,14 +26,14 @@ Examples:
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``uqdrill simulate``."""
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "simulate",
         help="run one simulation and write it to an HDF5 file",
         description="Simulate the drill-string for one parameter set (default: the paper's, "
         "paper_parameters()) and write every output channel, the stick-phase analysis and "
         "the parameters to an HDF5 file.",
         epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
         "--params",
@@ -33,17 +41,24 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="parameter file (default: the paper's set, paper_parameters())",
     )
     parser.add_argument(
-        "--a1", type=float, metavar="X", help="Tucker-Wang a1, m/s (sets bit_torque.a1)"
+        "--a1",
+        type=float,
+        metavar="X",
+        help="Tucker-Wang a1, m/s (sets bit_torque.a1; default: the parameter file's)",
     )
     parser.add_argument(
-        "--t-end", type=float, metavar="T", help="simulated time, s (sets numerics.t_end)"
+        "--t-end",
+        type=float,
+        metavar="T",
+        help="simulated time, s (sets numerics.t_end; default: the parameter file's)",
     )
     parser.add_argument(
         "--analysis-start",
         type=float,
         metavar="T0",
         help="start of the stick-phase analysis window, s (sets analysis.analysis_start; "
-        "needed with a --t-end below the default 20 s)",
+        "default: the parameter file's, 20 s in the paper's set: give a smaller one with a "
+        "shorter --t-end)",
     )
     parser.add_argument("--out", required=True, metavar="RESULT.h5", help="output HDF5 file")
     parser.add_argument(
@@ -51,8 +66,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         nargs="?",
         const="",
         metavar="PNG",
-        help="also write a figure: speeds in rpm vs time and axis trajectories "
-        "(default path: --out with .png)",
+        help="also write a figure: speeds in rpm vs time and axis trajectories (default: no "
+        "figure; --plot alone writes it next to --out, with .png)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -81,11 +96,16 @@ def run(args: argparse.Namespace) -> int:
     from uqdrill.simulation import SimulationError, simulate
     from uqdrill.simulation._io import write_result_h5
 
-    try:
+    if args.params:
+        check_input_file(args.params, "--params", "parameter file")
+    with usage_errors(
+        "change the value named above; with a short --t-end also give a smaller --analysis-start"
+    ):
         params = _run_params(args)
-    except (OSError, ValueError) as exc:
-        print(f"uqdrill simulate: error: {exc}", file=sys.stderr)
-        return 2
+    out = check_output_file(args.out, "--out")
+    png = None
+    if args.plot is not None:
+        png = check_output_file(args.plot or out.with_suffix(".png"), "--plot")
 
     t_end = params.numerics.t_end
     bar = tqdm(
@@ -102,14 +122,19 @@ def run(args: argparse.Namespace) -> int:
         with bar:
             result = simulate(params, a1=params.bit_torque.a1, t_end=t_end, progress=progress)
     except SimulationError as exc:
-        print(f"uqdrill simulate: simulation failed: {exc}", file=sys.stderr)
-        return 1
+        raise CommandFailure(
+            f"the simulation failed: {describe(exc)}",
+            "try smaller time steps (numerics.dt_max) or check the parameters",
+        ) from exc
 
-    out = Path(args.out)
-    write_result_h5(result, out, params)
+    try:
+        write_result_h5(result, out, params)
+    except OSError as exc:
+        raise CommandFailure(
+            f"cannot write {out}: {describe(exc)}", "free space or choose another --out"
+        ) from exc
     print(summary(result, out))
-    if args.plot is not None:
-        png = Path(args.plot) if args.plot else out.with_suffix(".png")
+    if png is not None:
         plot_result(result, png, clearance=params.borehole.clearance)
         print(f"figure: {png}")
     return 0

@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import shlex
 import sys
 from typing import Any
 
 import numpy as np
+
+from uqdrill.cli._common import (
+    UsageError,
+    add_command,
+    check_input_file,
+    check_output_file,
+    describe,
+    usage_errors,
+)
 
 _EPILOG = """\
 Rerunning the same command resumes: only samples missing from the file are computed.
@@ -20,14 +28,14 @@ Examples:
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``uqdrill sweep``."""
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "sweep",
         help="run or resume an a1 sweep into an HDF5 database",
         description="Simulate the drill-string over a grid of the Tucker-Wang parameter a1 and "
         "cache every sample in an HDF5 database (resumable, parallel, optional refinement "
         "at the stick-slip threshold).",
         epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
         "--params",
@@ -38,7 +46,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--a1",
         required=True,
         metavar="START:STOP:N",
-        help="N evenly spaced a1 values from START to STOP inclusive, m/s",
+        help="N evenly spaced a1 values from START to STOP inclusive, m/s (START <= STOP)",
     )
     parser.add_argument("--out", required=True, metavar="PATH.h5", help="database file")
     parser.add_argument(
@@ -52,14 +60,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=float,
         default=1e-6,
         metavar="DA1",
-        help="refinement: threshold bracket width to reach, m/s (default 1e-6)",
+        help="refinement: threshold bracket width to reach, m/s",
     )
     parser.add_argument(
         "--max-refine",
         type=int,
         default=64,
         metavar="N",
-        help="refinement: at most N added samples (default 64)",
+        help="refinement: at most N added samples",
     )
     parser.add_argument(
         "--workers", type=int, metavar="N", help="parallel workers (default: all cores)"
@@ -68,7 +76,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--executor",
         choices=("process", "thread", "serial"),
         default="process",
-        help="local pool kind (default process); --dask overrides it",
+        help="local pool kind; --dask overrides it",
     )
     parser.add_argument(
         "--dask",
@@ -76,7 +84,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         nargs="?",
         const="local",
         help="run on a Dask scheduler at ADDRESS (e.g. tcp://host:8786); "
-        "without ADDRESS, on a local Dask cluster",
+        "without ADDRESS, on a local Dask cluster (default: no Dask, see --executor)",
     )
     parser.add_argument(
         "--retry-failed", action="store_true", help="rerun samples whose earlier attempt failed"
@@ -85,7 +93,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--t-end",
         type=float,
         metavar="T",
-        help="simulated time per sample, s (sets numerics.t_end)",
+        help="simulated time per sample, s (sets numerics.t_end; default: the parameter file's)",
+    )
+    parser.add_argument(
+        "--analysis-start",
+        type=float,
+        metavar="T0",
+        help="start of the stick-phase analysis window, s (sets analysis.analysis_start; "
+        "default: the parameter file's, 20 s in the paper's set: give a smaller one with a "
+        "shorter --t-end)",
     )
     parser.add_argument(
         "--float32",
@@ -108,8 +124,19 @@ def parse_grid(text: str) -> np.ndarray:
         raise argparse.ArgumentTypeError(
             f"expected START:STOP:N (e.g. 0:0.02:201), got {text!r}"
         ) from None
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise argparse.ArgumentTypeError(f"START and STOP must be finite numbers, got {text!r}")
     if n < 1:
         raise argparse.ArgumentTypeError(f"N must be at least 1, got {n}")
+    if start > stop:
+        raise argparse.ArgumentTypeError(
+            f"START {parts[0]} is above STOP {parts[1]} in {text!r}; write the range "
+            f"ascending, {parts[1]}:{parts[0]}:{n}"
+        )
+    if n == 1 and start != stop:
+        raise argparse.ArgumentTypeError(
+            f"N = 1 gives one value but START != STOP in {text!r}; write {parts[0]}:{parts[0]}:1"
+        )
     return np.linspace(start, stop, n)
 
 
@@ -123,6 +150,8 @@ def command_line(args: argparse.Namespace) -> str:
         words += ["--refine", "--a1-tol", repr(args.a1_tol), "--max-refine", str(args.max_refine)]
     if args.t_end is not None:
         words += ["--t-end", repr(args.t_end)]
+    if args.analysis_start is not None:
+        words += ["--analysis-start", repr(args.analysis_start)]
     if args.retry_failed:
         words.append("--retry-failed")
     if args.float32:
@@ -130,21 +159,39 @@ def command_line(args: argparse.Namespace) -> str:
     return shlex.join(words)
 
 
+def _sweep_params(args: argparse.Namespace, a1: np.ndarray) -> Any:
+    """The sweep's parameters (file or paper's set, overrides applied), every ``a1`` checked."""
+    from uqdrill.params import load_toml, paper_parameters
+
+    if args.params:
+        check_input_file(args.params, "--params", "parameter file")
+    with usage_errors(
+        "change the value named above; with a short --t-end also give a smaller --analysis-start"
+    ):
+        params = load_toml(args.params) if args.params else paper_parameters()
+        updates: dict[str, dict[str, float]] = {}
+        if args.t_end is not None:
+            updates["numerics"] = {"t_end": args.t_end}
+        if args.analysis_start is not None:
+            updates["analysis"] = {"analysis_start": args.analysis_start}
+        if updates:
+            params = params.replace(**updates)
+    with usage_errors("change the --a1 range"):
+        for value in a1:
+            params.with_a1(float(value))
+    return params
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; exit code 0 when no sample failed, 1 otherwise, 2 on errors."""
-    from uqdrill.params import load_toml, paper_parameters
     from uqdrill.sweep import SweepError, refine_sweep, run_sweep
 
     try:
         a1 = parse_grid(args.a1)
     except argparse.ArgumentTypeError as exc:
-        print(f"uqdrill sweep: error: --a1: {exc}", file=sys.stderr)
-        return 2
-    params = load_toml(args.params) if args.params else paper_parameters()
-    if args.t_end is not None:
-        params = dataclasses.replace(
-            params, numerics=dataclasses.replace(params.numerics, t_end=args.t_end)
-        )
+        raise UsageError(f"--a1: {exc}", "give --a1 as START:STOP:N, e.g. 0:0.02:201") from None
+    params = _sweep_params(args, a1)
+    check_output_file(args.out, "--out")
     executor, address = (
         ("dask", None if args.dask == "local" else args.dask)
         if args.dask
@@ -173,8 +220,9 @@ def run(args: argparse.Namespace) -> int:
                 )
             )
     except SweepError as exc:
-        print(f"uqdrill sweep: error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(
+            describe(exc), "choose another --out, or the parameters the file was made with"
+        ) from exc
     print(summary)
     if summary.failures:
         print(

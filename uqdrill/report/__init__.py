@@ -1,8 +1,9 @@
 """Figures and the reproduction report: the last pipeline stage.
 
-The study scripts (``studies/`` in the repository, one per paper figure) use the helpers here
-(open a database, Agg figures, numbers on disk, modes of a law); :func:`reproduce` runs every
-study and writes one self-contained report (``report.md`` with its PNG figures).
+The studies (:mod:`uqdrill.studies`, one per paper figure) use the helpers here (open a
+database, Agg figures, numbers on disk, modes of a law); :func:`reproduce` runs every study and
+writes the report: ``report.md`` with its PNG figures, and ``report.html``, one self-contained
+page with the figures embedded.
 """
 
 from uqdrill.report._analysis import find_modes, plot_law, probability_between
@@ -20,18 +21,14 @@ from uqdrill.report._laws import POOLED_BIT_SPEED, OutputLaws, output_laws
 from uqdrill.report._paths import (
     ACCURACY_REPORT_NAME,
     DATABASE_NAMES,
+    data_dir,
     default_accuracy_report_path,
     default_database_path,
+    recompute_database_name,
     repo_root,
-    studies_dir,
 )
-from uqdrill.report._reproduce import (
-    STUDIES,
-    ReproduceSummary,
-    load_study,
-    reproduce,
-    summary_table,
-)
+from uqdrill.report._reproduce import ReproduceSummary, reproduce, summary_table
+from uqdrill.studies import STUDIES, load_study
 
 __all__ = [
     "ACCURACY_REPORT_NAME",
@@ -41,6 +38,7 @@ __all__ = [
     "OutputLaws",
     "ReproduceSummary",
     "analysis_window",
+    "data_dir",
     "default_accuracy_report_path",
     "default_database_path",
     "find_modes",
@@ -51,11 +49,11 @@ __all__ = [
     "output_laws",
     "plot_law",
     "probability_between",
+    "recompute_database_name",
     "repo_root",
     "reproduce",
     "save_figure",
     "stick_threshold",
-    "studies_dir",
     "summary_table",
     "write_csv",
     "write_json",

@@ -1,4 +1,9 @@
-"""Where the repository's studies, shipped database and accuracy report live."""
+"""Where the shipped sweep database and accuracy report live.
+
+They are package data: a wheel installs them as ``uqdrill/data/`` next to the code (the build
+maps the repository's ``data/`` folder there), so ``uqdrill reproduce`` runs from an installed
+package. In a source checkout (editable install) they are read from the repository's ``data/``.
+"""
 
 from __future__ import annotations
 
@@ -9,48 +14,39 @@ import uqdrill
 __all__ = [
     "ACCURACY_REPORT_NAME",
     "DATABASE_NAMES",
+    "data_dir",
     "default_accuracy_report_path",
     "default_database_path",
+    "recompute_database_name",
     "repo_root",
-    "studies_dir",
 ]
 
-#: File names of the shipped sweep database in ``data/``, in order of preference.
+#: File names of the shipped sweep database, in order of preference.
 DATABASE_NAMES = ("paper_sweep.h5", "sweep_paper.h5")
-#: File name of the surrogate-accuracy report in ``data/``.
+#: File name of the shipped surrogate-accuracy report.
 ACCURACY_REPORT_NAME = "accuracy_report.json"
 
 
 def repo_root() -> Path:
-    """The repository folder: the parent of the folder holding the ``uqdrill`` package."""
+    """The folder holding the ``uqdrill`` package (the repository in a source checkout)."""
     return Path(uqdrill.__file__).resolve().parent.parent
 
 
-def studies_dir() -> Path:
-    """The repository's ``studies/`` folder.
-
-    Raises
-    ------
-    FileNotFoundError
-        When the package is installed without its repository (no ``studies/`` next to it).
-    """
-    path = repo_root() / "studies"
-    if not path.is_dir():
-        raise FileNotFoundError(
-            f"the study scripts are not installed: expected them in {path}. The studies and "
-            "`uqdrill reproduce` need a clone of the uqdrill repository installed with "
-            "`pip install -e .` (they live outside the package)"
-        )
-    return path
+def data_dir() -> Path:
+    """The shipped data: ``uqdrill/data/`` of an installed wheel, else the checkout's ``data/``."""
+    installed = Path(uqdrill.__file__).resolve().parent / "data"
+    if installed.is_dir():
+        return installed
+    return repo_root() / "data"
 
 
 def default_database_path() -> Path:
-    """The shipped sweep database, ``data/paper_sweep.h5`` in the repository.
+    """The shipped sweep database, ``paper_sweep.h5`` in :func:`data_dir`.
 
     Returns the first of :data:`DATABASE_NAMES` that exists, or the preferred name if none does
     (so that error messages name the expected file).
     """
-    data = repo_root() / "data"
+    data = data_dir()
     for name in DATABASE_NAMES:
         if (data / name).exists():
             return data / name
@@ -58,5 +54,10 @@ def default_database_path() -> Path:
 
 
 def default_accuracy_report_path() -> Path:
-    """The committed surrogate-accuracy report, ``data/accuracy_report.json``."""
-    return repo_root() / "data" / ACCURACY_REPORT_NAME
+    """The shipped surrogate-accuracy report, ``accuracy_report.json`` in :func:`data_dir`."""
+    return data_dir() / ACCURACY_REPORT_NAME
+
+
+def recompute_database_name(small: bool) -> str:
+    """File name (inside the output folder) of a sweep recomputed by ``reproduce``."""
+    return "sweep_small.h5" if small else DATABASE_NAMES[0]

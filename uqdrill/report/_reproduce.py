@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import os
-import runpy
 import shlex
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -14,9 +13,10 @@ from typing import Any
 import numpy as np
 
 from uqdrill.report._io import jsonable, open_database, write_json
-from uqdrill.report._paths import default_database_path, studies_dir
+from uqdrill.report._paths import recompute_database_name
 from uqdrill.report._statements import check_statements
-from uqdrill.report._writer import write_markdown
+from uqdrill.report._writer import report_blocks, write_html, write_markdown
+from uqdrill.studies import STUDIES, load_study
 
 __all__ = [
     "PAPER_SWEEP_GRID",
@@ -27,17 +27,6 @@ __all__ = [
     "summary_table",
 ]
 
-#: Study scripts in ``studies/``, in report order.
-STUDIES = (
-    "friction_curves",
-    "time_histories",
-    "distribution_type",
-    "lognormal_variance",
-    "stick_duration",
-    "trajectories",
-    "model_sensitivity",
-    "surrogate_accuracy",
-)
 #: The shipped sweep: ``uqdrill sweep --a1 0:0.02:201 --refine`` (``data/README.md``).
 PAPER_SWEEP_GRID = (0.0, 0.02, 201)
 _SMALL_SWEEP_GRID = (0.0, 0.02, 21)
@@ -62,6 +51,8 @@ class ReproduceSummary:
         The output folder (report, figures and each study's numbers).
     report_path : Path
         ``report.md`` (self-contained with the PNGs next to it).
+    html_path : Path
+        ``report.html``: the same report as one page, the figures embedded.
     database : str
         The sweep the studies read.
     results : dict
@@ -77,6 +68,7 @@ class ReproduceSummary:
 
     out_dir: Path
     report_path: Path
+    html_path: Path
     database: str
     results: dict[str, dict[str, Any]]
     table: list[dict[str, Any]]
@@ -96,7 +88,8 @@ class ReproduceSummary:
     def __str__(self) -> str:
         verdicts = "\n".join(f"  [{s['verdict']}] {s['statement']}" for s in self.statements)
         return (
-            f"{self.format_table()}\n\npaper statements:\n{verdicts}\n\nreport: {self.report_path}"
+            f"{self.format_table()}\n\npaper statements:\n{verdicts}\n\n"
+            f"report: {self.report_path}\n        {self.html_path}"
         )
 
 
@@ -117,16 +110,6 @@ def format_cell(key: str, value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.3f}" if key.startswith("p_") else f"{value:.2f}"
     return str(value)
-
-
-def load_study(name: str, directory: str | os.PathLike[str] | None = None) -> Callable[..., dict]:
-    """The ``main`` function of ``studies/<name>.py`` (loaded by file path with ``runpy``)."""
-    folder = Path(directory) if directory is not None else studies_dir()
-    path = folder / f"{name}.py"
-    if not path.exists():
-        raise FileNotFoundError(f"no study script {path}")
-    namespace = runpy.run_path(str(path), run_name=f"uqdrill_study_{name}")
-    return namespace["main"]
 
 
 def summary_table(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -172,7 +155,6 @@ def reproduce(
     recompute: bool = False,
     small: bool = False,
     accuracy_report: str | os.PathLike[str] | None = None,
-    studies: str | os.PathLike[str] | None = None,
     progress: bool = False,
 ) -> ReproduceSummary:
     """Run every study from the cached sweep and write ``report.md`` with its figures.
@@ -187,14 +169,13 @@ def reproduce(
         the ``SweepDatabase`` reader interface (e.g. :class:`uqdrill.uq.SyntheticSweep`).
     recompute : bool
         Run the sweep first (the shipped database's command, ``uqdrill sweep --a1 0:0.02:201
-        --refine``; resumable: samples already in the file are kept). With ``small``, a coarse
-        21-point grid into ``out_dir/sweep_small.h5`` unless ``db_path`` is given.
+        --refine``; resumable: samples already in the file are kept) into ``db_path``, or else
+        ``out_dir/paper_sweep.h5`` (the shipped file is never written). With ``small``, a
+        coarse 21-point grid, by default into ``out_dir/sweep_small.h5``.
     small : bool
         Quick settings in every study (for tests).
     accuracy_report : path, optional
         The surrogate-accuracy JSON (default ``data/accuracy_report.json``).
-    studies : path, optional
-        The folder of the study scripts (default: the repository's ``studies/``).
     progress : bool
         Show a progress bar over the studies.
 
@@ -204,12 +185,12 @@ def reproduce(
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    mains = {name: load_study(name, studies) for name in STUDIES}
+    mains = {name: load_study(name) for name in STUDIES}
     if recompute:
         if db_path is not None and not isinstance(db_path, (str, os.PathLike)):
             raise TypeError("recompute=True needs a database path, not a reader object")
         if db_path is None:
-            db_path = out / "sweep_small.h5" if small else default_database_path()
+            db_path = out / recompute_database_name(small)
         _recompute(Path(db_path), small, progress)
     db = open_database(db_path)
     database = str(getattr(db, "path", None) or type(db).__name__)
@@ -231,10 +212,14 @@ def reproduce(
         wall[name] = time.perf_counter() - t0
     table = summary_table(results)
     statements = check_statements(results)
-    report_path = write_markdown(
+    blocks = report_blocks(
         out, db, database, results, table, statements, wall, TABLE_COLUMNS, format_cell
     )
-    summary = ReproduceSummary(out, report_path, database, results, table, statements, wall)
+    report_path = write_markdown(out, blocks)
+    html_path = write_html(out, blocks)
+    summary = ReproduceSummary(
+        out, report_path, html_path, database, results, table, statements, wall
+    )
     write_json(
         {
             "database": database,

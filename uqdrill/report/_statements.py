@@ -1,4 +1,8 @@
-"""The paper's statements (SPEC.md section 4), checked with the studies' numbers."""
+"""The paper's statements about its Figs 4-10, checked with the studies' numbers.
+
+Regime edges in ``a1`` are quoted as brackets between two sampled values with the located
+value inside (see :func:`uqdrill.studies.time_histories.regimes`), never as a grid sample.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +20,17 @@ KS_DEPENDS = 0.05
 
 def _fmt(x: Any, spec: str = ".3g") -> str:
     return "n/a" if x is None else format(x, spec)
+
+
+def _bracket(edge: Mapping[str, Any] | None) -> str:
+    """``"[lower, upper] m/s"`` of a regime edge, or "n/a"."""
+    if not edge:
+        return "n/a"
+    return f"[{edge['lower']:.5g}, {edge['upper']:.5g}] m/s"
+
+
+def _located(edge: Mapping[str, Any] | None, spec: str = ".5g") -> str:
+    return "n/a" if not edge else format(edge["located"], spec)
 
 
 def _rpm_list(values: list[float], n: int = 4) -> str:
@@ -66,6 +81,7 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
     ]
     pdf_low = bool(lognormal_modes) and min(lognormal_modes) <= 50.0
     thr = th["stick_threshold_rpm"]
+    sus, edge = th.get("sustained_stick_slip_edge"), th.get("stick_slip_edge")
     nominal_curve = fc["curves"].get(f"{fc['nominal_a1']:.4e}", {})
     slope = nominal_curve.get("slope_at_100rpm")
     evidence = (
@@ -75,9 +91,11 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
         f"{_rpm_list(low)} rpm; its range shrinks from {nom['range_first_half_rpm']:.0f} rpm "
         f"(first half of the window) to {nom['range_second_half_rpm']:.0f} rpm (second half). "
         f"Stick phases (|ω| < {thr:.0f} rpm): {'yes' if nom['stick_slip'] else 'none'}. "
-        f"Sustained stick-slip (stick in the last 25 s) up to a1 = "
-        f"{_fmt(th['largest_a1_sustained_stick_slip'], '.4g')} m/s; stick phases at all up to "
-        f"{_fmt(th['largest_a1_stick_slip'], '.4g')} m/s. Lowest mode of the propagated "
+        f"Sustained stick-slip (stick in the last 25 s) ends at a1 = "
+        f"{_located(sus)} m/s, where the lowest bit speed of the last 25 s crosses the stick "
+        f"threshold (bracketed by the samples {_bracket(sus)}); stick phases at all end at "
+        f"the located threshold a1* = {_located(edge)} m/s (bracket {_bracket(edge)}). "
+        "Lowest mode of the propagated "
         f"pooled bit-speed PDF (lognormal, paper moments): "
         f"{_fmt(min(lognormal_modes) if lognormal_modes else None, '.0f')} rpm."
     )
@@ -91,8 +109,8 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
             f"a {'slowly decaying' if decays else 'persistent'} torsional oscillation with "
             "low-speed turning points at or below "
             f"50 rpm but without stick (the bit stays above the {thr:.0f}-rpm threshold after "
-            "start-up), and a sustained stick-slip limit cycle exists only for a1 up to about "
-            f"{_fmt(th['largest_a1_sustained_stick_slip'], '.2g')} m/s. The nominal a1 sits just "
+            "start-up), and a sustained stick-slip limit cycle exists only for a1 below about "
+            f"{_located(sus, '.3g')} m/s. The nominal a1 sits just "
             "above the edge of our stick-slip range. The bit torque still weakens with speed "
             f"at 100 rpm there (dTOB/dω = {_fmt(slope, '.0f')} N m s/rad, friction-curve "
             "study), so whether the oscillation grows into stick-slip or decays is set by the "
@@ -125,8 +143,9 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
     evidence = (
         f"a2·WOB = {a2wob:.4g} m/s. Samples with a1 ≥ a2·WOB: stick phases "
         f"{'found' if stick_above else 'none'}; all settle to the target speed "
-        f"(±1 rpm over the last 25 s): {steady_above}. Steady rotation for every sample from "
-        f"a1 = {_fmt(th['steady_from_a1'], '.4g')} m/s up. The bit torque's slope at 100 rpm "
+        f"(±1 rpm over the last 25 s): {steady_above}. Steady rotation sets in between the "
+        f"samples {_bracket(th.get('steady_edge'))} (every sample from a1 = "
+        f"{_fmt(th['steady_from_a1'], '.5g')} m/s up is steady). The bit torque's slope at 100 rpm "
         f"changes sign at a1 = {fc['a1_zero_slope_at_100rpm']:.4g} m/s; the largest plotted "
         f"a1 with velocity weakening anywhere is "
         f"{_fmt(fc['largest_a1_with_velocity_weakening'], '.4g')} m/s."

@@ -1,7 +1,16 @@
-"""Write the reproduction report: ``report.md`` with its PNG figures in the same folder."""
+"""Write the reproduction report: ``report.md`` with its PNG figures, and ``report.html``.
+
+Both are rendered from one list of blocks (:func:`report_blocks`): headings, paragraphs, lists,
+tables, quotes and figures, whose text uses two inline marks, ``**bold**`` and ```code```.
+``report.html`` is one self-contained page: the figures are embedded as base64 PNG, the style
+is inline, nothing is fetched.
+"""
 
 from __future__ import annotations
 
+import base64
+import html
+import re
 import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -12,7 +21,7 @@ import numpy as np
 
 from uqdrill._version import __version__
 
-__all__ = ["FIGURE_CAPTIONS", "write_markdown"]
+__all__ = ["FIGURE_CAPTIONS", "report_blocks", "write_html", "write_markdown"]
 
 #: One sentence per figure: what it shows.
 FIGURE_CAPTIONS = {
@@ -71,7 +80,10 @@ def _provenance(db: Any, database: str) -> list[str]:
     return lines
 
 
-def write_markdown(
+Block = tuple[Any, ...]
+
+
+def report_blocks(
     out: Path,
     db: Any,
     database: str,
@@ -81,72 +93,194 @@ def write_markdown(
     wall: Mapping[str, float],
     columns: Sequence[tuple[str, str]],
     format_cell: Callable[[str, Any], str],
-) -> Path:
-    """Copy every study's figures into ``out`` and write ``out/report.md``."""
-    lines = [
-        "# uqdrill: reproduction of the paper's figures",
-        "",
-        "Stochastic drill-string dynamics: the friction parameter a1 of the Tucker–Wang "
-        "bit-torque law is uncertain; its input laws are propagated through a cached sweep "
-        "of our Cosserat-rod solver (no new simulations). Speeds are in rpm.",
-        "",
-        "## Provenance",
-        "",
-        *_provenance(db, database),
-        "",
-    ]
+) -> list[Block]:
+    """The report as blocks; copies every study's figures from ``out/<study>/`` into ``out``.
 
-    lines += [
-        "## Summary (one row per input law of a1)",
-        "",
-        "P(stick-slip): probability that a run has a stick phase after start-up. "
-        "Modes: peaks of the pooled bit-speed PDF (t = 1–100 s). Mean stick duration: "
-        "given a stick phase. Mass outside sweep: input probability outside the sweep's "
-        "a1 range, conditioned away (never extrapolated).",
-        "",
+    Blocks: ``("h1" | "h2" | "h3" | "p" | "quote", text)``, ``("list", items)``,
+    ``("table", header, rows)`` and ``("figure", file name in out, caption)``.
+    """
+    blocks: list[Block] = [
+        ("h1", "uqdrill: reproduction of the paper's figures"),
+        (
+            "p",
+            "Stochastic drill-string dynamics: the friction parameter a1 of the Tucker–Wang "
+            "bit-torque law is uncertain; its input laws are propagated through a cached sweep "
+            "of our Cosserat-rod solver (no new simulations). Speeds are in rpm.",
+        ),
+        ("h2", "Provenance"),
+        ("list", _provenance(db, database)),
+        ("h2", "Summary (one row per input law of a1)"),
+        (
+            "p",
+            "P(stick-slip): probability that a run has a stick phase after start-up. "
+            "Modes: peaks of the pooled bit-speed PDF (t = 1–100 s). Mean stick duration: "
+            "given a stick phase. Mass outside sweep: input probability outside the sweep's "
+            "a1 range, conditioned away (never extrapolated).",
+        ),
+        (
+            "table",
+            [title for _, title in columns],
+            [[format_cell(k, row[k]) for k, _ in columns] for row in table],
+        ),
+        ("h2", "The paper's statements, checked with numbers"),
     ]
-    lines.append("| " + " | ".join(title for _, title in columns) + " |")
-    lines.append("|" + "---|" * len(columns))
-    for row in table:
-        lines.append("| " + " | ".join(format_cell(k, row[k]) for k, _ in columns) + " |")
-    lines.append("")
-
-    lines += ["## The paper's statements, checked with numbers", ""]
     for i, s in enumerate(statements, 1):
-        lines += [f"### {i}. {s['statement']} — **{s['verdict']}**", "", s["evidence"], ""]
+        blocks += [("h3", f"{i}. {s['statement']} — **{s['verdict']}**"), ("p", s["evidence"])]
         if s["disagreement"]:
-            lines += [f"> {s['disagreement']}", ""]
+            blocks.append(("quote", s["disagreement"]))
 
-    lines += ["## Figures", ""]
+    blocks.append(("h2", "Figures"))
     for name, res in results.items():
+        blocks.append(("h3", name.replace("_", " ")))
         figures = res.get("figures", [])
         if not figures:
-            msg = res.get("message", "no figure")
-            lines += [f"### {name.replace('_', ' ')}", "", f"*Not available: {msg}*", ""]
+            blocks.append(("p", f"*Not available: {res.get('message', 'no figure')}*"))
             continue
-        lines += [f"### {name.replace('_', ' ')}", ""]
         for fig in figures:
             src = out / name / fig
             if src.exists():
                 shutil.copy2(src, out / fig)
-            lines += [f"![{fig}]({fig})", "", FIGURE_CAPTIONS.get(fig, fig), ""]
-        lines += [f"Numbers behind it: `{name}/` (CSV and JSON).", ""]
+            blocks.append(("figure", fig, FIGURE_CAPTIONS.get(fig, fig)))
+        blocks.append(("p", f"Numbers behind it: `{name}/` (CSV and JSON)."))
     acc = results.get("surrogate_accuracy", {})
     if acc.get("available"):
-        lines += [
-            "### surrogate accuracy: best method per law and quantity",
-            "",
-            "| law | quantity | best method | KS | Monte Carlo noise | meets target |",
-            "|---|---|---|---|---|---|",
+        rows = [
+            [
+                law,
+                qoi,
+                b["method"],
+                f"{b['ks']:.4f}",
+                f"{b.get('ks_noise', float('nan')):.4f}",
+                str(b["meets_target"]),
+            ]
+            for law, per in acc["best"].items()
+            for qoi, b in per.items()
         ]
-        for law, per in acc["best"].items():
-            for qoi, b in per.items():
-                lines.append(
-                    f"| {law} | {qoi} | {b['method']} | {b['ks']:.4f} | "
-                    f"{b.get('ks_noise', float('nan')):.4f} | {b['meets_target']} |"
-                )
-        lines.append("")
-    lines += ["## Run time", "", ", ".join(f"{k} {v:.1f} s" for k, v in wall.items()), ""]
+        blocks += [
+            ("h3", "surrogate accuracy: best method per law and quantity"),
+            (
+                "table",
+                ["law", "quantity", "best method", "KS", "Monte Carlo noise", "meets target"],
+                rows,
+            ),
+        ]
+    blocks += [
+        ("h2", "Run time"),
+        ("p", ", ".join(f"{k} {v:.1f} s" for k, v in wall.items())),
+    ]
+    return blocks
+
+
+def _markdown(blocks: Sequence[Block]) -> str:
+    lines: list[str] = []
+    for kind, *rest in blocks:
+        if kind in ("h1", "h2", "h3"):
+            lines += ["#" * int(kind[1]) + " " + rest[0], ""]
+        elif kind == "p":
+            lines += [rest[0], ""]
+        elif kind == "quote":
+            lines += [f"> {rest[0]}", ""]
+        elif kind == "list":
+            lines += [*rest[0], ""]
+        elif kind == "table":
+            header, rows = rest
+            lines.append("| " + " | ".join(header) + " |")
+            lines.append("|" + "---|" * len(header))
+            lines += ["| " + " | ".join(row) + " |" for row in rows]
+            lines.append("")
+        elif kind == "figure":
+            fig, caption = rest
+            lines += [f"![{fig}]({fig})", "", caption, ""]
+    return "\n".join(lines)
+
+
+def write_markdown(out: Path, blocks: Sequence[Block]) -> Path:
+    """Write ``out/report.md`` (the figures it shows are the PNGs in ``out``)."""
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    path.write_text(_markdown(blocks))
+    return path
+
+
+_INLINE = re.compile(r"\*\*(.+?)\*\*|`([^`]+)`|\*([^*\s][^*]*?)\*")
+
+
+def _inline(text: str) -> str:
+    """Escaped HTML of one line of text with ``**bold**``, ```code``` and ``*italic*``."""
+    out, pos = [], 0
+    for m in _INLINE.finditer(text):
+        out.append(html.escape(text[pos : m.start()]))
+        bold, code, italic = m.groups()
+        if bold is not None:
+            out.append(f"<strong>{_inline(bold)}</strong>")
+        elif code is not None:
+            out.append(f"<code>{html.escape(code)}</code>")
+        else:
+            out.append(f"<em>{_inline(italic)}</em>")
+        pos = m.end()
+    out.append(html.escape(text[pos:]))
+    return "".join(out)
+
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 64rem; margin: 2rem auto;
+       padding: 0 1rem; color: #1a1a1a; line-height: 1.45; }
+h1 { font-size: 1.7rem; } h2 { margin-top: 2rem; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 0.5rem 0 1rem; font-size: 0.9rem; }
+th, td { border: 1px solid #bbb; padding: 0.25rem 0.5rem; text-align: left; }
+th { background: #eef1f5; }
+blockquote { border-left: 4px solid #c9772b; margin: 0.5rem 0; padding: 0.25rem 1rem;
+             background: #fbf5ef; }
+figure { margin: 1rem 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9rem; color: #444; }
+code { background: #f2f2f2; padding: 0 0.2rem; word-break: break-all; }
+"""
+
+
+def _html(blocks: Sequence[Block], out: Path) -> str:
+    title = next((rest[0] for kind, *rest in blocks if kind == "h1"), "uqdrill report")
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en">',
+        "<head>",
+        '<meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{html.escape(title)}</title>",
+        f"<style>{_STYLE}</style>",
+        "</head>",
+        "<body>",
+    ]
+    for kind, *rest in blocks:
+        if kind in ("h1", "h2", "h3"):
+            parts.append(f"<{kind}>{_inline(rest[0])}</{kind}>")
+        elif kind == "p":
+            parts.append(f"<p>{_inline(rest[0])}</p>")
+        elif kind == "quote":
+            parts.append(f"<blockquote>{_inline(rest[0])}</blockquote>")
+        elif kind == "list":
+            items = "".join(f"<li>{_inline(item.removeprefix('- '))}</li>" for item in rest[0])
+            parts.append(f"<ul>{items}</ul>")
+        elif kind == "table":
+            header, rows = rest
+            head = "".join(f"<th>{_inline(h)}</th>" for h in header)
+            body = "".join(
+                "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in rows
+            )
+            parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+        elif kind == "figure":
+            fig, caption = rest
+            src = out / fig
+            if src.exists():
+                data = base64.b64encode(src.read_bytes()).decode("ascii")
+                img = f'<img src="data:image/png;base64,{data}" alt="{html.escape(fig)}">'
+            else:
+                img = f"<p><em>figure {html.escape(fig)} missing</em></p>"
+            parts.append(f"<figure>{img}<figcaption>{_inline(caption)}</figcaption></figure>")
+    parts += ["</body>", "</html>", ""]
+    return "\n".join(parts)
+
+
+def write_html(out: Path, blocks: Sequence[Block]) -> Path:
+    """Write ``out/report.html``: one self-contained page, figures embedded as base64 PNG."""
+    path = out / "report.html"
+    path.write_text(_html(blocks, out), encoding="utf-8")
     return path

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import csv
+import os
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -266,6 +269,101 @@ class PropagatedDistribution:
             ],
             "mass_outside": self.mass_outside,
         }
+
+    # ------------------------------------------------------------------ export
+    def _table(self) -> tuple[NDArray, NDArray, NDArray, list[str]]:
+        """Support points with their probability, CDF, atom flag and label."""
+        probs = self.probabilities
+        atom_values = {v for v, _ in self.atoms}
+        is_atom = np.array([v in atom_values for v in self._x.tolist()], dtype=bool)
+        labels = [
+            self.atom_labels.get(v, "") if a else "" for v, a in zip(self._x, is_atom, strict=True)
+        ]
+        return probs, self._cum.copy(), is_atom, labels
+
+    def to_xarray(self) -> Any:
+        """The law as an ``xarray.Dataset`` (needs xarray), netCDF-ready.
+
+        Dimension ``point`` (the support, ascending; coordinate ``value`` in :attr:`unit`):
+        ``probability`` (of each point), ``cdf`` (``P(Y <= value)``), ``is_atom`` (0/1) and
+        ``label`` (the atom's meaning, empty for continuous-part points). Dimension ``bin``:
+        the continuous part's histogram ``density`` (1/unit, integrating to
+        :attr:`continuous_mass`) between ``bin_lower`` and ``bin_upper``. Attributes: ``qoi``,
+        ``method``, ``unit``, ``mass_outside``, ``continuous_mass``.
+
+        Examples
+        --------
+        >>> law = PropagatedDistribution.from_mixture([1.0, 2.0], [0.25, 0.25], [0.0], [0.5])
+        >>> ds = law.to_xarray()
+        >>> ds["cdf"].values.tolist()
+        [0.5, 0.75, 1.0]
+        """
+        try:
+            import xarray as xr
+        except ImportError:
+            raise ImportError(
+                "PropagatedDistribution.to_xarray needs xarray: pip install 'uqdrill[xarray]'"
+            ) from None
+        probs, cdf, is_atom, labels = self._table()
+        edges, density = self.histogram()
+        return xr.Dataset(
+            {
+                "probability": ("point", probs, {"long_name": "probability of the point"}),
+                "cdf": ("point", cdf, {"long_name": "P(Y <= value)"}),
+                "is_atom": ("point", is_atom.astype(np.int8), {"long_name": "1 for a point mass"}),
+                "label": ("point", np.array(labels, dtype=str), {"long_name": "atom meaning"}),
+                "density": (
+                    "bin",
+                    density,
+                    {"long_name": "density of the continuous part", "units": f"1/({self.unit})"},
+                ),
+                "bin_lower": ("bin", edges[:-1], {"units": self.unit}),
+                "bin_upper": ("bin", edges[1:], {"units": self.unit}),
+            },
+            coords={"value": ("point", self._x.copy(), {"units": self.unit})},
+            attrs={
+                "qoi": self.qoi,
+                "method": self.method,
+                "unit": self.unit,
+                "mass_outside": self.mass_outside,
+                "continuous_mass": self.continuous_mass,
+            },
+        )
+
+    #: Columns of :meth:`to_csv`.
+    CSV_COLUMNS = ("value", "probability", "cdf", "kind", "label", "qoi", "unit", "method")
+
+    def to_csv(self, path: str | os.PathLike[str]) -> Path:
+        """Write the law as CSV, one row per support point (ascending), plain header row.
+
+        Columns :data:`CSV_COLUMNS`: ``value`` (in ``unit``), ``probability`` of the point,
+        ``cdf`` (``P(Y <= value)``), ``kind`` (``atom`` or ``continuous``), ``label`` (the
+        atom's meaning), and the law's ``qoi``, ``unit`` and ``method`` repeated on every row,
+        so that any CSV reader (spreadsheet, ``pandas.read_csv``, ``numpy.genfromtxt`` with
+        ``names=True``) gets a self-describing table. The probabilities sum to 1; the input
+        mass outside the sweep (:attr:`mass_outside`) is in :meth:`to_xarray` and
+        :meth:`summary`. :meth:`from_mixture` rebuilds the law from the atom and continuous
+        rows.
+        """
+        probs, cdf, is_atom, labels = self._table()
+        path = Path(path)
+        with path.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(self.CSV_COLUMNS)
+            for v, p, c, a, lab in zip(self._x, probs, cdf, is_atom, labels, strict=True):
+                writer.writerow(
+                    [
+                        repr(float(v)),
+                        repr(float(p)),
+                        repr(float(c)),
+                        "atom" if a else "continuous",
+                        lab,
+                        self.qoi,
+                        self.unit,
+                        self.method,
+                    ]
+                )
+        return path
 
     def __repr__(self) -> str:
         atoms = ", ".join(f"{v:g}: {p:.3g}" for v, p in self.atoms)

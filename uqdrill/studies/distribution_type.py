@@ -1,0 +1,111 @@
+"""Distribution type: uniform, gamma and lognormal a1 at the paper's mean and variance
+(paper Figs 5-6).
+
+Input PDFs of a1, and the output PDF and CDF of the bit speed pooled over t = 1:0.1:100 s (rpm),
+propagated through the cached sweep (no new simulations). Writes ``distribution_type_input.png``,
+``distribution_type_output.png``, ``distribution_type.csv`` (the output CDFs) and
+``distribution_type.json`` (per law: mass outside the sweep, probability of stick-slip, modes,
+mean stick duration, ...; and the KS / Wasserstein-1 distances between the laws' outputs).
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uqdrill.report import (
+    new_figure,
+    open_database,
+    output_laws,
+    plot_law,
+    save_figure,
+    write_csv,
+    write_json,
+)
+from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, ks_distance, paper_distributions, w1_distance
+
+COLORS = {"uniform": "C0", "gamma": "C1", "lognormal": "C2"}
+
+
+def plot_inputs(ax: Any, dists: dict[str, Any], a1_range: tuple[float, float], colors) -> None:
+    """Input PDFs of a1 (x in 10^-3 m/s, density in 1/(10^-3 m/s)), sweep range marked."""
+    hi = max(a1_range[1], max(float(d.inv(0.9999)) for d in dists.values()))
+    x = np.linspace(0.0, min(hi, 4.0 * a1_range[1] + 1e-12), 1500)
+    for name, dist in dists.items():
+        ax.plot(x * 1e3, np.asarray(dist.pdf(x)) * 1e-3, color=colors[name], label=name)
+    ax.axvspan(a1_range[0] * 1e3, a1_range[1] * 1e3, color="0.92", zorder=0, label="sweep range")
+    ax.set_xlabel("a1 (10⁻³ m/s)")
+    ax.set_ylabel("input PDF (per 10⁻³ m/s)")
+    ax.legend(fontsize=8)
+
+
+def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+    """Propagate the paper's three input laws; plot and return the key numbers."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    db = open_database(db)
+    a1 = np.asarray(db.a1, dtype=float)
+    dists = paper_distributions()
+    method = "reweight" if small else "interpolate"
+    laws = {name: output_laws(db, dist, method=method) for name, dist in dists.items()}
+
+    fig, ax = new_figure(figsize=(6.0, 3.6))
+    plot_inputs(ax, dists, (a1[0], a1[-1]), COLORS)
+    ax.set_title(
+        f"a1 laws with mean {PAPER_MEAN:.4g} m/s, variance {PAPER_VARIANCE:.4g} m²/s²", fontsize=9
+    )
+    save_figure(fig, out / "distribution_type_input.png")
+
+    fig, axes = new_figure(1, 2, figsize=(10.0, 3.8))
+    ax_pdf, ax_cdf = axes.ravel()
+    bins = np.arange(0.0, 302.0, 5.0 if small else 2.0)
+    for k, (name, law) in enumerate(laws.items()):
+        label = f"{name} (outside sweep {law.mass_outside:.1e})"
+        plot_law(
+            ax_pdf,
+            ax_cdf,
+            law.bit_speed_rpm,
+            label=label,
+            color=COLORS[name],
+            bins=bins,
+            atom_offset=k,
+        )
+    ax_pdf.set_xlabel("bit speed (rpm), pooled over t = 1–100 s")
+    ax_pdf.set_ylabel("PDF (1/rpm)")
+    ax_cdf.set_xlabel("bit speed (rpm), pooled over t = 1–100 s")
+    ax_cdf.set_ylabel("CDF")
+    ax_pdf.legend(fontsize=7)
+    for ax in (ax_pdf, ax_cdf):
+        ax.set_xlim(bins[0], bins[-1])
+    save_figure(fig, out / "distribution_type_output.png")
+
+    grid = np.linspace(0.0, 300.0, 301)
+    write_csv(
+        out / "distribution_type.csv",
+        ["bit_speed_rpm", *[f"cdf_{n}" for n in laws]],
+        zip(
+            grid.tolist(),
+            *[law.bit_speed_rpm.cdf(grid).tolist() for law in laws.values()],
+            strict=True,
+        ),
+    )
+    pairs = {}
+    for a, b in itertools.combinations(laws, 2):
+        la, lb = laws[a].bit_speed_rpm, laws[b].bit_speed_rpm
+        pairs[f"{a}-{b}"] = {"ks": ks_distance(la, lb), "w1_rpm": w1_distance(la, lb)}
+    result = {
+        "mean": PAPER_MEAN,
+        "variance": PAPER_VARIANCE,
+        "method": method,
+        "sweep_range": (float(a1[0]), float(a1[-1])),
+        "laws": {name: law.summary() for name, law in laws.items()},
+        "distances": pairs,
+        "max_ks": max(p["ks"] for p in pairs.values()),
+        "max_w1_rpm": max(p["w1_rpm"] for p in pairs.values()),
+        "figures": ["distribution_type_input.png", "distribution_type_output.png"],
+    }
+    write_json(result, out / "distribution_type.json")
+    return result

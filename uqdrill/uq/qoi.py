@@ -91,6 +91,10 @@ class ConditionalLaws:
         QoI name and SI unit.
     scalar : bool
         True when each sample has a single value (GP-able).
+    regime : ndarray of int, shape (n,), optional
+        A label of the sample's dynamic regime where the QoI's law is made of discrete
+        events (the number of stick phases for :class:`StickDurations`). Surrogates that
+        interpolate between samples do so only between samples of the same regime.
     """
 
     a1: NDArray[np.float64]
@@ -101,6 +105,7 @@ class ConditionalLaws:
     name: str
     unit: str
     scalar: bool = False
+    regime: NDArray[np.int64] | None = None
 
     @property
     def n(self) -> int:
@@ -162,6 +167,7 @@ class ConditionalLaws:
         name: str,
         unit: str,
         scalar: bool = False,
+        regime: ArrayLike | None = None,
     ) -> ConditionalLaws:
         """Assemble from per-sample continuous values and ``{atom value: probability}``."""
         a1 = np.asarray(a1, dtype=float)
@@ -180,6 +186,22 @@ class ConditionalLaws:
             name=name,
             unit=unit,
             scalar=scalar,
+            regime=None if regime is None else np.asarray(regime, dtype=np.int64),
+        )
+
+    def subset(self, index: ArrayLike) -> ConditionalLaws:
+        """The laws of the samples ``index`` (e.g. a leave-one-out check)."""
+        idx = np.asarray(index)
+        return ConditionalLaws(
+            a1=self.a1[idx],
+            values=tuple(self.values[i] for i in np.arange(self.n)[idx]),
+            atom_values=self.atom_values,
+            atom_probs=self.atom_probs[idx],
+            atom_labels=self.atom_labels,
+            name=self.name,
+            unit=self.unit,
+            scalar=self.scalar,
+            regime=None if self.regime is None else self.regime[idx],
         )
 
 
@@ -339,6 +361,10 @@ class StickDurations:
     stick-slip at all. Phases cut by the window ends (censored) are kept by default; with
     ``include_censored=False`` they are dropped, except in a sample whose phases are all
     censored (then they are kept, as lower bounds, rather than calling it "no stick").
+
+    The regime of a sample (:attr:`ConditionalLaws.regime`) is its number of stick phases in
+    the window: where it changes between neighbouring samples the durations do not vary
+    continuously (a phase appears, splits or vanishes), so interpolation stops there.
     """
 
     include_censored: bool = True
@@ -346,9 +372,10 @@ class StickDurations:
     unit: str = "s"
 
     def _build(self, a1, durations, censored) -> ConditionalLaws:
-        cont, atoms = [], []
+        cont, atoms, regime = [], [], []
         for d, c in zip(durations, censored, strict=True):
             d = np.asarray(d, dtype=float).ravel()
+            regime.append(d.size)
             c = np.asarray(c, dtype=bool).ravel() if c is not None else np.zeros(d.size, bool)
             if not self.include_censored and (~c).any():
                 d = d[~c]
@@ -359,7 +386,13 @@ class StickDurations:
                 cont.append(d)
                 atoms.append({})
         return ConditionalLaws.from_samples(
-            a1, cont, atoms, {0.0: NO_STICK_LABEL}, name=self.name, unit=self.unit
+            a1,
+            cont,
+            atoms,
+            {0.0: NO_STICK_LABEL},
+            name=self.name,
+            unit=self.unit,
+            regime=regime,
         )
 
     def conditional(self, db: Any) -> ConditionalLaws:

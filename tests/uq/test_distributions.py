@@ -48,9 +48,16 @@ def quad_expect(dist, fn, lower=0.0, upper=np.inf):
 
 
 def test_paper_second_moment_is_a_variance():
-    # "E(X^2)" of the paper is below E(X)^2: impossible as a second moment.
+    # "E(X^2)" of the paper is below E(X)^2: impossible as a second moment, since read as
+    # one it gives a negative variance, which the constructors refuse ...
     assert PAPER_VARIANCE < PAPER_MEAN**2
-    assert PAPER_MEAN**2 == pytest.approx(1.1758e-5, rel=1e-4)
+    with pytest.raises(ValueError, match="variance must be > 0"):
+        lognormal_from_moments(PAPER_MEAN, PAPER_VARIANCE - PAPER_MEAN**2)
+    # ... so the paper's laws take it as the variance
+    for dist in paper_distributions().values():
+        assert float(dist.mom(2)) - float(dist.mom(1)) ** 2 == pytest.approx(
+            PAPER_VARIANCE, rel=1e-6
+        )
 
 
 @pytest.mark.parametrize("make", MOMENT_MATCHED)

@@ -49,7 +49,13 @@ def test_pooled_channel_exact_conditional_law():
 def test_pooled_channel_off_grid_interpolates_and_bounds():
     db = sweep(3)
     fine = PooledChannel(t_start=1.05, t_end=2.05, step=0.1).conditional(db)
-    assert sum(v.size for v in fine.values) + 0 > 0
+    # off-grid times: the channel interpolated linearly between its stored samples
+    times = 1.05 + 0.1 * np.arange(11)
+    speed = db.channel("bit_speed")
+    for i, values in enumerate(fine.values):
+        expected = np.interp(times, db.t, speed[i])
+        atoms = [v for v, p in zip(fine.atom_values, fine.atom_probs[i], strict=True) if p > 0]
+        np.testing.assert_allclose(np.sort(expected[~np.isin(expected, atoms)]), values)
     with pytest.raises(ValueError, match="not inside the stored time range"):
         PooledChannel(t_end=150.0).conditional(db)
 

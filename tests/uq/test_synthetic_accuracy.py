@@ -126,8 +126,14 @@ def test_mass_outside_error_and_truncate(paper_lognormal):
     law = propagate(narrow, paper_lognormal, "stick_duration", truncate=True)
     outside = float(paper_lognormal.cdf(2.5e-3) + 1 - paper_lognormal.cdf(5.0e-3))
     assert law.mass_outside == pytest.approx(outside, rel=1e-9)
-    assert law.cdf(np.inf) == 1.0
-    assert law.probabilities.sum() == pytest.approx(1.0)
+    # truncation conditions the input law on the range: no stick phase iff a1 >= a1*, so
+    # P(no stick) = P(a1 >= a1* | range), up to the threshold cell (h p(a1*) ~ 0.01 here)
+    cdf = paper_lognormal.cdf
+    inside = float(cdf(5.0e-3) - cdf(2.5e-3))
+    exact = float(cdf(5.0e-3) - cdf(narrow.a1_star)) / inside
+    assert law.atom_probability(0.0) == pytest.approx(exact, abs=0.01)
+    # ... which the unconditioned probability would miss by more than the tolerance
+    assert exact - float(cdf(5.0e-3) - cdf(narrow.a1_star)) > 0.03
     # below the tolerance: no error, amount still reported
     wide = sweep(60)
     law = propagate(wide, paper_lognormal, "stick_duration")
@@ -141,11 +147,16 @@ def test_validate_against_direct_monte_carlo(paper_lognormal):
     rng = np.random.default_rng(12345)
     mc = direct_monte_carlo(db.simulate, paper_lognormal, 400, rng, PooledChannel())
     law = propagate(db, paper_lognormal, "bit_speed", "interpolate", truncate=True)
-    report = validate(law, mc)
+    report = validate(law, mc, random_state=1)
     assert report.n_reference == 400
+    assert report.ks_noise_method.startswith("bootstrap over runs")
+    # the pooled reference's noise comes from its 400 runs, not its 400 x 991 time samples,
+    # and is far below 0.87/sqrt(n) since a run's pooled law varies smoothly with a1
+    assert 1e-3 < report.ks_noise < 0.5 * 0.87 / np.sqrt(400)
     assert report.ks < 3.0 * report.ks_noise
-    assert set(report.quantile_errors) == {"0.05", "0.25", "0.5", "0.75", "0.95"}
-    assert report.to_dict()["ks"] == report.ks
+    for level, error in report.quantile_errors.items():
+        p = float(level)
+        assert error == law.quantile(p) - mc.distribution.quantile(p)
 
 
 def test_range_is_what_conftest_says():

@@ -34,4 +34,6 @@ def test_against_scipy():
     assert report.quantile_errors["0.5"] == pytest.approx(
         np.quantile(x, 0.5, method="inverted_cdf") - np.quantile(y, 0.5, method="inverted_cdf")
     )
-    assert report.ks_noise == pytest.approx(0.87 / np.sqrt(2000))
+    # iid samples: the bootstrap noise is the Kolmogorov median 0.87/sqrt(n) (to ~10 %)
+    assert report.ks_noise_method == "bootstrap over runs (500 resamples)"
+    assert report.ks_noise == pytest.approx(0.87 / np.sqrt(2000), rel=0.15)

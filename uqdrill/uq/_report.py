@@ -127,6 +127,8 @@ def accuracy_report(
         results[law_name], best[law_name] = {}, {}
         for qoi in qois:
             mc = monte_carlo_from_results(a1, runs, qoi)
+            # one bootstrap of the reference per law and QoI, shared by all methods
+            noise_seed = int(rng.integers(2**31 - 1))
             laws = laws_by_qoi[qoi.name]
             per_method = {}
             names = list(methods) + (["gp"] if laws.scalar and "gp" not in methods else [])
@@ -137,7 +139,7 @@ def accuracy_report(
                 start = time.perf_counter()
                 out = estimator.fit(laws, dist, qoi).distribution_
                 wall = time.perf_counter() - start
-                entry = validate(out, mc).to_dict()
+                entry = validate(out, mc, random_state=noise_seed).to_dict()
                 entry.update(wall_time=wall, mass_outside=out.mass_outside, mean=out.mean)
                 per_method[method] = entry
             results[law_name][qoi.name] = {
@@ -178,9 +180,10 @@ def accuracy_report(
         "mc_wall_time": mc_time,
         "python": platform.python_version(),
         "note": (
-            "ks_noise = 0.87/sqrt(n_mc) is the median KS of the exact law against n_mc plain "
-            "Monte Carlo samples; with the stratified design the reference is far more accurate "
-            "than that (its CDF error is of order 1/n_mc)"
+            "ks_noise is the median KS between the Monte Carlo reference and its bootstrap "
+            "replicates over whole runs (uqdrill.uq.validate.bootstrap_ks_noise): the noise of "
+            "a plain Monte Carlo reference of n_mc runs, an upper bound for the stratified "
+            "design (whose CDF error is of order 1/n_mc)"
         ),
     }
     return {"meta": meta, "results": results, "best": best}

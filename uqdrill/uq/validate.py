@@ -12,9 +12,11 @@ from numpy.typing import ArrayLike
 
 from uqdrill.uq._base import as_qoi
 from uqdrill.uq._propagated import PropagatedDistribution
+from uqdrill.uq.qoi import ConditionalLaws
 
 __all__ = [
     "MonteCarloResult",
+    "bootstrap_ks_noise",
     "ValidationReport",
     "direct_monte_carlo",
     "ks_distance",
@@ -43,8 +45,14 @@ class ValidationReport:
     n_reference : int
         Number of reference samples (simulations for Monte Carlo).
     ks_noise : float
-        Typical KS of an exact law against ``n_reference`` samples, ``0.87 / sqrt(n)`` (the
-        median of the Kolmogorov distribution, a scale below which differences are noise).
+        Monte Carlo noise of the reference, a scale below which KS differences are noise:
+        the median KS between the reference law and its bootstrap replicates over whole runs
+        (:func:`bootstrap_ks_noise`). A run pools many correlated time samples, so this is
+        far below the ``0.87 / sqrt(n)`` of ``n`` independent values (used only when the
+        per-run laws are not available, see ``ks_noise_method``).
+    ks_noise_method : str
+        How ``ks_noise`` was obtained: ``"bootstrap over runs (B resamples)"`` or
+        ``"0.87/sqrt(n)"``.
     """
 
     ks: float
@@ -55,6 +63,7 @@ class ValidationReport:
     atom_errors: dict[str, float]
     n_reference: int
     ks_noise: float
+    ks_noise_method: str = ""
     method: str = ""
     qoi: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
@@ -64,13 +73,95 @@ class ValidationReport:
         return asdict(self)
 
 
-def _as_law(reference: Any) -> tuple[PropagatedDistribution, int]:
+def _as_law(reference: Any) -> tuple[PropagatedDistribution, int, Any]:
+    """The reference law, its number of runs and its per-run laws (or None)."""
     if isinstance(reference, MonteCarloResult):
-        return reference.distribution, reference.n
+        return reference.distribution, reference.n, reference.laws
     if isinstance(reference, PropagatedDistribution):
-        return reference, int(reference.info.get("n_samples", reference.support.size))
+        return reference, int(reference.info.get("n_samples", reference.support.size)), None
     samples = np.asarray(reference, dtype=float).ravel()
-    return PropagatedDistribution.from_samples(samples), samples.size
+    laws = ConditionalLaws.from_samples(
+        np.arange(samples.size, dtype=float),
+        [[v] for v in samples],
+        [{} for _ in samples],
+        {},
+        name="",
+        unit="",
+        scalar=True,
+    )
+    return PropagatedDistribution.from_samples(samples), samples.size, laws
+
+
+def _run_cdfs(laws: ConditionalLaws, y: np.ndarray) -> np.ndarray:
+    """CDF of every run's conditional law at the points ``y``: shape ``(n_runs, len(y))``."""
+    out = np.zeros((laws.n, y.size))
+    cont = laws.continuous_mass
+    for i, v in enumerate(laws.values):
+        if v.size:
+            out[i] = cont[i] * np.searchsorted(v, y, side="right") / v.size
+    if laws.atom_values.size:
+        below = laws.atom_values[None, :] <= y[:, None]  # (len(y), n_atoms)
+        out += laws.atom_probs @ below.T
+    return out
+
+
+def bootstrap_ks_noise(
+    laws: ConditionalLaws,
+    *,
+    n_boot: int = 500,
+    random_state: np.random.Generator | int | None = None,
+    n_points: int = 4000,
+) -> float:
+    """Monte Carlo noise of a pooled reference law, by bootstrap over whole runs.
+
+    The reference is the equal-weight mixture of the runs' conditional laws ``F_i``. Each
+    replicate draws ``n`` runs with replacement (counts ``c_i``) and measures
+    ``sup_y |sum_i (c_i / n - 1 / n) F_i(y)|``, the KS distance between the resampled and the
+    full pooled law; the result is the median over replicates. Resampling whole runs keeps
+    the correlation of the time samples pooled inside a run (a run is one draw of ``a1``).
+    For a stratified design it is the noise a plain Monte Carlo reference of ``n`` runs
+    would have, an upper bound of the stratified one.
+
+    Parameters
+    ----------
+    laws : ConditionalLaws
+        The runs' conditional laws (``MonteCarloResult.laws``).
+    n_boot : int
+        Bootstrap replicates.
+    random_state : numpy Generator or seed, optional
+    n_points : int
+        The supremum is taken over the atoms and this many quantiles of the pooled law.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> x = rng.normal(size=400)
+    >>> _, _, laws = _as_law(x)
+    >>> noise = bootstrap_ks_noise(laws, random_state=1)
+    >>> bool(0.6 < noise * np.sqrt(400) < 1.1)  # iid values: about 0.87 / sqrt(n)
+    True
+    """
+    if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 1:
+        raise ValueError(f"n_boot={n_boot!r} must be an integer >= 1")
+    rng = np.random.default_rng(random_state)
+    n = laws.n
+    pooled = np.concatenate([*laws.values, np.empty(0)])
+    if pooled.size:
+        levels = (np.arange(n_points) + 0.5) / n_points
+        y = np.unique(np.concatenate([np.quantile(pooled, levels), laws.atom_values]))
+    else:
+        y = np.unique(laws.atom_values)
+    if y.size == 0 or n < 2:
+        return 0.0
+    cdfs = _run_cdfs(laws, y)
+    counts = rng.multinomial(n, np.full(n, 1.0 / n), size=n_boot)
+    deviation = (counts / n - 1.0 / n) @ cdfs
+    return float(np.median(np.max(np.abs(deviation), axis=1)))
 
 
 def ks_distance(a: PropagatedDistribution, b: PropagatedDistribution) -> float:
@@ -93,6 +184,8 @@ def validate(
     mc_samples: Any,
     *,
     quantiles: Sequence[float] = (0.05, 0.25, 0.5, 0.75, 0.95),
+    n_boot: int = 500,
+    random_state: np.random.Generator | int | None = None,
 ) -> ValidationReport:
     """Compare ``propagated`` with a reference law.
 
@@ -104,6 +197,10 @@ def validate(
         weighted samples of a scalar QoI.
     quantiles : sequence of float
         Levels at which quantile errors are reported.
+    n_boot : int
+        Bootstrap replicates of the reference's noise (:func:`bootstrap_ks_noise`).
+    random_state : numpy Generator or seed, optional
+        Draws of the bootstrap.
 
     Examples
     --------
@@ -114,7 +211,13 @@ def validate(
     >>> report.ks < 0.05
     True
     """
-    ref, n_ref = _as_law(mc_samples)
+    ref, n_ref, runs = _as_law(mc_samples)
+    if runs is not None:
+        ks_noise = bootstrap_ks_noise(runs, n_boot=n_boot, random_state=random_state)
+        noise_method = f"bootstrap over runs ({n_boot} resamples)"
+    else:
+        ks_noise = 0.87 / float(np.sqrt(max(n_ref, 1)))
+        noise_method = "0.87/sqrt(n)"
     levels = np.asarray(quantiles, dtype=float)
     q_err = propagated.quantile(levels) - ref.quantile(levels)
     atom_values = sorted({v for v, _ in propagated.atoms} | {v for v, _ in ref.atoms})
@@ -128,7 +231,8 @@ def validate(
             f"{v:g}": propagated.atom_probability(v) - ref.atom_probability(v) for v in atom_values
         },
         n_reference=int(n_ref),
-        ks_noise=0.87 / float(np.sqrt(max(n_ref, 1))),
+        ks_noise=ks_noise,
+        ks_noise_method=noise_method,
         method=propagated.method,
         qoi=propagated.qoi,
     )

@@ -42,6 +42,11 @@ def _real(name: str, value: Any, low: float, high: float, meaning: str) -> None:
         )
 
 
+def _boolean(name: str, value: Any) -> None:
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(f"{name}={value!r} must be True or False")
+
+
 #: Settings shared by the propagation methods: name -> check (run when the estimator has it).
 _SETTINGS = {
     "n_nodes": lambda v: _integer("n_nodes", v, 1),
@@ -58,10 +63,8 @@ _SETTINGS = {
         "(the input probability allowed outside the sweep range; NaN would switch the check off)",
     ),
     "alpha": lambda v: _real("alpha", v, 0.0, math.inf, "(the GP nugget)"),
-    "truncate": lambda v: (
-        isinstance(v, bool | np.bool_)
-        or (_ for _ in ()).throw(ValueError(f"truncate={v!r} must be True or False"))
-    ),
+    "truncate": lambda v: _boolean("truncate", v),
+    "within_regime": lambda v: _boolean("within_regime", v),
 }
 
 

@@ -1,17 +1,30 @@
 // nanobind binding of the Cosserat rod core. A deliberately small layer: configuration
-// fields, the Rod object and its state arrays. Validation, units and orchestration live in
-// Python (uqdrill/simulation/_simulate.py). Arrays are passed in preallocated by Python:
-//   x, v: (n + 1, 3) node positions [m] and velocities [m/s]
-//   q:    (n + 1, 4) link unit quaternions (w, x, y, z), body -> lab; link 0 is the top drive,
-//         link e + 1 is element e (the bit is fixed to the last element)
-//   w:    (n + 1, 3) link spatial angular velocities [rad/s]
-//   imperfection: (n + 1, 2) lateral offsets [m]
-//   output buffer: (n_times, n_channels), filled by advance()
+// fields, the Rod object and its state. Validation of the physics, units and orchestration
+// live in Python (uqdrill/simulation/_simulate.py); this layer makes the core memory-safe and
+// interruptible whatever a caller passes:
+// - the core keeps no pointer to caller memory: inputs are checked (float64, C order, exact
+//   shape, never converted implicitly) and copied; outputs are new arrays, and the output
+//   buffer is owned by the core and shared with the read-only views handed out (a view stays
+//   valid after the Rod is gone or set_output() has allocated a new buffer);
+// - advance() runs the core in slices of about 50 ms with the GIL released, and between slices
+//   checks for signals (Ctrl-C raises KeyboardInterrupt) and the step and wall-clock budgets;
+// - a Rod is used by one thread at a time: a call while another thread advances it raises.
+// Shapes (n elements): x, v (n + 1, 3) node positions [m] and velocities [m/s]; q (n + 1, 4)
+// link unit quaternions (w, x, y, z), body -> lab, link 0 is the top drive and link e + 1
+// element e (the bit is fixed to the last element); w (n + 1, 3) link spatial angular
+// velocities [rad/s]; imperfection (n + 1, 2) lateral offsets [m]; output (n_times, n_channels).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,21 +32,137 @@
 #include "rod.hpp"
 
 namespace nb = nanobind;
+using namespace nb::literals;
 using namespace uqdrill;
-
-using Arr = nb::ndarray<double, nb::c_contig, nb::device::cpu>;
-using IArr = nb::ndarray<int32_t, nb::c_contig, nb::device::cpu>;
 
 #ifndef UQDRILL_BUILD_INFO
 #define UQDRILL_BUILD_INFO "unknown"
 #endif
 
 namespace {
-void require_size(const Arr& a, size_t n, const char* what) {
-    if (a.size() != n)
-        throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(n) +
-                                    " values, got " + std::to_string(a.size()));
+
+// Any CPU array, read-only accepted; no dtype or order constraint, so nanobind never converts
+// (and never hands out a pointer to a temporary copy): the checks below say what is wrong.
+using InArr = nb::ndarray<nb::ro, nb::device::cpu>;
+using OutArr = nb::ndarray<nb::numpy, double>;
+
+std::string dtype_name(nb::dlpack::dtype t) {
+    const char* kind = "unknown";
+    switch (static_cast<nb::dlpack::dtype_code>(t.code)) {
+        case nb::dlpack::dtype_code::Int: kind = "int"; break;
+        case nb::dlpack::dtype_code::UInt: kind = "uint"; break;
+        case nb::dlpack::dtype_code::Float: kind = "float"; break;
+        case nb::dlpack::dtype_code::Bool: return "bool";
+        case nb::dlpack::dtype_code::Complex: kind = "complex"; break;
+        default: break;
+    }
+    return kind + std::to_string(t.bits);
 }
+
+std::string shape_text(const std::vector<size_t>& s) {
+    std::string out = "(";
+    for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+    return out + (s.size() == 1 ? ",)" : ")");
+}
+
+bool c_contiguous(const InArr& a) {
+    if (a.size() == 0) return true;  // nothing to read, whatever the strides say
+    int64_t expected = 1;
+    for (size_t i = a.ndim(); i-- > 0;) {
+        if (a.shape(i) != 1 && a.stride(i) != expected) return false;
+        expected *= static_cast<int64_t>(a.shape(i));
+    }
+    return true;
+}
+
+// Checks that `a` is a C-contiguous array of `dtype` with exactly `shape`; `dtype_text` is what
+// the error message asks for.
+void require(const InArr& a, const std::vector<size_t>& shape, const char* what,
+             std::initializer_list<nb::dlpack::dtype> dtypes, const char* dtype_text) {
+    std::vector<size_t> got(a.ndim());
+    for (size_t i = 0; i < a.ndim(); ++i) got[i] = a.shape(i);
+    const bool dtype_ok = std::find(dtypes.begin(), dtypes.end(), a.dtype()) != dtypes.end();
+    if (!dtype_ok || got != shape || !c_contiguous(a))
+        throw std::invalid_argument(
+            std::string(what) + ": expected a C-contiguous " + dtype_text + " array of shape " +
+            shape_text(shape) + ", got " + (c_contiguous(a) ? "a C-contiguous " : "a non-C-contiguous ") +
+            dtype_name(a.dtype()) + " array of shape " + shape_text(got) +
+            " (use numpy.ascontiguousarray(a, dtype=...) to make one)");
+}
+const double* f64(const InArr& a, const std::vector<size_t>& shape, const char* what) {
+    require(a, shape, what, {nb::dtype<double>()}, "float64");
+    return static_cast<const double*>(a.data());
+}
+
+// A new NumPy array owned by Python (no link to the core's memory).
+OutArr new_array(std::initializer_list<size_t> shape, double** data) {
+    size_t n = 1;
+    for (size_t s : shape) n *= s;
+    double* p = new double[std::max<size_t>(n, 1)]();
+    nb::capsule owner(p, [](void* q) noexcept { delete[] static_cast<double*>(q); });
+    *data = p;
+    return OutArr(p, shape, owner);
+}
+
+// The Rod with the flag that keeps it to one thread at a time.
+struct PyRod {
+    Rod rod;
+    std::atomic<bool> busy{false};
+    explicit PyRod(const RodConfig& c) : rod(c) {}
+};
+
+class Exclusive {
+public:
+    explicit Exclusive(PyRod& r) : r_(r) {
+        if (r_.busy.exchange(true))
+            throw std::runtime_error(
+                "this Rod is being advanced by another thread; use one Rod per thread");
+    }
+    ~Exclusive() { r_.busy.store(false); }
+    Exclusive(const Exclusive&) = delete;
+    Exclusive& operator=(const Exclusive&) = delete;
+
+private:
+    PyRod& r_;
+};
+
+int64_t attempts(const Rod& r) { return r.counters().steps + r.counters().rejected; }
+
+// advance() in slices: GIL released inside a slice; signals and budgets checked in between.
+int advance(PyRod& pr, double t_stop, int64_t max_steps, double max_wall_time) {
+    if (std::isnan(t_stop)) throw std::invalid_argument("advance: t_stop is NaN");
+    if (std::isnan(max_wall_time))
+        throw std::invalid_argument("advance: max_wall_time is NaN (use a negative value for none)");
+    Exclusive lock(pr);
+    Rod& r = pr.rod;
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    int64_t slice = 16;  // step attempts per slice, adapted to about 50 ms
+    while (true) {
+        int64_t n = slice;
+        if (max_steps >= 0) {
+            const int64_t left = max_steps - attempts(r);
+            if (left <= 0) return STATUS_STEP_BUDGET;
+            n = std::min(n, left);
+        }
+        const auto t0 = clock::now();
+        int status;
+        {
+            nb::gil_scoped_release release;
+            status = r.advance(t_stop, n);
+        }
+        if (status != STATUS_PAUSED) return status;
+        if (PyErr_CheckSignals() != 0) throw nb::python_error();
+        const auto now = clock::now();
+        if (max_wall_time >= 0.0 &&
+            std::chrono::duration<double>(now - start).count() >= max_wall_time)
+            return STATUS_WALL_BUDGET;
+        const double took = std::chrono::duration<double>(now - t0).count();
+        if (took < 0.025) slice = std::min<int64_t>(2 * slice, int64_t(1) << 24);
+        else if (took > 0.1) slice = std::max<int64_t>(slice / 2, 1);
+    }
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -49,76 +178,110 @@ NB_MODULE(_core, m) {
                                         "kinetic_energy", "potential_energy", "external_work",
                                         "dissipated_energy"};
     });
+    m.def("memory_bytes", &Rod::memory_bytes, "n_elements"_a, "n_times"_a, "n_monitor"_a,
+          "Bytes a Rod allocates for this mesh and output grid (work arrays and output).");
 
     auto cfg = nb::class_<RodConfig>(m, "RodConfig");
     cfg.def(nb::init<>());
-#define F(name) cfg.def_rw(#name, &RodConfig::name)
-    F(n_elements); F(length); F(density); F(area); F(second_moment); F(youngs_modulus);
-    F(shear_modulus); F(gravity); F(top_mass); F(top_inertia); F(kp); F(ki); F(omega_target);
-    F(top_axial_fixed); F(bit_mass); F(bit_inertia); F(rock_stiffness); F(bit_pinned);
-    F(clearance); F(wall_stiffness); F(wall_friction); F(friction_regularisation); F(r_ext);
-    F(a1); F(a2); F(a3); F(a4); F(a5); F(epsilon); F(wob); F(force_from_contact);
-    F(damping_translational); F(damping_rotational); F(integrator); F(rho_inf); F(rtol);
-    F(atol_position); F(atol_rotation); F(dt_initial); F(dt_min); F(dt_max); F(dt_explicit);
-    F(max_newton_iterations); F(newton_tol);
-#undef F
+    std::vector<std::string> names;
+#define UQDRILL_BIND_FIELD(type, name)          \
+    cfg.def_rw(#name, &RodConfig::name);        \
+    names.emplace_back(#name);
+    UQDRILL_ROD_CONFIG_FIELDS(UQDRILL_BIND_FIELD)
+#undef UQDRILL_BIND_FIELD
+    m.attr("CONFIG_FIELDS") = nb::cast(names);
 
-    nb::class_<Rod>(m, "Rod")
-        .def("__init__",
-             [](Rod* r, const RodConfig& c) {
-                 if (c.n_elements < 2)
-                     throw std::invalid_argument("RodConfig.n_elements must be >= 2");
-                 new (r) Rod(c);
-             })
+    nb::class_<PyRod>(m, "Rod")
+        .def(nb::init<const RodConfig&>(), "config"_a)
         .def("init_static",
-             [](Rod& r, Arr imp) {
-                 require_size(imp, static_cast<size_t>(2 * (r.n_elements() + 1)), "imperfection");
-                 r.init_static(imp.data());
-             })
+             [](PyRod& pr, const InArr& imp) {
+                 Exclusive lock(pr);
+                 const size_t nn = static_cast<size_t>(pr.rod.n_elements()) + 1;
+                 pr.rod.init_static(f64(imp, {nn, 2}, "imperfection"));
+             }, "imperfection"_a)
         .def("set_output",
-             [](Rod& r, Arr times, IArr nodes, Arr weights, Arr out) {
-                 if (times.size() < 1) throw std::invalid_argument("the output grid is empty");
-                 if (nodes.size() != weights.size())
-                     throw std::invalid_argument("monitor nodes and weights differ in length");
-                 for (size_t k = 0; k < nodes.size(); ++k)
-                     if (nodes.data()[k] < 0 || nodes.data()[k] > r.n_elements())
-                         throw std::invalid_argument("monitor node index out of range");
-                 const size_t nc = N_SCALAR_CHANNELS + 2 * nodes.size();
-                 require_size(out, times.size() * nc, "output buffer");
-                 r.set_output(times.data(), static_cast<int>(times.size()), nodes.data(),
-                              weights.data(), static_cast<int>(nodes.size()), out.data());
-             })
-        .def("advance", &Rod::advance, nb::call_guard<nb::gil_scoped_release>())
+             [](PyRod& pr, const InArr& times, const InArr& nodes, const InArr& weights) {
+                 Exclusive lock(pr);
+                 if (times.ndim() != 1)
+                     throw std::invalid_argument("times: expected a 1-D float64 array");
+                 if (times.shape(0) > static_cast<size_t>(std::numeric_limits<int>::max()))
+                     throw std::invalid_argument("the output grid has more than 2^31 - 1 times");
+                 const size_t nt = times.shape(0), nm = nodes.ndim() == 1 ? nodes.shape(0) : 0;
+                 const double* t = f64(times, {nt}, "times");
+                 require(nodes, {nm}, "monitor nodes",
+                         {nb::dtype<int32_t>(), nb::dtype<int64_t>()}, "int32 or int64");
+                 const double* w = f64(weights, {nm}, "monitor weights");
+                 std::vector<int> idx(nm);
+                 for (size_t k = 0; k < nm; ++k) {
+                     const int64_t v = nodes.dtype() == nb::dtype<int32_t>()
+                                           ? static_cast<const int32_t*>(nodes.data())[k]
+                                           : static_cast<const int64_t*>(nodes.data())[k];
+                     if (v < 0 || v > pr.rod.n_elements())
+                         throw std::invalid_argument(
+                             "monitor node index " + std::to_string(v) + " out of range 0.." +
+                             std::to_string(pr.rod.n_elements()));
+                     idx[k] = static_cast<int>(v);
+                 }
+                 pr.rod.set_output(t, static_cast<int>(nt), idx.data(), w, static_cast<int>(nm));
+             }, "times"_a, "nodes"_a, "weights"_a)
+        .def("advance", &advance, "t_stop"_a, "max_steps"_a = -1, "max_wall_time"_a = -1.0)
+        .def_prop_ro("output",
+                     [](PyRod& pr) -> nb::object {
+                         auto buf = pr.rod.output_buffer();
+                         if (!buf) return nb::none();
+                         const size_t rows = static_cast<size_t>(pr.rod.n_output_times());
+                         const size_t cols = static_cast<size_t>(pr.rod.n_channels());
+                         using Holder = std::shared_ptr<const std::vector<double>>;
+                         auto* holder = new Holder(std::move(buf));
+                         nb::capsule owner(holder, [](void* p) noexcept {
+                             delete static_cast<Holder*>(p);
+                         });
+                         return nb::cast(nb::ndarray<nb::numpy, const double, nb::ndim<2>>(
+                             (*holder)->data(), {rows, cols}, owner));
+                     })
         .def("get_state",
-             [](const Rod& r, Arr x, Arr v, Arr q, Arr w) {
-                 const size_t nn = r.n_elements() + 1;
-                 require_size(x, 3 * nn, "x"); require_size(v, 3 * nn, "v");
-                 require_size(q, 4 * nn, "q"); require_size(w, 3 * nn, "w");
-                 r.get_state(x.data(), v.data(), q.data(), w.data());
+             [](PyRod& pr) {
+                 Exclusive lock(pr);
+                 const size_t nn = static_cast<size_t>(pr.rod.n_elements()) + 1;
+                 double *x, *v, *q, *w;
+                 auto ax = new_array({nn, 3}, &x), av = new_array({nn, 3}, &v);
+                 auto aq = new_array({nn, 4}, &q), aw = new_array({nn, 3}, &w);
+                 pr.rod.get_state(x, v, q, w);
+                 return nb::make_tuple(ax, av, aq, aw);
              })
         .def("set_state",
-             [](Rod& r, Arr x, Arr v, Arr q, Arr w) {
-                 const size_t nn = r.n_elements() + 1;
-                 require_size(x, 3 * nn, "x"); require_size(v, 3 * nn, "v");
-                 require_size(q, 4 * nn, "q"); require_size(w, 3 * nn, "w");
-                 r.set_state(x.data(), v.data(), q.data(), w.data());
+             [](PyRod& pr, const InArr& x, const InArr& v, const InArr& q, const InArr& w) {
+                 Exclusive lock(pr);
+                 const size_t nn = static_cast<size_t>(pr.rod.n_elements()) + 1;
+                 pr.rod.set_state(f64(x, {nn, 3}, "x"), f64(v, {nn, 3}, "v"),
+                                  f64(q, {nn, 4}, "q"), f64(w, {nn, 3}, "w"));
+             }, "x"_a, "v"_a, "q"_a, "w"_a)
+        .def("channels_now",
+             [](PyRod& pr) {
+                 Exclusive lock(pr);
+                 double* out;
+                 auto a = new_array({static_cast<size_t>(pr.rod.n_channels())}, &out);
+                 pr.rod.channels_now(out);
+                 return a;
              })
-        .def("channels_now", [](const Rod& r, Arr out) {
-            require_size(out, static_cast<size_t>(r.n_channels()), "channels");
-            r.channels_now(out.data());
-        })
-        .def_prop_ro("n_elements", &Rod::n_elements)
-        .def_prop_rw("rock_depth", &Rod::rock_depth, &Rod::set_rock_depth)
-        .def_prop_ro("hook_load", &Rod::hook_load)
-        .def_prop_ro("time", &Rod::time)
-        .def_prop_ro("dt", &Rod::dt)
-        .def_prop_ro("n_channels", &Rod::n_channels)
-        .def_prop_ro("n_outputs_written", &Rod::n_outputs_written)
-        .def_prop_ro("failure_index", &Rod::failure_index)
-        .def_prop_ro("failure_time", &Rod::failure_time)
-        .def_prop_ro("max_penetration", &Rod::max_penetration)
-        .def_prop_ro("counters", [](const Rod& r) {
-            const Counters& c = r.counters();
+        .def_prop_ro("n_elements", [](const PyRod& pr) { return pr.rod.n_elements(); })
+        .def_prop_rw("rock_depth", [](const PyRod& pr) { return pr.rod.rock_depth(); },
+                     [](PyRod& pr, double z) {
+                         Exclusive lock(pr);
+                         pr.rod.set_rock_depth(z);
+                     })
+        .def_prop_ro("hook_load", [](const PyRod& pr) { return pr.rod.hook_load(); })
+        .def_prop_ro("time", [](const PyRod& pr) { return pr.rod.time(); })
+        .def_prop_ro("dt", [](const PyRod& pr) { return pr.rod.dt(); })
+        .def_prop_ro("n_channels", [](const PyRod& pr) { return pr.rod.n_channels(); })
+        .def_prop_ro("n_outputs_written",
+                     [](const PyRod& pr) { return pr.rod.n_outputs_written(); })
+        .def_prop_ro("failure_index", [](const PyRod& pr) { return pr.rod.failure_index(); })
+        .def_prop_ro("failure_time", [](const PyRod& pr) { return pr.rod.failure_time(); })
+        .def_prop_ro("max_penetration",
+                     [](const PyRod& pr) { return pr.rod.max_penetration(); })
+        .def_prop_ro("counters", [](const PyRod& pr) {
+            const Counters& c = pr.rod.counters();
             nb::dict d;
             d["steps"] = c.steps;
             d["rejected"] = c.rejected;
@@ -133,4 +296,6 @@ NB_MODULE(_core, m) {
     m.attr("STATUS_NONFINITE") = static_cast<int>(STATUS_NONFINITE);
     m.attr("STATUS_STEP_TOO_SMALL") = static_cast<int>(STATUS_STEP_TOO_SMALL);
     m.attr("STATUS_DIVERGED") = static_cast<int>(STATUS_DIVERGED);
+    m.attr("STATUS_STEP_BUDGET") = static_cast<int>(STATUS_STEP_BUDGET);
+    m.attr("STATUS_WALL_BUDGET") = static_cast<int>(STATUS_WALL_BUDGET);
 }

@@ -4,7 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
 
 namespace uqdrill {
 
@@ -148,9 +153,82 @@ void lu6_solve(const double* LU, const int* piv, double* b) {
     }
 }
 
+std::string show(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+std::string show(int v) { return std::to_string(v); }
+
 }  // namespace
 
+void check_config(const RodConfig& c) {
+    // 1. every field set (the Python mapping sets all of them; there are no C++ defaults)
+    const auto is_unset = [](auto v) {
+        if constexpr (std::is_same_v<decltype(v), double>) return std::isnan(v);
+        else return v == unset_value<int>();
+    };
+#define UQDRILL_CHECK_SET(type, name)                                                        \
+    if (is_unset(c.name))                                                                    \
+        throw std::invalid_argument("RodConfig." #name " is NaN or not set: every field "   \
+                                    "must be set to a number (uqdrill.simulation.RodModel "   \
+                                    "maps all of them from the parameters)");
+    UQDRILL_ROD_CONFIG_FIELDS(UQDRILL_CHECK_SET)
+#undef UQDRILL_CHECK_SET
+    // 2. what the numerics need to be meaningful and to terminate
+    auto fail = [](const char* name, auto value, const std::string& rule) {
+        throw std::invalid_argument(std::string("RodConfig.") + name + " = " + show(value) +
+                                    " " + rule);
+    };
+    auto positive = [&](const char* name, double v, const char* hint) {
+        if (!(v > 0.0 && std::isfinite(v))) fail(name, v, std::string("must be finite and > 0; ") + hint);
+    };
+    if (c.n_elements < 2) fail("n_elements", c.n_elements, "must be >= 2 (set string.n_elements)");
+    positive("length", c.length, "set string.length");
+    positive("density", c.density, "set string.density");
+    positive("area", c.area, "set the string's radii");
+    positive("second_moment", c.second_moment, "set the string's radii");
+    positive("youngs_modulus", c.youngs_modulus, "set string.youngs_modulus");
+    positive("shear_modulus", c.shear_modulus, "set string.shear_modulus");
+    positive("top_inertia", c.top_inertia, "set top_drive.rotary_inertia");
+    positive("rock_stiffness", c.rock_stiffness, "set bit.rock_stiffness");
+    positive("clearance", c.clearance, "set borehole.clearance");
+    for (const auto& [name, v] : {std::pair<const char*, int>{"integrator", c.integrator},
+                                  {"top_axial_fixed", c.top_axial_fixed},
+                                  {"bit_pinned", c.bit_pinned},
+                                  {"force_from_contact", c.force_from_contact}})
+        if (v != 0 && v != 1) fail(name, v, "must be 0 or 1");
+    if (!(c.rho_inf >= 0.0 && c.rho_inf <= 1.0))
+        fail("rho_inf", c.rho_inf, "must satisfy 0 <= rho_inf <= 1 (set numerics.rho_inf)");
+    positive("rtol", c.rtol, "set numerics.rtol");
+    positive("atol_position", c.atol_position, "set numerics.atol_position");
+    positive("atol_rotation", c.atol_rotation, "set numerics.atol_rotation");
+    positive("newton_tol", c.newton_tol, "set numerics.newton_tol");
+    if (c.max_newton_iterations < 1)
+        fail("max_newton_iterations", c.max_newton_iterations,
+             "must be >= 1 (set numerics.max_newton_iterations)");
+    positive("dt_min", c.dt_min, "set numerics.dt_min, e.g. 1e-7 s");
+    positive("dt_initial", c.dt_initial, "set numerics.dt_initial, e.g. 1e-3 s");
+    positive("dt_max", c.dt_max, "set numerics.dt_max, e.g. 1e-2 s");
+    if (!(c.dt_min <= c.dt_initial && c.dt_initial <= c.dt_max))
+        throw std::invalid_argument(
+            "RodConfig steps dt_min = " + show(c.dt_min) + ", dt_initial = " +
+            show(c.dt_initial) + ", dt_max = " + show(c.dt_max) +
+            " must satisfy 0 < dt_min <= dt_initial <= dt_max (set numerics.dt_min, "
+            "numerics.dt_initial and numerics.dt_max)");
+    positive("dt_explicit", c.dt_explicit, "set numerics.explicit_dt, e.g. 1e-5 s");
+}
+
+double Rod::memory_bytes(double n_elements, double n_times, double n_monitor) {
+    // per node/link/block (n + 1 of each): 282 doubles of state and work arrays (see the
+    // constructor), 6 pivot ints and 6 fixed-dof flags; per output row: the row and its time
+    const double per_node = 282.0 * sizeof(double) + 6.0 * sizeof(int) + 6.0;
+    const double per_row = (N_SCALAR_CHANNELS + 2.0 * n_monitor + 1.0) * sizeof(double);
+    return (n_elements + 1.0) * per_node + n_times * per_row;
+}
+
 Rod::Rod(const RodConfig& cfg) : c_(cfg) {
+    check_config(c_);
     n_ = c_.n_elements;
     nl_ = n_ + 1;
     nb_ = n_ + 1;
@@ -701,14 +779,30 @@ void Rod::channels_now(double* ch) const {
 }
 
 void Rod::set_output(const double* times, int n_times, const int* nodes, const double* weights,
-                     int n_monitor, double* out) {
-    out_times_ = times;
+                     int n_monitor) {
+    if (n_times < 1) throw std::invalid_argument("the output grid is empty");
+    for (int k = 0; k < n_times; ++k) {
+        if (!std::isfinite(times[k]) || (k > 0 && !(times[k] > times[k - 1])))
+            throw std::invalid_argument("output times must be finite and strictly increasing");
+    }
+    for (int m = 0; m < n_monitor; ++m) {
+        if (nodes[m] < 0 || nodes[m] > n_)
+            throw std::invalid_argument("monitor node index " + std::to_string(nodes[m]) +
+                                        " out of range 0.." + std::to_string(n_));
+        if (!(weights[m] >= 0.0 && weights[m] <= 1.0))
+            throw std::invalid_argument("monitor weights must lie in [0, 1]");
+    }
+    const size_t nc = N_SCALAR_CHANNELS + 2 * static_cast<size_t>(n_monitor);
+    // allocate first: a failed allocation leaves the previous output in place
+    auto buffer = std::make_shared<std::vector<double>>(static_cast<size_t>(n_times) * nc,
+                                                        std::numeric_limits<double>::quiet_NaN());
+    out_times_.assign(times, times + n_times);
     n_out_ = n_times;
     out_next_ = 0;
     n_monitor_ = n_monitor;
     mon_nodes_.assign(nodes, nodes + n_monitor);
     mon_w_.assign(weights, weights + n_monitor);
-    out_ = out;
+    out_ = std::move(buffer);
     ch_prev_.assign(n_channels(), 0.0);
     ch_new_.assign(n_channels(), 0.0);
 }
@@ -718,7 +812,7 @@ void Rod::record_outputs(double t_old, const double* a, double t_new, const doub
     while (out_next_ < n_out_ && out_times_[out_next_] <= t_new + 1e-12) {
         const double to = out_times_[out_next_];
         const double w = t_new > t_old ? std::clamp((to - t_old) / (t_new - t_old), 0.0, 1.0) : 1.0;
-        double* row = &out_[static_cast<size_t>(out_next_) * nc];
+        double* row = out_->data() + static_cast<size_t>(out_next_) * nc;
         for (int k = 0; k < nc; ++k) row[k] = (1.0 - w) * a[k] + w * b[k];
         ++out_next_;
     }
@@ -747,8 +841,8 @@ int Rod::check_state() {
     return STATUS_RUNNING;
 }
 
-int Rod::advance(double t_stop) {
-    if (out_ == nullptr) return STATUS_OK;
+int Rod::advance(double t_stop, int64_t max_attempts) {
+    if (!out_) return STATUS_OK;
     const double t_final = out_times_[n_out_ - 1];
     t_stop = std::min(t_stop, t_final);
     if (out_next_ == 0 && t_ == 0.0) {
@@ -756,7 +850,10 @@ int Rod::advance(double t_stop) {
         channels_now(ch_prev_.data());
         record_outputs(t_, ch_prev_.data(), t_, ch_prev_.data());
     }
+    const int64_t attempts0 = counters_.steps + counters_.rejected;
     while (t_ < t_stop - 1e-12 && out_next_ < n_out_) {
+        if (max_attempts >= 0 && counters_.steps + counters_.rejected - attempts0 >= max_attempts)
+            return STATUS_PAUSED;
         const double t_old = t_;
         if (c_.integrator == 1) {
             explicit_step(c_.dt_explicit);

@@ -15,59 +15,57 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <vector>
 
 namespace uqdrill {
 
+// Every field of the configuration, once: X(type, name). The binding exposes exactly these,
+// and check_config() refuses a configuration in which any of them was left unset.
+#define UQDRILL_ROD_CONFIG_FIELDS(X)                                                         \
+    /* string */                                                                             \
+    X(int, n_elements) X(double, length) X(double, density) X(double, area)                  \
+    X(double, second_moment) X(double, youngs_modulus) X(double, shear_modulus)              \
+    X(double, gravity)                                                                       \
+    /* top drive; top_axial_fixed 1: fixed height, 0: constant hook load */                  \
+    X(double, top_mass) X(double, top_inertia) X(double, kp) X(double, ki)                   \
+    X(double, omega_target) X(int, top_axial_fixed)                                          \
+    /* bit / BHA; bit_pinned 1: pinned at the hole axis, 0: free inside the wall contact */  \
+    X(double, bit_mass) X(double, bit_inertia) X(double, rock_stiffness) X(int, bit_pinned)  \
+    /* borehole wall (wall_stiffness in N/m per m of string; r_ext: friction lever arm) */   \
+    X(double, clearance) X(double, wall_stiffness) X(double, wall_friction)                  \
+    X(double, friction_regularisation) X(double, r_ext)                                      \
+    /* Tucker-Wang bit torque; force_from_contact 1: F = rock contact force, 0: F = WOB */   \
+    X(double, a1) X(double, a2) X(double, a3) X(double, a4) X(double, a5)                    \
+    X(double, epsilon) X(double, wob) X(int, force_from_contact)                             \
+    /* damping per unit length (N s/m^2 and N s) */                                          \
+    X(double, damping_translational) X(double, damping_rotational)                           \
+    /* numerics; integrator 0: generalized-alpha (implicit, adaptive), 1: explicit */        \
+    X(int, integrator) X(double, rho_inf) X(double, rtol) X(double, atol_position)           \
+    X(double, atol_rotation) X(double, dt_initial) X(double, dt_min) X(double, dt_max)       \
+    X(double, dt_explicit) X(int, max_newton_iterations) X(double, newton_tol)
+
+// Value of an unset field. There are deliberately no physical or numerical defaults here: the
+// only defaults are those of the Python parameter classes (uqdrill/params/_model.py), whose
+// mapping (uqdrill/simulation/_simulate.py) sets every field.
+template <class T>
+constexpr T unset_value();
+template <>
+constexpr int unset_value<int>() { return std::numeric_limits<int>::min(); }
+template <>
+constexpr double unset_value<double>() { return std::numeric_limits<double>::quiet_NaN(); }
+
 struct RodConfig {
-    // string
-    int n_elements = 150;
-    double length = 3000.0;
-    double density = 8.01e3;
-    double area = 0.0;           // m^2
-    double second_moment = 0.0;  // I = I11 = I22, m^4
-    double youngs_modulus = 2.07e11;
-    double shear_modulus = 7.96e10;
-    double gravity = 9.81;
-    // top drive
-    double top_mass = 5.08e4;
-    double top_inertia = 5.0e2;
-    double kp = 200.0;
-    double ki = 100.0;
-    double omega_target = 10.471975511965976;
-    int top_axial_fixed = 1;  // 1: fixed height, 0: constant hook load
-    // bit / BHA
-    double bit_mass = 5.0e2;
-    double bit_inertia = 3.94e2;
-    double rock_stiffness = 1.0e8;
-    int bit_pinned = 1;  // 1: pinned at the hole axis, 0: free inside the wall contact
-    // borehole wall
-    double clearance = 0.01;
-    double wall_stiffness = 1.0e5;  // N/m per m of string
-    double wall_friction = 0.0;
-    double friction_regularisation = 1.0e-2;
-    double r_ext = 6.35e-2;  // pipe outer radius (wall friction lever arm)
-    // Tucker-Wang bit torque
-    double a1 = 3.429e-3, a2 = 5.672e-8, a3 = 1.374e-4, a4 = 9.537e6, a5 = 1.475e3;
-    double epsilon = 2.0;
-    double wob = 1.0e5;
-    int force_from_contact = 1;  // 1: F_bit = rock contact force, 0: F_bit = WOB
-    // damping
-    double damping_translational = 0.0;  // N s / m^2
-    double damping_rotational = 0.0;     // N s
-    // numerics
-    int integrator = 0;  // 0: generalized-alpha (implicit, adaptive), 1: explicit (fixed step)
-    double rho_inf = 0.6;
-    double rtol = 1e-3;
-    double atol_position = 1e-4;
-    double atol_rotation = 1e-4;
-    double dt_initial = 1e-3;
-    double dt_min = 1e-7;
-    double dt_max = 2e-2;
-    double dt_explicit = 2e-5;
-    int max_newton_iterations = 8;
-    double newton_tol = 1e-8;
+#define UQDRILL_DECLARE_FIELD(type, name) type name = unset_value<type>();
+    UQDRILL_ROD_CONFIG_FIELDS(UQDRILL_DECLARE_FIELD)
+#undef UQDRILL_DECLARE_FIELD
 };
+
+// Throws std::invalid_argument naming the first field that is unset or that would make the
+// numerics meaningless or non-terminating (non-positive steps or tolerances, a step range
+// dt_min <= dt_initial <= dt_max that does not hold, fewer than 2 elements, ...).
+void check_config(const RodConfig& c);
 
 // Indices of the scalar output channels (one row of the output buffer).
 enum Channel : int {
@@ -97,6 +95,10 @@ enum Status : int {
     STATUS_NONFINITE = -1,  // a state value became NaN/inf
     STATUS_STEP_TOO_SMALL = -2,  // Newton / error control could not proceed above dt_min
     STATUS_DIVERGED = -3,   // physically meaningless state (strain or offset out of range)
+    // set by the caller of advance() (the binding), not by the core:
+    STATUS_STEP_BUDGET = -4,  // the budget of step attempts is used up
+    STATUS_WALL_BUDGET = -5,  // the wall-clock budget is used up
+    STATUS_PAUSED = 2,        // advance() did its max_attempts before reaching t_stop
 };
 
 struct Counters {
@@ -116,12 +118,23 @@ public:
     // aligned with the perturbed centre-line (x: (n+1, 3), q: (n+1, 4), w: (n+1, 3)).
     void init_static(const double* imperfection_xy);
 
-    // Output grid and monitor points (node index and linear weight towards index+1).
+    // Output grid (strictly increasing times) and monitor points (node index and linear weight
+    // towards index+1). Everything is copied; the output buffer (n_times x n_channels,
+    // row-major) is allocated here and owned by the rod. A new call allocates a new buffer:
+    // holders of the previous one (output_buffer()) keep it alive.
     void set_output(const double* times, int n_times, const int* monitor_nodes,
-                    const double* monitor_weights, int n_monitor, double* out_buffer);
+                    const double* monitor_weights, int n_monitor);
+    std::shared_ptr<const std::vector<double>> output_buffer() const { return out_; }
 
-    // Integrate until the simulated time reaches t_stop (or the end of the output grid).
-    int advance(double t_stop);
+    // Integrate until the simulated time reaches t_stop (or the end of the output grid). With
+    // max_attempts >= 0 it returns STATUS_PAUSED, between two steps, once it has made that
+    // many step attempts (accepted + rejected) in this call, so a caller can check for
+    // interrupts and budgets and call again.
+    int advance(double t_stop, int64_t max_attempts = -1);
+
+    // Bytes the rod allocates for n_elements elements, n_times output rows and n_monitor
+    // lateral monitor points (work arrays and output buffer).
+    static double memory_bytes(double n_elements, double n_times, double n_monitor);
 
     // State access for verification (arrays sized as documented in bindings.cpp).
     void get_state(double* x, double* v, double* q, double* w) const;
@@ -137,6 +150,7 @@ public:
     int failure_index() const { return fail_index_; }
     double failure_time() const { return fail_time_; }
     int n_outputs_written() const { return out_next_; }
+    int n_output_times() const { return n_out_; }
     double max_penetration() const { return max_penetration_; }
     int n_channels() const { return N_SCALAR_CHANNELS + 2 * n_monitor_; }
     int n_elements() const { return n_; }
@@ -198,12 +212,12 @@ private:
     double max_penetration_ = 0.0;
 
     // output
-    const double* out_times_ = nullptr;
+    std::vector<double> out_times_;
     int n_out_ = 0, out_next_ = 0;
     std::vector<int> mon_nodes_;
     std::vector<double> mon_w_;
     int n_monitor_ = 0;
-    double* out_ = nullptr;
+    std::shared_ptr<std::vector<double>> out_;
     std::vector<double> ch_prev_, ch_new_;
 
     Counters counters_;

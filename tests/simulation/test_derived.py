@@ -198,11 +198,17 @@ def test_invariants(signal):
     t0, t1 = stats.window
     length = t1 - t0
     tol = 1e-9 * max(1.0, abs(t1))
-    assert 0.0 <= stats.fraction <= 1.0
     assert stats.durations.sum() <= length + tol
     assert np.all(np.diff(stats.starts) > 0.0)
-    assert np.all(stats.durations > 0.0)
     ends = stats.starts + stats.durations
+    # every phase is stick: inside the threshold at its midpoint, and on the threshold at the
+    # ends that are crossings rather than the window's edges
+    mid = stats.starts + 0.5 * stats.durations
+    assert np.all(np.abs(np.interp(mid, t, omega)) <= threshold * (1.0 + 1e-9))
+    crossings = np.concatenate((stats.starts[stats.starts > t0 + tol], ends[ends < t1 - tol]))
+    np.testing.assert_allclose(
+        np.abs(np.interp(crossings, t, omega)), threshold, rtol=1e-6, atol=1e-9
+    )
     assert np.all(stats.starts >= t0) and np.all(ends <= t1 + tol)
     assert np.all(stats.starts[1:] >= ends[:-1] - tol)  # disjoint
     if stats.n_phases > 2:

@@ -128,43 +128,48 @@ def test_a_diverging_run_raises_and_says_when_and_where():
 
 def test_runs_in_threads_give_the_same_result_as_serial():
     p = _small()
-    serial = simulate(p, a1=2e-3)
+    a1s = (2e-3, 4e-3)
+    serial = {a1: simulate(p, a1=a1) for a1 in a1s}
     out = {}
+    errors = []
 
-    def work(key, a1):
-        out[key] = simulate(p, a1=a1)
+    def work(a1):
+        try:
+            out[a1] = simulate(p, a1=a1)
+        except BaseException as exc:  # a thread's exception would otherwise only be printed
+            errors.append(exc)
 
-    threads = [threading.Thread(target=work, args=(k, 2e-3)) for k in range(2)]
+    threads = [threading.Thread(target=work, args=(a1,)) for a1 in a1s]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    for r in out.values():
-        np.testing.assert_array_equal(r["bit_speed"], serial["bit_speed"])
+    assert not errors, errors
+    assert sorted(out) == sorted(a1s)
+    for a1 in a1s:
+        np.testing.assert_array_equal(out[a1]["bit_speed"], serial[a1]["bit_speed"])
+    # different inputs give different curves, so the comparison above can tell them apart
+    assert not np.array_equal(serial[a1s[0]]["bit_speed"], serial[a1s[1]]["bit_speed"])
 
 
 def test_the_core_refuses_arrays_of_the_wrong_size():
     from uqdrill.simulation import RodModel, _core
+    from uqdrill.simulation._simulate import _core_config
 
     model = RodModel(_small())
     n = model.params.string.n_elements
-    bad = np.zeros((n, 3))  # one row short
-    good_q = np.zeros((n + 1, 4))
-    with pytest.raises(ValueError, match="x"):
-        model.core.get_state(bad, np.zeros((n + 1, 3)), good_q, np.zeros((n + 1, 3)))
+    x, v, q, w = model.core.get_state()
+    with pytest.raises(ValueError, match="x: expected"):
+        model.core.set_state(x[:-1].copy(), v, q, w)  # one row short
     with pytest.raises(ValueError, match="imperfection"):
         model.core.init_static(np.zeros((n, 2)))
     with pytest.raises(ValueError, match="out of range"):
-        model.core.set_output(
-            np.zeros(2), np.array([n + 5], dtype=np.int32), np.zeros(1), np.zeros((2, 18))
-        )
+        model.core.set_output(np.zeros(2), np.array([n + 5], dtype=np.int32), np.zeros(1))
     with pytest.raises(ValueError, match="empty"):
-        model.core.set_output(
-            np.zeros(0), np.zeros(0, dtype=np.int32), np.zeros(0), np.zeros((0, 16))
-        )
+        model.core.set_output(np.zeros(0), np.zeros(0, dtype=np.int32), np.zeros(0))
     with pytest.raises(ValueError, match="cannot change"):
         RodModel(_small(), core_overrides={"n_elements": 40})
-    config = _core.RodConfig()
+    config = _core_config(_small())
     config.n_elements = 1
-    with pytest.raises(ValueError, match="n_elements"):
+    with pytest.raises(ValueError, match="n_elements = 1 must be >= 2"):
         _core.Rod(config)

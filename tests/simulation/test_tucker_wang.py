@@ -38,8 +38,21 @@ def test_identity_with_rop_and_parity(omega, force, a1):
     tob = tucker_wang_torque(omega, force, P, a1=a1)
     rop = rate_of_penetration(omega, force, P, a1=a1)
     scale = P.a4 * (abs(a1) + P.a2 * force + P.a3 * abs(omega)) + P.a5
-    assert tucker_wang_torque(-omega, force, P, a1=a1) == -tob
-    assert rate_of_penetration(-omega, force, P, a1=a1) == rop  # Z^2 and Z w are even
+    # the law written directly on the signed speed (paper eq. 9), no symmetry assumed: the
+    # implementation evaluates on |w| and signs afterwards, so its parity has to be checked
+    # against an evaluation that does not
+    for w in (omega, -omega):
+        q = w * w + P.epsilon**2
+        z = w / math.sqrt(q)
+        stribeck = (-a1 + P.a2 * force) * P.a4 * w**3 / q**2
+        direct_tob = stribeck + P.a3 * P.a4 * w**3 / q**1.5 + P.a5 * z
+        direct_rop = z * z * (-a1 + P.a2 * force) + z * P.a3 * w
+        assert float(tucker_wang_torque(w, force, P, a1=a1)) == pytest.approx(
+            direct_tob, rel=1e-12, abs=1e-12 * scale
+        )
+        assert float(rate_of_penetration(w, force, P, a1=a1)) == pytest.approx(
+            direct_rop, rel=1e-12, abs=1e-12 * (abs(a1) + P.a2 * force + P.a3 * abs(w))
+        )
     if omega != 0.0:
         z = omega / math.sqrt(omega**2 + P.epsilon**2)
         assert tob == pytest.approx(P.a4 * rop * z**2 / omega + P.a5 * z, abs=1e-12 * scale)

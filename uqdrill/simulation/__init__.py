@@ -7,7 +7,15 @@ from uqdrill.simulation._derived import (
     stick_slip_severity,
 )
 from uqdrill.simulation._result import CHANNELS, SimulationError, SimulationResult
-from uqdrill.simulation._simulate import RodModel, build_info, imperfection, simulate
+from uqdrill.simulation._simulate import (
+    MAX_SIMULATION_BYTES,
+    RodModel,
+    build_info,
+    imperfection,
+    memory_estimate,
+    simulate,
+    step_budget,
+)
 from uqdrill.simulation._tucker_wang import (
     rate_of_penetration,
     torque_reversal,
@@ -18,6 +26,7 @@ from uqdrill.simulation._tucker_wang import (
 
 __all__ = [
     "CHANNELS",
+    "MAX_SIMULATION_BYTES",
     "RodModel",
     "SimulationError",
     "SimulationResult",
@@ -25,9 +34,11 @@ __all__ = [
     "analyse_bit_speed",
     "build_info",
     "imperfection",
+    "memory_estimate",
     "rate_of_penetration",
     "simulate",
     "stick_phases",
+    "step_budget",
     "stick_slip_severity",
     "torque_reversal",
     "torque_reversal_onset",

@@ -7,9 +7,13 @@ STATUS_OK: int
 STATUS_NONFINITE: int
 STATUS_STEP_TOO_SMALL: int
 STATUS_DIVERGED: int
+STATUS_STEP_BUDGET: int
+STATUS_WALL_BUDGET: int
+CONFIG_FIELDS: list[str]
 
 def build_info() -> str: ...
 def scalar_channel_names() -> list[str]: ...
+def memory_bytes(n_elements: float, n_times: float, n_monitor: float) -> float: ...
 
 class RodConfig:
     n_elements: int
@@ -56,7 +60,7 @@ class RodConfig:
     dt_explicit: float
     max_newton_iterations: int
     newton_tol: float
-    def __init__(self) -> None: ...
+    def __init__(self) -> None: ...  # every field unset: set all of them before Rod()
 
 class Rod:
     rock_depth: float
@@ -80,23 +84,22 @@ class Rod:
     def max_penetration(self) -> float: ...
     @property
     def counters(self) -> dict[str, int]: ...
+    @property
+    def output(self) -> NDArray[np.float64] | None: ...  # read-only, (n_times, n_channels)
     def __init__(self, config: RodConfig) -> None: ...
     def init_static(self, imperfection: NDArray[np.float64]) -> None: ...
     def set_output(
         self,
         times: NDArray[np.float64],
-        nodes: NDArray[np.int32],
+        nodes: NDArray[np.int32] | NDArray[np.int64],
         weights: NDArray[np.float64],
-        out: NDArray[np.float64],
     ) -> None: ...
-    def advance(self, t_stop: float) -> int: ...
+    def advance(self, t_stop: float, max_steps: int = -1, max_wall_time: float = -1.0) -> int: ...
     def get_state(
         self,
-        x: NDArray[np.float64],
-        v: NDArray[np.float64],
-        q: NDArray[np.float64],
-        w: NDArray[np.float64],
-    ) -> None: ...
+    ) -> tuple[
+        NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]
+    ]: ...
     def set_state(
         self,
         x: NDArray[np.float64],
@@ -104,4 +107,4 @@ class Rod:
         q: NDArray[np.float64],
         w: NDArray[np.float64],
     ) -> None: ...
-    def channels_now(self, out: NDArray[np.float64]) -> None: ...
+    def channels_now(self) -> NDArray[np.float64]: ...

@@ -5,11 +5,21 @@ validated parameter dataclasses to the core's configuration, prepares the seeded
 imperfection and the monitor points, runs the time loop in chunks (the GIL is released
 inside each chunk, so several runs can proceed in threads) and turns the output buffer into
 a :class:`SimulationResult`.
+
+Safety limits of one simulation (all raise before or instead of hanging or exhausting memory):
+
+- memory: the core's work arrays, its output buffer and the result's copy of it must fit in
+  :data:`MAX_SIMULATION_BYTES` (2 GiB); the size is computed before anything is allocated;
+- steps: at most ``numerics.max_steps`` step attempts (accepted + rejected); the default
+  (``max_steps = 0``) is :func:`step_budget`, 20 times what a run at ``dt_max`` needs;
+- wall clock: at most ``numerics.max_wall_time`` seconds (default: no limit);
+- Ctrl-C interrupts a run within about 0.1 s (KeyboardInterrupt).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 
@@ -21,7 +31,19 @@ from uqdrill.simulation import _core
 from uqdrill.simulation._derived import analyse_bit_speed
 from uqdrill.simulation._result import SimulationError, SimulationResult
 
-__all__ = ["RodModel", "build_info", "imperfection", "simulate"]
+__all__ = [
+    "MAX_SIMULATION_BYTES",
+    "RodModel",
+    "build_info",
+    "imperfection",
+    "memory_estimate",
+    "simulate",
+    "step_budget",
+]
+
+#: Largest memory one simulation may use (bytes): the core's work arrays and output buffer plus
+#: the result's copy of the output. Larger requests are refused before allocating.
+MAX_SIMULATION_BYTES = 2 * 1024**3
 
 _SCALAR_NAMES: tuple[str, ...] = tuple(_core.scalar_channel_names())
 _INTEGRATORS = {"generalized_alpha": 0, "explicit": 1}
@@ -32,6 +54,54 @@ _STATUS_TEXT = {
     _core.STATUS_DIVERGED: "the state left the physical range (element stretch beyond 10 % "
     "or an axis offset beyond 10 clearances)",
 }
+_BUDGET_STATUS = (_core.STATUS_STEP_BUDGET, _core.STATUS_WALL_BUDGET)
+_GIB = 1024**3
+
+
+def step_budget(params: DrillStringParams) -> int:
+    """Step attempts (accepted + rejected) one simulation of ``params`` may make.
+
+    ``numerics.max_steps`` if it is set (> 0). Otherwise, for the implicit integrator,
+    ``max(1000, ceil(20 * t_end / min(dt_max, 0.01 s)))``: twenty times the steps of a run at
+    the largest step (the paper case needs about 1.0 times that), which stops a run whose steps
+    have collapsed (stiff contact) long before it would take hours. For the explicit
+    integrator, which takes fixed steps, the step count of the run plus 1 %.
+    """
+    num = params.numerics
+    if num.max_steps > 0:
+        return int(num.max_steps)
+    if num.integrator == "explicit":
+        return int(math.ceil(1.01 * num.t_end / num.explicit_dt)) + 100
+    return max(1000, int(math.ceil(20.0 * num.t_end / min(num.dt_max, 0.01))))
+
+
+def memory_estimate(params: DrillStringParams) -> int:
+    """Bytes one simulation of ``params`` needs: core work arrays, output buffer, result copy.
+
+    Computed from ``string.n_elements``, ``numerics.t_end / output_dt`` and the number of
+    monitor depths without allocating anything.
+    """
+    num = params.numerics
+    n_times = round(num.t_end / num.output_dt) + 1
+    n_monitor = len(num.monitor_depths)
+    core = _core.memory_bytes(params.string.n_elements, n_times, n_monitor)
+    result = 8.0 * n_times * (len(_SCALAR_NAMES) + 2 * n_monitor + 1)
+    return int(core + result)
+
+
+def _check_memory(params: DrillStringParams) -> None:
+    need = memory_estimate(params)
+    if need <= MAX_SIMULATION_BYTES:
+        return
+    num = params.numerics
+    n_times = round(num.t_end / num.output_dt) + 1
+    raise ValueError(
+        f"this simulation would need {need / _GIB:.3g} GiB (string.n_elements = "
+        f"{params.string.n_elements}, {n_times} output times from numerics.t_end = "
+        f"{num.t_end:g} s / output_dt = {num.output_dt:g} s, {len(num.monitor_depths)} "
+        f"monitor depths), more than the {MAX_SIMULATION_BYTES / _GIB:g} GiB allowed per "
+        "simulation; use fewer elements, a larger numerics.output_dt or a shorter t_end"
+    )
 
 
 def build_info() -> str:
@@ -143,10 +213,11 @@ class RodModel:
     def __init__(
         self, params: DrillStringParams, *, core_overrides: dict[str, float] | None = None
     ) -> None:
+        _check_memory(params)
         self.params = params
         config = _core_config(params)
         for name, value in (core_overrides or {}).items():
-            if not hasattr(config, name):
+            if name not in _core.CONFIG_FIELDS:
                 raise ValueError(f"unknown core configuration field {name!r}")
             if name in ("n_elements", "length"):
                 raise ValueError(
@@ -158,20 +229,22 @@ class RodModel:
         self._rod.init_static(np.ascontiguousarray(imperfection(params)))
         self.t = np.ascontiguousarray(params.numerics.output_times, dtype=float)
         self._nodes, self._weights = _monitor_points(params)
-        self._n_channels = len(_SCALAR_NAMES) + 2 * len(self._nodes)
-        self._out = np.full((self.t.size, self._n_channels), np.nan)
-        self._rod.set_output(self.t, self._nodes, self._weights, self._out)
+        self._rod.set_output(self.t, self._nodes, self._weights)
 
     @property
     def core(self) -> _core.Rod:
-        """The compiled rod object (advance, state access, counters)."""
+        """The compiled rod object (advance, state access, counters).
+
+        It keeps no reference to caller memory: it checks and copies what it is given
+        (float64, C order, exact shapes, else ``ValueError``), returns new arrays, and owns its
+        output buffer (``core.output``, a read-only view that stays valid on its own). A call
+        while another thread advances the same rod raises ``RuntimeError``.
+        """
         return self._rod
 
     def get_state(self) -> dict[str, NDArray[np.float64]]:
-        n = self.params.string.n_elements
-        x, v = np.zeros((n + 1, 3)), np.zeros((n + 1, 3))
-        q, w = np.zeros((n + 1, 4)), np.zeros((n + 1, 3))
-        self._rod.get_state(x, v, q, w)
+        """Copies of the state arrays ``x``, ``v``, ``q``, ``w`` (shapes in the class doc)."""
+        x, v, q, w = self._rod.get_state()
         return {"x": x, "v": v, "q": q, "w": w}
 
     def set_state(
@@ -200,24 +273,40 @@ class RodModel:
         progress: Callable[[float, float], None] | None = None,
         chunk: float | None = None,
     ) -> int:
-        """Integrate up to ``t_end`` (default: the end of the output grid); returns status."""
+        """Integrate up to ``t_end`` (default: the end of the output grid); returns status.
+
+        The run stops with ``_core.STATUS_STEP_BUDGET`` once the rod has made
+        :func:`step_budget` step attempts since it was built, and with
+        ``_core.STATUS_WALL_BUDGET`` after ``numerics.max_wall_time`` seconds in this call.
+        Ctrl-C raises ``KeyboardInterrupt`` within about 0.1 s; the rod stays usable.
+        """
         t_final = float(self.t[-1]) if t_end is None else min(float(t_end), float(self.t[-1]))
         step = chunk if chunk is not None else max(t_final / 100.0, 0.1)
+        max_steps = step_budget(self.params)
+        max_wall = self.params.numerics.max_wall_time
+        start = time.perf_counter()
         status = _core.STATUS_RUNNING
         t_stop = self._rod.time
         while status == _core.STATUS_RUNNING and self._rod.time < t_final - 1e-12:
             t_stop = min(t_stop + step, t_final)
-            status = self._rod.advance(t_stop)
+            wall_left = max_wall - (time.perf_counter() - start)
+            if wall_left <= 0.0:
+                return int(_core.STATUS_WALL_BUDGET)
+            status = self._rod.advance(
+                t_stop, max_steps, wall_left if math.isfinite(wall_left) else -1.0
+            )
             if progress is not None:
                 progress(min(self._rod.time, t_final), t_final)
         return int(status) if status != _core.STATUS_RUNNING else _core.STATUS_OK
 
     def channels(self) -> dict[str, NDArray[np.float64]]:
         """Output buffer split into named channels (rows not yet reached are NaN)."""
+        out = self._rod.output
+        assert out is not None  # set in __init__
         ns = len(_SCALAR_NAMES)
-        ch = {name: self._out[:, i].copy() for i, name in enumerate(_SCALAR_NAMES)}
-        ch["lateral_x"] = self._out[:, ns::2].copy()
-        ch["lateral_y"] = self._out[:, ns + 1 :: 2].copy()
+        ch = {name: out[:, i].copy() for i, name in enumerate(_SCALAR_NAMES)}
+        ch["lateral_x"] = out[:, ns::2].copy()
+        ch["lateral_y"] = out[:, ns + 1 :: 2].copy()
         return ch
 
     def failure_location(self) -> str:
@@ -226,6 +315,40 @@ class RodModel:
             return "no location (global step-size failure)"
         depth = i * self.params.string.element_length
         return f"node/element {i} (about {depth:.0f} m below the top drive)"
+
+
+def _budget_error(model: RodModel, status: int, wall: float) -> SimulationError:
+    rod, num = model.core, model.params.numerics
+    cnt = rod.counters
+    done = cnt["steps"] + cnt["rejected"]
+    t = float(rod.time)
+    head = (
+        f"simulation stopped at t = {t:.4f} s of {float(model.t[-1]):g} s (a1 = "
+        f"{model.params.bit_torque.a1:.6g} m/s): "
+    )
+    cost = (
+        f"{cnt['steps']} steps and {cnt['rejected']} rejected attempts in {wall:.1f} s of wall "
+        f"time, last step {rod.dt:.3g} s"
+    )
+    if status == _core.STATUS_STEP_BUDGET:
+        what = (
+            f"the step budget of {step_budget(model.params)} step attempts is used up "
+            f"({'numerics.max_steps' if num.max_steps > 0 else 'the default budget'}; {cost}). "
+            "Raise numerics.max_steps if the run is meant to take that many steps"
+        )
+    else:
+        what = (
+            f"the wall-clock budget numerics.max_wall_time = {num.max_wall_time:g} s is used up "
+            f"({done} step attempts; {cost}). Raise numerics.max_wall_time"
+        )
+    return SimulationError(
+        head + what + "; steps that small usually mean a contact too stiff for the time "
+        "integration (borehole.wall_stiffness, borehole.clearance, bit.rock_stiffness) or "
+        "tolerances tighter than needed.",
+        status=status,
+        time=t,
+        location="",
+    )
 
 
 def simulate(
@@ -255,7 +378,14 @@ def simulate(
     Raises
     ------
     SimulationError
-        If the run diverges or produces non-finite values (says when and where).
+        If the run diverges or produces non-finite values (says when and where), or uses up
+        its step budget (:func:`step_budget`, ``numerics.max_steps``) or its wall-clock
+        budget (``numerics.max_wall_time``); ``status`` says which.
+    ValueError
+        If it would need more than :data:`MAX_SIMULATION_BYTES` of memory (checked before
+        allocating; the message gives the size and what to change).
+    KeyboardInterrupt
+        On Ctrl-C, within about 0.1 s.
 
     Examples
     --------
@@ -279,6 +409,8 @@ def simulate(
     status = model.run(progress=progress)
     wall = time.perf_counter() - start
     rod = model.core
+    if status in _BUDGET_STATUS:
+        raise _budget_error(model, status, wall)
     if status != _core.STATUS_OK:
         text = _STATUS_TEXT.get(status, f"status {status}")
         where = model.failure_location()

@@ -84,6 +84,7 @@ FIELD_UNITS: Mapping[str, str] = MappingProxyType(
         "numerics.output_dt": "s",
         "numerics.monitor_depths": "m",
         "numerics.imperfection_amplitude": "m",
+        "numerics.max_wall_time": "s",
         "analysis.stick_threshold": "rad/s",
         "analysis.analysis_start": "s",
     }

@@ -1,6 +1,6 @@
 """Verification of the Cosserat drill-string solver against analytic results.
 
-Each test pairs a model feature with an exact or converged reference (SPEC §2): static
+Each test pairs a model feature with an exact or converged reference: static
 stretch, steady twist, torsional wave travel time, first torsional and axial frequencies,
 Euler buckling, lateral frequencies of a tensioned string, energy conservation and balance,
 convergence orders in time step and mesh, implicit vs explicit integrator, and the

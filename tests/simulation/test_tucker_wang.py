@@ -1,4 +1,4 @@
-"""Tests of the NumPy reference of the Tucker–Wang bit-torque law (paper eq. 9, SPEC §2)."""
+"""Tests of the NumPy reference of the Tucker–Wang bit-torque law (paper eq. 9)."""
 
 from __future__ import annotations
 

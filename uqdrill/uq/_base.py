@@ -24,7 +24,9 @@ __all__ = ["as_qoi", "bracket", "check_settings", "node_distribution", "prepare"
 _DERIVED = ("ssi", "stick_fraction", "stick_slip", "n_stick_phases", "mean_stick_duration")
 
 
-def _integer(name: str, value: Any, low: int) -> None:
+def _integer(name: str, value: Any, low: int, *, optional: bool = False) -> None:
+    if optional and value is None:
+        return
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
         raise ValueError(f"{name}={value!r} must be an integer >= {low}")
 
@@ -33,8 +35,8 @@ def _real(name: str, value: Any, low: float, high: float, meaning: str) -> None:
     ok = (
         not isinstance(value, bool)
         and isinstance(value, numbers.Real)
-        and math.isfinite(value)
-        and low <= value <= high
+        and math.isfinite(float(value))
+        and low <= float(value) <= high
     )
     if not ok:
         raise ValueError(
@@ -50,9 +52,9 @@ def _boolean(name: str, value: Any) -> None:
 #: Settings shared by the propagation methods: name -> check (run when the estimator has it).
 _SETTINGS = {
     "n_nodes": lambda v: _integer("n_nodes", v, 1),
-    "n_levels": lambda v: v is None or _integer("n_levels", v, 1),
+    "n_levels": lambda v: _integer("n_levels", v, 1, optional=True),
     "max_levels": lambda v: _integer("max_levels", v, 1),
-    "bins": lambda v: v is None or _integer("bins", v, 1),
+    "bins": lambda v: _integer("bins", v, 1, optional=True),
     "order": lambda v: _integer("order", v, 0),
     "n_restarts_optimizer": lambda v: _integer("n_restarts_optimizer", v, 0),
     "mass_tol": lambda v: _real(

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import signal
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -234,3 +235,50 @@ def assert_same_arrays(a: dict[str, Any], b: dict[str, Any]) -> None:
                 np.testing.assert_array_equal(x, y, err_msg=key)
         else:
             np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+@dataclass(frozen=True)
+class CrashingSolver:
+    """The stand-in, except that the worker process dies (SIGSEGV, or SIGKILL) at ``crash_at``."""
+
+    crash_at: tuple[float, ...] = ()
+    how: str = "SIGSEGV"
+
+    def __call__(self, params: Any, a1: float) -> ResultLike:
+        if np.any(np.isclose(a1, self.crash_at, rtol=1e-12, atol=0.0)):
+            os.kill(os.getpid(), getattr(signal, self.how))
+            time.sleep(10)
+        return standin_result(params, a1)
+
+
+def nd_result(params: Any) -> ResultLike:
+    """An analytic N-D stand-in: the 1-D stand-in at ``a1 * 1e5 N / wob``, so stick-slip for
+    ``a1 < A1_STAR * wob / 1e5 N``, with a bit force ``wob (1 + 0.01 sin 3t)`` and a top speed
+    following ``top_drive.omega_target``."""
+    a1, wob = params.bit_torque.a1, params.bit_torque.wob
+    base = standin_result(params, a1 * 1.0e5 / wob)
+    t = base.t
+    channels = dict(
+        base.channels,
+        bit_force=wob * (1.0 + 0.01 * np.sin(3.0 * t)),
+        top_speed=params.top_drive.omega_target * (1.0 + 0.05 * np.sin(t)),
+    )
+    return dataclasses.replace(base, channels=channels, a1=a1)
+
+
+@dataclass(frozen=True)
+class NDStandin:
+    """Picklable N-D ``simulate(params)`` stand-in (`nd_result`); ``log`` as `StandinSolver`."""
+
+    log: str | None = None
+    sleep: float = 0.0
+
+    def __call__(self, params: Any) -> ResultLike:
+        if self.sleep:
+            time.sleep(self.sleep)
+        if self.log is not None:
+            with open(self.log, "a") as f:
+                f.write(f"{params.bit_torque.a1!r} {params.bit_torque.wob!r}\n")
+                f.flush()
+                os.fsync(f.fileno())
+        return nd_result(params)

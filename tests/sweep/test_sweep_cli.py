@@ -93,7 +93,7 @@ def test_errors_exit_2(tmp_path, capsys, standin_solver):
     out = tmp_path / "s.h5"
     with h5py.File(out, "w") as f:
         f["x"] = 1
-    assert main(["sweep", "--a1", "0:1:2", "--out", str(out), "--no-progress"]) == 2
+    assert main(["sweep", "--a1", "0:0.01:2", "--out", str(out), "--no-progress"]) == 2
     assert "not a uqdrill sweep database" in capsys.readouterr().err
     assert main(["sweep", "--a1", "0:1", "--out", str(out)]) == 2
     assert "START:STOP:N" in capsys.readouterr().err

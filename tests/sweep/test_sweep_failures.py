@@ -7,6 +7,7 @@ import dataclasses
 import h5py
 import numpy as np
 from _standin import StandinSolver, standin_params, standin_result, uniform_grid
+from _v1_writer import write_v1
 
 from uqdrill.sweep import SweepDatabase, run_sweep
 
@@ -93,18 +94,16 @@ def test_non_finite_output_and_bad_status_are_failures(tmp_path):
     assert len(SweepDatabase(path)) == 4
 
 
-def test_reader_ignores_a_half_logged_failure(tmp_path):
-    """A writer killed inside the failure log leaves rows beyond the commit record
-    (failures/a1): the reader must ignore them, not refuse the file."""
+def test_reader_ignores_a_half_logged_failure_of_a_version_1_file(tmp_path):
+    """uqdrill 0.1 killed inside the failure log left rows beyond the commit record
+    (failures/a1): the reader ignores them, it does not refuse the file."""
     path = tmp_path / "s.h5"
-    solver = StandinSolver(fail_at=(3e-3,))
-    run_sweep(
-        standin_params(),
-        [2e-3, 3e-3, 5e-3],
+    params = standin_params()
+    write_v1(
         path,
-        executor="serial",
-        progress=False,
-        simulate=solver,
+        params,
+        [(a, standin_result(params, a)) for a in (2e-3, 5e-3)],
+        failures=[(3e-3, "stand-in diverged")],
     )
     with h5py.File(path, "a", libver="earliest") as f:
         for name in ("seq", "finished_at", "error_type", "message", "wall_time"):
@@ -113,3 +112,4 @@ def test_reader_ignores_a_half_logged_failure(tmp_path):
     db = SweepDatabase(path)
     assert len(db.a1) == 2
     assert [round(x.a1, 6) for x in db.failed] == [3e-3]
+    assert db.attrs["format_version"] == 1

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import shutil
 import signal
 import subprocess
 import sys
 
 import h5py
+import numpy as np
 import pytest
 from _standin import StandinSolver, standin_params, subprocess_env, uniform_grid
 
@@ -20,6 +22,7 @@ from uqdrill.sweep import (
     SweepLockedError,
     run_sweep,
 )
+from uqdrill.sweep._journal import journal_dir
 from uqdrill.sweep._lock import lock_path
 
 
@@ -78,31 +81,53 @@ def test_a_lock_held_by_another_process_is_refused_until_it_dies(tmp_path):
     assert _sweep(path).n_done == 3  # a killed holder leaves no stale lock
 
 
-def test_an_open_hdf5_handle_is_refused(tmp_path):
+def test_an_open_hdf5_reader_does_not_block_a_writer_and_keeps_its_snapshot(tmp_path):
+    """The writer never modifies the file in place: it replaces it, so a plain h5py reader
+    (in this process or another) keeps reading the complete old file."""
     path = tmp_path / "sweep.h5"
     _sweep(path)
-    with h5py.File(path, "r"):  # a plain h5py reader in this process
-        with pytest.raises(SweepLockedError, match="is open elsewhere"):
-            _sweep(path, retry_failed=True)
+    with h5py.File(path, "r") as f:  # a plain h5py reader in this process
+        before = f["channels/bit_speed"][...]
+        run_sweep(
+            standin_params(),
+            [7e-3],
+            path,
+            executor="serial",
+            progress=False,
+            simulate=StandinSolver(),
+        )
+        np.testing.assert_array_equal(f["channels/bit_speed"][...], before)
+        assert f["samples/a1"].shape == (3,)
     reader = subprocess.Popen(
         [
             sys.executable,
             "-c",
             "import sys, time, h5py; f = h5py.File(sys.argv[1], 'r'); "
-            "print('open', flush=True); time.sleep(600)",
+            "print('open', flush=True); sys.stdin.readline(); "
+            "print(f['samples/a1'].shape[0], flush=True)",
             str(path),
         ],
+        stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
     )
     try:
         assert reader.stdout.readline().strip() == "open"
-        with pytest.raises(SweepLockedError, match="is open elsewhere"):
-            _sweep(path, retry_failed=True)
+        run_sweep(
+            standin_params(),
+            [8e-3],
+            path,
+            executor="serial",
+            progress=False,
+            simulate=StandinSolver(),
+        )
+        reader.stdin.write("\n")
+        reader.stdin.flush()
+        assert reader.stdout.readline().strip() == "4"
     finally:
         reader.kill()
-        reader.wait(timeout=10)
-    _sweep(path, retry_failed=True)
+        reader.communicate(timeout=10)
+    assert len(SweepDatabase(path)) == 5
 
 
 def test_the_reader_does_not_block_a_writer(tmp_path):
@@ -127,8 +152,36 @@ def test_a_foreign_hdf5_file_is_refused(tmp_path):
 def test_a_non_hdf5_file_is_refused(tmp_path):
     path = tmp_path / "notes.h5"
     path.write_text("not hdf5")
-    with pytest.raises(SweepError, match="cannot open"):
+    with pytest.raises(SweepError, match="cannot open .*: it is not an HDF5 file"):
         _sweep(path)
+    with pytest.raises(SweepError, match="it is not an HDF5 file"):
+        SweepDatabase(path)
+
+
+def test_a_truncated_file_is_reported_as_such_not_as_open_elsewhere(tmp_path):
+    """HDF5's message for a truncated file mentions its "sblock"; it is not a lock."""
+    path = tmp_path / "sweep.h5"
+    _sweep(path)
+    shutil.rmtree(journal_dir(path))  # nothing to rebuild it from
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])
+    for action in (lambda: _sweep(path), lambda: SweepDatabase(path)):
+        with pytest.raises(SweepError, match="truncated or damaged HDF5 file") as info:
+            action()
+        assert "open elsewhere" not in str(info.value)
+        assert not isinstance(info.value, SweepLockedError)
+
+
+def test_a_string_grid_is_refused(tmp_path):
+    with pytest.raises(SweepError, match="string"):
+        run_sweep(
+            standin_params(),
+            "0:0.01:5",
+            tmp_path / "s.h5",
+            progress=False,
+            simulate=StandinSolver(),
+        )
+    assert not (tmp_path / "s.h5").exists()
 
 
 def test_bad_a1_values_are_refused(tmp_path):

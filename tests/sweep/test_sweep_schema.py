@@ -8,11 +8,12 @@ import h5py
 import numpy as np
 import pytest
 from _standin import StandinSolver, standin_params, standin_result
+from _v1_writer import write_v1
 
 from uqdrill import __version__
 from uqdrill.params import params_hash, to_toml_string
 from uqdrill.simulation import CHANNELS
-from uqdrill.sweep import SweepDatabase, _schema, run_sweep
+from uqdrill.sweep import SweepDatabase, run_sweep
 
 A1 = np.array([6e-3, 0.0, 2e-3, 9e-3, 4e-3, 1e-3])  # unsorted on purpose
 
@@ -38,7 +39,9 @@ def test_file_attributes_hold_the_provenance(sweep_file):
         attrs = dict(f.attrs)
         history = [json.loads(s) for s in f["history"].asstr()[:]]
     assert attrs["format"] == "uqdrill-sweep"
-    assert attrs["format_version"] == 1
+    assert attrs["format_version"] == 2
+    assert attrs["store"] == "full" and attrs["channel_dtype"] == "float64"
+    assert json.loads(attrs["space"])["axes"][0]["path"] == "bit_torque.a1"
     assert attrs["params_toml"] == to_toml_string(params)
     assert attrs["params_hash"] == params_hash(params)
     assert attrs["uqdrill_version"] == __version__
@@ -125,21 +128,19 @@ def test_to_xarray(sweep_file):
     assert ds["bit_speed"].attrs["units"] == "rad/s"
 
 
-def test_half_written_rows_are_dropped_on_resume(sweep_file):
-    """A writer killed inside a sample leaves datasets longer than the commit record."""
-    with h5py.File(sweep_file, "a") as f:
+def test_half_written_rows_of_a_version_1_file_are_dropped_on_resume(tmp_path):
+    """uqdrill 0.1 wrote in place: a writer killed inside a sample left datasets longer than the
+    commit record. Resuming drops them and rewrites the file as version 2."""
+    path = tmp_path / "v1.h5"
+    params = standin_params()
+    write_v1(path, params, [(a, standin_result(params, a)) for a in A1])
+    with h5py.File(path, "a") as f:
         for name in ("channels/bit_speed", "samples/n_steps", "derived/ssi", "stick/durations"):
             ds = f[name]
             ds.resize(ds.shape[0] + 1, axis=0)
-    run_sweep(
-        standin_params(),
-        [5e-3],
-        sweep_file,
-        executor="serial",
-        progress=False,
-        simulate=StandinSolver(),
-    )
-    with h5py.File(sweep_file, "r") as f:
+    run_sweep(params, [5e-3], path, executor="serial", progress=False, simulate=StandinSolver())
+    with h5py.File(path, "r") as f:
+        assert f.attrs["format_version"] == 2
         n = f["samples/a1"].shape[0]
         assert n == A1.size + 1
         for group in ("samples", "derived", "channels"):
@@ -148,10 +149,11 @@ def test_half_written_rows_are_dropped_on_resume(sweep_file):
         last = n - 1
         m = f["stick/offset"][last] + f["derived/n_stick_phases"][last]
         assert f["stick/durations"].shape == (m,)
-    db = SweepDatabase(sweep_file)
-    i = int(np.flatnonzero(db.a1 == 5e-3)[0])
-    ref = standin_result(standin_params(), 5e-3)
-    np.testing.assert_array_equal(db.channel("bit_speed")[i], ref.channels["bit_speed"])
+    db = SweepDatabase(path)
+    for i, value in enumerate(db.a1):
+        ref = standin_result(params, value)
+        np.testing.assert_array_equal(db.channel("bit_speed")[i], ref.channels["bit_speed"])
+        np.testing.assert_array_equal(db.stick_durations[i], ref.stick.durations)
 
 
 def test_a_file_with_failures_only_is_readable(tmp_path):
@@ -168,7 +170,7 @@ def test_a_file_with_failures_only_is_readable(tmp_path):
     assert len(db) == 0 and db.channels == ()
     assert [f.a1 for f in db.failed] == [1e-3]
     with h5py.File(path, "r") as f:
-        assert not _schema.has_data(f)
+        assert not f.attrs["data_created"] and "channels" not in f
 
 
 def test_float32_channels_halve_the_storage(tmp_path):

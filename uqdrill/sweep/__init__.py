@@ -1,13 +1,21 @@
-"""The sweep database: a dense ``a1`` sweep of the solver, cached in HDF5.
+"""The sweep database: the solver run over the points of a parameter space, cached in HDF5.
 
-`run_sweep` computes the samples missing from a database (resumable, parallel on local processes,
-threads or a Dask cluster, one writer, every sample flushed as it finishes); `refine_sweep` adds
-samples where the response changes character; `SweepDatabase` reads a database, samples sorted by
-``a1``. The HDF5 layout is documented in `uqdrill.sweep._schema`.
+`run_sweep` computes the samples missing from a database, over ``a1`` values (1-D) or the points
+of a `uqdrill.space.ParameterSpace` (N-D): resumable, parallel on local processes, threads or a
+Dask cluster, one writer, every finished sample committed to a journal at once and the HDF5 file
+rewritten atomically, so a kill at any instant loses only the samples in flight.
+`refine_sweep` adds ``a1`` samples where the response changes character; `SweepDatabase` reads a
+database (checksums verified), samples sorted by point. The layout and the commit protocol are
+documented in `uqdrill.sweep._schema`.
 """
 
 from uqdrill.sweep._database import SweepDatabase
-from uqdrill.sweep._errors import ParameterMismatchError, SweepError, SweepLockedError
+from uqdrill.sweep._errors import (
+    ParameterMismatchError,
+    SweepError,
+    SweepLockedError,
+    SweepRecoveryWarning,
+)
 from uqdrill.sweep._lock import SweepLock
 from uqdrill.sweep._refine import DERIVED_TOL, refine_sweep, refinement_points
 from uqdrill.sweep._runner import run_sweep
@@ -22,6 +30,7 @@ __all__ = [
     "SweepError",
     "SweepLock",
     "SweepLockedError",
+    "SweepRecoveryWarning",
     "SweepSummary",
     "Threshold",
     "refine_sweep",

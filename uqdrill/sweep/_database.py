@@ -1,17 +1,18 @@
-"""`SweepDatabase`: read a sweep database, samples sorted by ``a1``."""
+"""`SweepDatabase`: read a sweep database, samples sorted by their point."""
 
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
-import h5py
 import numpy as np
 
 from uqdrill.sweep import _schema
-from uqdrill.sweep._a1 import contains
-from uqdrill.sweep._errors import SweepError
+from uqdrill.sweep._errors import SweepRecoveryWarning
+from uqdrill.sweep._points import PointSet, lexsort_points
+from uqdrill.sweep._store import load, open_hdf5
 from uqdrill.sweep._summary import FailedSample
 
 #: Names accepted by `SweepDatabase.derived`.
@@ -21,33 +22,47 @@ INFO = ("seq", "finished_at", *_schema.SAMPLE_RESULT_FIELDS)
 
 
 class SweepDatabase:
-    """A sweep database opened for reading; successful samples only, ascending ``a1``.
+    """A sweep database opened for reading; successful samples only, sorted by point.
 
     The file is not held open: metadata, derived quantities and stick phases are read when the
-    object is made, channels on each `channel` call. Reading a file that a sweep is still
-    writing gives the samples flushed when the object was made.
+    object is made, channels on each `channel` call. Committed samples of a writer that is
+    still running, or was killed, are included (they are read from the journal until the file
+    is consolidated). Every row of a version-2 file is checked against its checksum when the
+    object is made; a damaged row is taken from the journal, or left out, with a
+    `SweepRecoveryWarning` saying which (also in `recovered`).
 
     Parameters
     ----------
     path
-        The HDF5 file written by `run_sweep`.
+        The HDF5 file written by `run_sweep` (its journal ``path + ".journal"`` is read too).
+    verify
+        Check the row checksums (reads every row once); ``False`` skips it.
 
     Attributes
     ----------
+    space : uqdrill.space.ParameterSpace
+        The sweep's parameter space (a version-1 file: the one axis ``a1`` over its range).
+    points : ndarray, shape (n, d)
+        Sampled points, SI, axis order of `space`, sorted lexicographically (1-D: ascending).
     a1 : ndarray, shape (n,)
-        Sampled ``a1``, m/s, ascending.
+        The Tucker-Wang ``a1`` each sample ran at, m/s, in the order of `points` (in a 1-D
+        sweep, ascending).
     t : ndarray, shape (n_t,)
         Output time grid, s.
     monitor_depths : ndarray, shape (n_monitor,)
         Depths of the lateral-trajectory monitors, m.
     channels : tuple of str
-        Stored channel names.
+        Stored channel names (empty for a compact database: see `quantiles`).
+    store : str
+        ``"full"`` or ``"compact"`` (see `uqdrill.sweep._schema`).
     attrs : dict
         File attributes (parameter TOML and hash, versions, creation time, command).
     history : list of dict
         Provenance of every run that wrote to the file (time, command, versions), oldest first.
     failed : tuple of FailedSample
-        Samples whose latest attempt failed and that have no successful sample, ascending ``a1``.
+        Samples whose latest attempt failed and that have no successful sample, sorted by point.
+    recovered : tuple of str
+        What was recovered or left out because it was damaged (empty for a sound database).
 
     Examples
     --------
@@ -56,36 +71,47 @@ class SweepDatabase:
     (201, 1001)
     """
 
-    def __init__(self, path: str | os.PathLike[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, verify: bool = True) -> None:
+        from uqdrill.space import ParameterSpace
+
         self.path = Path(path)
-        with _open_for_reading(self.path) as f:
-            _schema.check_format(f, str(self.path))
-            self.attrs: dict[str, Any] = {key: _plain(value) for key, value in f.attrs.items()}
-            a1 = _schema.successful_a1(f)
-            self._n_rows = a1.size
-            self._order = np.argsort(a1, kind="stable")
-            self.a1 = _readonly(a1[self._order])
-            if _schema.has_data(f):
-                self.t = _readonly(f["t"][:])
-                self.monitor_depths = _readonly(f["monitor_depths"][:])
-                self.channels = tuple(sorted(f["channels"]))
-                self._derived = {name: self._sorted(f["derived"][name]) for name in DERIVED}
-                self._info = {
-                    name: self._sorted(f["samples"][name]) for name in INFO if name != "message"
-                }
-                messages = _schema.read_strings(f["samples/message"])[: a1.size]
-                self._messages = [messages[i] for i in self._order]
-                self._stick = self._read_stick(f)
-            else:
-                self.t = _readonly(np.empty(0))
-                self.monitor_depths = _readonly(np.empty(0))
-                self.channels = ()
-                self._derived = {name: np.empty(0) for name in DERIVED}
-                self._info = {name: np.empty(0) for name in INFO if name != "message"}
-                self._messages = []
-                self._stick = {"starts": [], "durations": [], "censored": []}
-            self.failed = self._read_failed(f)
-            self.history = _schema.read_history(f)
+        snap = load(self.path, verify="checksums" if verify else "none")
+        self._snap = snap
+        self.recovered = tuple(snap.messages)
+        for message in snap.messages:
+            warnings.warn(message, SweepRecoveryWarning, stacklevel=2)
+        self.attrs: dict[str, Any] = _file_attrs(self.path, snap)
+        self.space = ParameterSpace.from_json(snap.attrs["space"])
+        self.store = str(snap.attrs["store"])
+        self._order = lexsort_points(snap.samples["samples/point"])
+        self.points = self._sorted(snap.samples["samples/point"])
+        self.a1 = self._sorted(snap.samples["samples/a1"])
+        if snap.grid is not None:
+            self.t = _readonly(np.array(snap.grid[0]))
+            self.monitor_depths = _readonly(np.array(snap.grid[1]))
+        else:
+            self.t = _readonly(np.empty(0))
+            self.monitor_depths = _readonly(np.empty(0))
+        self.channels = tuple(
+            sorted(n.split("/", 1)[1] for n in snap.data_names if n.startswith("channels/"))
+        )
+        self._quantile_names = tuple(
+            sorted(n.split("/", 1)[1] for n in snap.data_names if n.startswith("quantiles/"))
+        )
+        self._derived = {name: self._sorted(snap.samples[f"derived/{name}"]) for name in DERIVED}
+        self._info = {
+            name: self._sorted(snap.samples[f"samples/{name}"])
+            for name in INFO
+            if name != "message"
+        }
+        messages = snap.samples["samples/message"]
+        self._messages = [bytes(messages[i]).decode(errors="replace") for i in self._order]
+        self._stick = {
+            name: [_readonly(np.array(snap.stick[name][i])) for i in self._order]
+            for name in _schema.STICK_FLAT
+        }
+        self.failed = self._read_failed()
+        self.history = list(snap.history)
 
     @staticmethod
     def derived_names() -> tuple[str, ...]:
@@ -98,7 +124,12 @@ class SweepDatabase:
         return int(self.a1.size)
 
     def __repr__(self) -> str:
-        span = f"a1 in [{self.a1[0]:.4e}, {self.a1[-1]:.4e}] m/s" if len(self) else "empty"
+        if len(self) and self.space.dim == 1:
+            span = f"a1 in [{self.a1[0]:.4e}, {self.a1[-1]:.4e}] m/s"
+        elif len(self):
+            span = f"space ({', '.join(self.space.names)})"
+        else:
+            span = "empty"
         return (
             f"SweepDatabase({str(self.path)!r}: {len(self)} samples, {span}, "
             f"{self.t.size} time points, {len(self.failed)} failed)"
@@ -110,19 +141,45 @@ class SweepDatabase:
         Returns
         -------
         ndarray, shape (n, n_t), or (n, n_t, n_monitor) for ``lateral_x``, ``lateral_y``
-            Rows follow `a1`; SI units (``units`` in the dataset attributes).
+            Rows follow `points`; SI units (``units`` in the dataset attributes).
         """
         if name not in self.channels:
-            raise KeyError(
-                f"no channel {name!r} in {self.path}; stored: {', '.join(self.channels)}"
+            hint = (
+                " (a compact database stores quantiles of the channels: use quantiles(name))"
+                if self.store == "compact"
+                else ""
             )
-        with _open_for_reading(self.path) as f:
-            return self._sorted(f["channels"][name])
+            raise KeyError(
+                f"no channel {name!r} in {self.path}{hint}; stored: {', '.join(self.channels)}"
+            )
+        return self._read(f"channels/{name}")
+
+    @property
+    def quantile_levels(self) -> np.ndarray:
+        """``(q,)`` probability levels of `quantiles` (compact databases; empty otherwise)."""
+        q = int(self._snap.attrs.get("n_quantiles", 0))
+        return _readonly(np.linspace(0.0, 1.0, q) if q else np.empty(0))
+
+    def quantiles(self, name: str) -> np.ndarray:
+        """Quantiles of a channel over each sample's analysis window (compact databases).
+
+        Returns
+        -------
+        ndarray, shape (n, q)
+            Row ``i`` at the levels `quantile_levels`, rows following `points`, SI units.
+        """
+        if name not in self._quantile_names:
+            raise KeyError(
+                f"no quantiles of {name!r} in {self.path} (store={self.store!r}); stored: "
+                f"{', '.join(self._quantile_names) or 'none'}"
+            )
+        return self._read(f"quantiles/{name}")
 
     def derived(self, name: str) -> np.ndarray:
-        """A per-sample derived quantity, shape (n,) following `a1`.
+        """A per-sample derived quantity, shape (n,) following `points`.
 
-        ``ssi``, ``stick_fraction``, ``stick_slip`` (bool), ``n_stick_phases``,
+        ``ssi``, ``stick_fraction``, ``stick_slip`` (bool), ``sustained_stick_slip`` (bool, a
+        stick phase in the last quarter of the window), ``n_stick_phases``,
         ``mean_stick_duration`` (s, NaN without stick phases), ``stick_threshold`` (rad/s), and
         ``window`` (shape (n, 2), s).
         """
@@ -173,85 +230,110 @@ class SweepDatabase:
         return from_toml_string(self.params_toml)
 
     def to_xarray(self) -> Any:
-        """All samples as an ``xarray.Dataset`` with dimensions ``a1``, ``t``, ``monitor``.
+        """All samples as an ``xarray.Dataset``, writable with ``to_netcdf``.
 
-        Channels become ``(a1, t)`` / ``(a1, t, monitor)`` variables, derived quantities and
-        solver counters ``(a1,)`` variables; the file attributes are the dataset's attributes.
-        The ragged stick phases are not included (use `stick_durations`).
+        A 1-D sweep has dimensions ``a1``, ``t``, ``monitor``; an N-D sweep ``sample``, ``t``,
+        ``monitor`` with one coordinate per axis of the space (and ``a1``). Channels become
+        ``(a1|sample, t[, monitor])`` variables, quantiles ``(a1|sample, level)``, derived
+        quantities and solver counters ``(a1|sample,)`` variables (``finished_at`` as
+        datetime64); the file attributes are the dataset's attributes (booleans as 0/1). The
+        ragged stick phases are not included (use `stick_durations`).
         """
         try:
             import xarray as xr
         except ImportError as exc:
             raise ImportError("to_xarray needs xarray: pip install 'uqdrill[xarray]'") from exc
-        coords = {
-            "a1": ("a1", self.a1, {"units": "m/s"}),
+        one_d = self.space.dim == 1 and self.space.axes[0].path == "bit_torque.a1"
+        dim = "a1" if one_d else "sample"
+        coords: dict[str, Any] = {
             "t": ("t", self.t, {"units": "s"}),
             "monitor_depth": ("monitor", self.monitor_depths, {"units": "m"}),
         }
+        if one_d:
+            coords["a1"] = ("a1", self.a1, {"units": "m/s"})
+        else:
+            for j, axis in enumerate(self.space.axes):
+                coords[axis.name] = ("sample", self.points[:, j], {"units": axis.units})
+            if "a1" not in coords:
+                coords["a1"] = ("sample", self.a1, {"units": "m/s"})
         data_vars: dict[str, Any] = {}
-        with _open_for_reading(self.path) as f:
-            for name in self.channels:
-                ds = f["channels"][name]
-                dims = ("a1", "t", "monitor")[: ds.ndim]
-                data_vars[name] = (dims, self._sorted(ds), _plain_attrs(ds.attrs))
+        units = {
+            f"{group}/{name}": {"units": unit, "description": text}
+            for name, (unit, text) in _schema._channel_info().items()
+            for group in ("channels", "quantiles")
+        }
+        for name in self.channels:
+            values = self.channel(name)
+            dims = (dim, "t", "monitor")[: values.ndim]
+            data_vars[name] = (dims, values, units.get(f"channels/{name}", {}))
+        if self._quantile_names:
+            coords["level"] = ("level", self.quantile_levels, {"units": "1"})
+            for name in self._quantile_names:
+                data_vars[f"{name}_quantiles"] = (
+                    (dim, "level"),
+                    self.quantiles(name),
+                    units.get(f"quantiles/{name}", {}),
+                )
         for name, values in self._derived.items():
             if name == "window":
-                data_vars["window_start"] = ("a1", values[:, 0], {"units": "s"})
-                data_vars["window_end"] = ("a1", values[:, 1], {"units": "s"})
+                data_vars["window_start"] = (dim, values[:, 0], {"units": "s"})
+                data_vars["window_end"] = (dim, values[:, 1], {"units": "s"})
             else:
-                data_vars[name] = ("a1", values, {"units": _schema.DERIVED_FIELDS[name][1]})
+                data_vars[name] = (dim, values, {"units": _schema.DERIVED_FIELDS[name][1]})
         for name, values in self._info.items():
-            data_vars[name] = ("a1", values, {"units": _schema.SAMPLE_FIELDS[name][1]})
-        return xr.Dataset(data_vars, coords=coords, attrs=dict(self.attrs))
+            if name == "finished_at":
+                stamps = (np.asarray(values) * 1e9).astype("datetime64[ns]")
+                data_vars[name] = (dim, stamps, {"description": "time the sample finished, UTC"})
+            else:
+                data_vars[name] = (dim, values, {"units": _schema.SAMPLE_FIELDS[name][1]})
+        return xr.Dataset(data_vars, coords=coords, attrs=_netcdf_attrs(self.attrs))
 
     # --- internals ------------------------------------------------------------------------------
 
-    def _sorted(self, ds: h5py.Dataset) -> np.ndarray:
-        return _readonly(ds[: self._n_rows][self._order])
+    def _sorted(self, values: np.ndarray) -> np.ndarray:
+        return _readonly(np.asarray(values)[self._order])
 
-    def _read_stick(self, f: h5py.File) -> dict[str, list[np.ndarray]]:
-        offsets = f["stick/offset"][: self._n_rows]
-        counts = f["derived/n_stick_phases"][: self._n_rows]
-        flat = {name: f["stick"][name][:] for name in ("starts", "durations", "censored")}
-        return {
-            name: [
-                _readonly(values[offsets[i] : offsets[i] + counts[i]].copy()) for i in self._order
-            ]
-            for name, values in flat.items()
-        }
+    def _read(self, name: str) -> np.ndarray:
+        return _readonly(self._snap.read_data(name, self._order))
 
-    def _read_failed(self, f: h5py.File) -> tuple[FailedSample, ...]:
-        a1, error_type, message = _schema.failure_log(f)
-        done = self.a1
-        latest: dict[float, FailedSample] = {}
-        for a, kind, text in zip(a1, error_type, message, strict=True):
-            if contains(done, float(a)):
+    def _read_failed(self) -> tuple[FailedSample, ...]:
+        f = self._snap.failures
+        d = self.space.dim
+        done = PointSet(self._snap.samples["samples/point"], d)
+        latest: dict[tuple[float, ...], FailedSample] = {}
+        for i in range(f["failures/seq"].shape[0]):
+            point = tuple(float(x) for x in f["failures/point"][i])
+            if point in done:
                 continue
-            latest[float(a)] = FailedSample(float(a), kind, text)
-        return tuple(latest[a] for a in sorted(latest))
+            latest[point] = FailedSample(
+                float(f["failures/a1"][i]),
+                bytes(f["failures/error_type"][i]).decode(errors="replace"),
+                bytes(f["failures/message"][i]).decode(errors="replace"),
+                point,
+            )
+        return tuple(latest[p] for p in sorted(latest))
 
 
-def _open_for_reading(path: Path) -> h5py.File:
-    if not path.exists():
-        raise FileNotFoundError(f"no sweep database at {path}")
-    try:
-        return h5py.File(path, "r", locking=False)  # readable while a sweep writes it
-    except OSError as exc:
-        raise SweepError(f"cannot open {path} as an HDF5 file: {exc}") from exc
+def _file_attrs(path: Path, snap: Any) -> dict[str, Any]:
+    """The HDF5 file's own attributes (a version-1 file keeps its own), or the journal's."""
+    if snap.version == 1:
+        with open_hdf5(path) as f:
+            return {key: _schema.plain(value) for key, value in f.attrs.items()}
+    attrs = dict(snap.attrs)
+    attrs["data_created"] = snap.grid is not None
+    return attrs
+
+
+def _netcdf_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for key, value in attrs.items():
+        if isinstance(value, bool | np.bool_):
+            value = int(value)
+        out[key] = value
+    return out
 
 
 def _readonly(values: np.ndarray) -> np.ndarray:
+    values = np.array(values) if not values.flags.owndata else values
     values.flags.writeable = False
     return values
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _plain_attrs(attrs: h5py.AttributeManager) -> dict[str, Any]:
-    return {key: _plain(value) for key, value in attrs.items()}

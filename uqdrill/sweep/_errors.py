@@ -13,3 +13,8 @@ class ParameterMismatchError(SweepError):
 
 class SweepLockedError(SweepError):
     """Another process is writing the same database."""
+
+
+class SweepRecoveryWarning(UserWarning):
+    """A damaged part of a database was recovered from its journal, or left out (the message
+    says which samples)."""

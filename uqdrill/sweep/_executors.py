@@ -2,7 +2,16 @@
 
 Every executor only *computes*: tasks return `Sample`/`Failure` objects to the calling process,
 which is the only writer of the database. `Executor.imap_unordered` yields outcomes as they
-complete.
+complete. A worker that dies on a sample (a crash in the solver, out of memory, killed) has that
+sample logged as a `Failure` of type ``"WorkerDied"`` (``--retry-failed`` reruns it) and the
+others go on; on the process pool and Dask.
+
+The process pool starts each worker as a fresh interpreter (``python -m
+uqdrill.sweep._worker``) talking over two pipes: it never imports the caller's script, so no
+``if __name__ == "__main__"`` guard is needed, it starts no resource tracker, and its workers
+exit with the writer however the writer dies (end of file on the pipe, ``PR_SET_PDEATHSIG`` on
+Linux, a poll of the parent's pid elsewhere). ``simulate`` must then be importable: defined at
+the top level of a module, not of the script being run (that is checked before starting).
 
 Pointing the Dask executor at a cluster
 ---------------------------------------
@@ -23,19 +32,24 @@ single-threaded worker processes is started and closed.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing
 import os
-from collections.abc import Callable, Generator, Iterable, Sequence
+import pickle
+import signal
+import subprocess
+import sys
+from collections import deque
+from collections.abc import Generator, Sequence
 from contextlib import ExitStack
+from multiprocessing.connection import Connection, wait
 from typing import Any, Literal
 
 from uqdrill.sweep._errors import SweepError
-from uqdrill.sweep._sample import Failure, Sample
+from uqdrill.sweep._sample import Failure, Sample, Task, evaluate, failure
 
 ExecutorKind = Literal["process", "thread", "dask", "serial"]
 EXECUTORS: tuple[str, ...] = ("process", "thread", "dask", "serial")
 
-Task = tuple[Any, ...]
+Outcome = Sample | Failure
 
 
 def default_workers() -> int:
@@ -47,7 +61,7 @@ def default_workers() -> int:
 
 
 class Executor:
-    """Runs ``fn(*task)`` for each task; ``imap_unordered`` yields results in completion order."""
+    """Runs `evaluate` on each task; ``imap_unordered`` yields outcomes in completion order."""
 
     def __enter__(self) -> Executor:
         return self
@@ -58,54 +72,182 @@ class Executor:
     def close(self) -> None:
         """Release the workers."""
 
-    def imap_unordered(
-        self, fn: Callable[..., Sample | Failure], tasks: Sequence[Task]
-    ) -> Generator[Sample | Failure, None, None]:
+    def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
         raise NotImplementedError
 
 
 class SerialExecutor(Executor):
     """In the calling thread, in order (debugging, and the simplest possible writer)."""
 
-    def imap_unordered(
-        self, fn: Callable[..., Sample | Failure], tasks: Sequence[Task]
-    ) -> Generator[Sample | Failure, None, None]:
+    def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
         for task in tasks:
-            yield fn(*task)
+            yield evaluate(task)
 
 
-class PoolExecutor(Executor):
-    """A `concurrent.futures` pool of processes (``spawn``ed, so safe next to threads and open
-    HDF5 files) or of threads (the compiled solver releases the GIL)."""
+class ThreadExecutor(Executor):
+    """A `concurrent.futures` thread pool (the compiled solver releases the GIL)."""
 
-    def __init__(self, kind: Literal["process", "thread"], workers: int) -> None:
-        if kind == "process":
-            context = multiprocessing.get_context("spawn")
-            self._pool: cf.Executor = cf.ProcessPoolExecutor(workers, mp_context=context)
-        else:
-            self._pool = cf.ThreadPoolExecutor(workers, thread_name_prefix="uqdrill-sweep")
-        self.kind = kind
+    def __init__(self, workers: int) -> None:
+        self._pool = cf.ThreadPoolExecutor(workers, thread_name_prefix="uqdrill-sweep")
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
-    def imap_unordered(
-        self, fn: Callable[..., Sample | Failure], tasks: Sequence[Task]
-    ) -> Generator[Sample | Failure, None, None]:
-        futures = [self._pool.submit(fn, *task) for task in tasks]
+    def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
+        futures = [self._pool.submit(evaluate, task) for task in tasks]
         try:
             for future in cf.as_completed(futures):
-                try:
-                    yield future.result()
-                except cf.BrokenExecutor as exc:
-                    raise SweepError(
-                        "a sweep worker process died (a crash in the solver, or out of memory); "
-                        "the samples finished so far are saved, rerun the same command to "
-                        "continue, with --executor thread or fewer workers to find the culprit"
-                    ) from exc
+                yield future.result()
         finally:
             for future in futures:
                 future.cancel()
+
+
+class _Worker:
+    """One worker process and its two pipes."""
+
+    def __init__(self) -> None:
+        task_r, task_w = os.pipe()
+        result_r, result_w = os.pipe()
+        try:
+            self.proc = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "uqdrill.sweep._worker",
+                    str(task_r),
+                    str(result_w),
+                    str(os.getpid()),
+                ],
+                pass_fds=(task_r, result_w),
+                stdin=subprocess.DEVNULL,
+            )
+        finally:
+            os.close(task_r)
+            os.close(result_w)
+        self.tasks = Connection(task_w, readable=False)
+        self.results = Connection(result_r, writable=False)
+        self.task: Task | None = None
+        self.ready = False
+        self.tasks.send(list(sys.path))
+
+    def stop(self, timeout: float) -> None:
+        try:
+            if self.task is None and self.proc.poll() is None:
+                self.tasks.send(None)
+        except OSError:
+            pass
+        try:
+            self.proc.wait(timeout=timeout if self.task is None else 0.0)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        for conn in (self.tasks, self.results):
+            conn.close()
+
+    def death(self) -> str:
+        """What became of the dead process."""
+        code = self.proc.wait()
+        if code < 0:
+            try:
+                return f"killed by signal {signal.Signals(-code).name}"
+            except ValueError:
+                return f"killed by signal {-code}"
+        return f"exited with code {code}"
+
+
+def _send(worker: _Worker, task: Task) -> None:
+    try:
+        payload = pickle.dumps((evaluate, (task,)))
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:
+        raise SweepError(
+            f"the sweep task cannot be sent to a worker process ({exc}); simulate must be "
+            "picklable (a top-level function or class instance of an importable module), or "
+            "use executor='thread'"
+        ) from exc
+    try:
+        worker.tasks.send_bytes(payload)
+    except OSError:
+        pass  # the worker died: its end of file on the result pipe says so
+
+
+class ProcessPool(Executor):
+    """Local worker processes, one task at a time each; a dead worker's sample is a failure."""
+
+    def __init__(self, workers: int) -> None:
+        self.n = workers
+        self._workers: list[_Worker] = []
+
+    def close(self) -> None:
+        for worker in self._workers:
+            worker.stop(timeout=10.0)
+        self._workers = []
+
+    def _start(self) -> _Worker:
+        worker = _Worker()
+        self._workers.append(worker)
+        return worker
+
+    def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
+        todo = deque(tasks)
+        while len(self._workers) < min(self.n, len(todo)):
+            self._start()
+        try:
+            while todo or any(w.task is not None for w in self._workers):
+                for worker in self._workers:
+                    if worker.ready and worker.task is None and todo:
+                        worker.task = todo.popleft()
+                        _send(worker, worker.task)
+                busy = {w.results: w for w in self._workers}
+                for conn in wait(list(busy)):
+                    worker = busy[conn]  # type: ignore[index]
+                    try:
+                        kind, payload = worker.results.recv()
+                    except (EOFError, OSError):
+                        yield from self._dead(worker, todo)
+                        continue
+                    except pickle.UnpicklingError as exc:  # pragma: no cover
+                        kind, payload = "error", str(exc)
+                    if kind == "ready":
+                        worker.ready = True
+                        continue
+                    task, worker.task = worker.task, None
+                    if kind == "ok":
+                        yield payload
+                    elif kind == "load-error":
+                        raise SweepError(
+                            f"a sweep worker process could not load its task ({payload}); "
+                            "simulate must be importable by the workers (defined at the top "
+                            "level of a module on sys.path), or use executor='thread'"
+                        )
+                    else:
+                        assert task is not None
+                        yield failure(task, "WorkerError", payload, float("nan"))
+        finally:
+            for worker in self._workers:
+                if worker.task is not None:  # closed early: stop the computations
+                    worker.proc.kill()
+
+    def _dead(self, worker: _Worker, todo: deque[Task]) -> Generator[Outcome, None, None]:
+        self._workers.remove(worker)
+        how = worker.death()
+        worker.stop(timeout=0.0)
+        if not worker.ready:
+            raise SweepError(
+                f"a sweep worker process could not start ({how}); its error is printed above. "
+                "Run with executor='thread' or 'serial' to see it in this process"
+            )
+        if worker.task is not None:
+            yield failure(
+                worker.task,
+                "WorkerDied",
+                f"the worker process computing this sample {how} (a crash in the solver, "
+                "or out of memory); the other samples went on",
+                float("nan"),
+            )
+            worker.task = None
+        if todo and len(self._workers) < self.n:
+            self._start()
 
 
 class DaskExecutor(Executor):
@@ -135,21 +277,20 @@ class DaskExecutor(Executor):
     def close(self) -> None:
         self._stack.close()
 
-    def imap_unordered(
-        self, fn: Callable[..., Sample | Failure], tasks: Sequence[Task]
-    ) -> Generator[Sample | Failure, None, None]:
-        futures = [self.client.submit(fn, *task, pure=False) for task in tasks]
-        a1_of = {future.key: task[-1] for future, task in zip(futures, tasks, strict=True)}
+    def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
+        futures = [self.client.submit(evaluate, task, pure=False) for task in tasks]
+        task_of = {future.key: task for future, task in zip(futures, tasks, strict=True)}
         try:
             for future in self._as_completed(futures):
                 try:
                     result = future.result()
                 except Exception as exc:  # e.g. KilledWorker: record it against the sample
-                    result = Failure(
-                        a1=float(a1_of[future.key]),
-                        error_type=type(exc).__name__,
-                        message=str(exc) or repr(exc),
-                        wall_time=float("nan"),
+                    kind = "WorkerDied" if type(exc).__name__ == "KilledWorker" else None
+                    result = failure(
+                        task_of[future.key],
+                        kind or type(exc).__name__,
+                        str(exc) or repr(exc),
+                        float("nan"),
                     )
                 future.release()
                 yield result
@@ -164,18 +305,38 @@ def make_executor(
 ) -> Executor:
     """The executor ``kind`` with ``workers`` workers (default: all cores), at most ``n_tasks``
     of them for the local pools."""
-    if kind not in EXECUTORS:
-        raise SweepError(f"unknown executor {kind!r}; choose one of {', '.join(EXECUTORS)}")
-    if workers is not None and workers < 1:
-        raise SweepError(f"workers must be at least 1, got {workers}")
+    check_executor(kind, workers)
     n = workers or default_workers()
     if kind == "serial":
         return SerialExecutor()
     if kind == "dask":
         return DaskExecutor(n, dask_address)
-    return PoolExecutor(kind, max(1, min(n, n_tasks)))  # type: ignore[arg-type]
+    n = max(1, min(n, n_tasks))
+    return ProcessPool(n) if kind == "process" else ThreadExecutor(n)
 
 
-def iter_tasks(simulate: Any, params: Any, a1_values: Iterable[float]) -> list[Task]:
-    """The ``(simulate, params, a1)`` task tuples of `uqdrill.sweep._sample.evaluate`."""
-    return [(simulate, params, float(a1)) for a1 in a1_values]
+def check_executor(kind: str, workers: int | None) -> None:
+    """`SweepError` unless ``kind`` and ``workers`` are valid."""
+    if kind not in EXECUTORS:
+        raise SweepError(f"unknown executor {kind!r}; choose one of {', '.join(EXECUTORS)}")
+    if workers is not None and (
+        isinstance(workers, bool) or int(workers) != workers or workers < 1
+    ):
+        raise SweepError(f"workers must be at least 1, got {workers!r}")
+
+
+def check_importable(simulate: Any, kind: str) -> None:
+    """`SweepError` if ``simulate`` lives in the script being run and ``kind`` needs it pickled
+    by reference into other processes."""
+    if kind not in ("process", "dask"):
+        return
+    module = getattr(simulate, "__module__", None) or type(simulate).__module__
+    if getattr(simulate, "__module__", None) is None or not hasattr(simulate, "__qualname__"):
+        module = type(simulate).__module__
+    if module == "__main__":
+        name = getattr(simulate, "__qualname__", type(simulate).__qualname__)
+        raise SweepError(
+            f"simulate={name} is defined in the script being run (__main__), which the "
+            f"{kind} workers do not import; move it to an importable module, or use "
+            "executor='thread'"
+        )

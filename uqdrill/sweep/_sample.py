@@ -1,8 +1,13 @@
-"""One sweep sample: run the solver at one ``a1`` and reduce its result to plain data.
+"""One sweep sample: run the solver at one point and reduce its result to plain data.
 
 `evaluate` runs on the workers (a process, a thread or a Dask worker). It never raises for a failed
 simulation: it returns a `Failure` holding the error's type and message, so that nothing but
 numpy arrays, numbers and strings crosses process boundaries and the writer decides what to store.
+
+Two forms of ``simulate`` are called: the 1-D form ``simulate(params, a1)`` (`run_sweep` given
+``a1`` values) and the N-D form ``simulate(params_at_point)`` (`run_sweep` given a
+`uqdrill.space.ParameterSpace` and points), where ``params_at_point = space.apply(params, point)``
+is the whole parameter set of the sample.
 """
 
 from __future__ import annotations
@@ -14,16 +19,35 @@ from typing import Any
 
 import numpy as np
 
-#: ``simulate(params, a1) -> result``; the result has the fields of
-#: `uqdrill.simulation.SimulationResult`. Must be picklable (a module-level function or an
-#: instance of a module-level class) for the process and Dask executors.
-SimulateFn = Callable[[Any, float], Any]
+#: ``simulate(params, a1) -> result`` (1-D sweeps) or ``simulate(params) -> result`` (N-D
+#: sweeps); the result has the fields of `uqdrill.simulation.SimulationResult`. Must be picklable
+#: by reference (a function or an instance of a class defined at the top level of an importable
+#: module, not of the script being run) for the process and Dask executors.
+SimulateFn = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker computes: ``simulate`` at ``point`` of ``space`` (None: 1-D ``a1`` form)."""
+
+    simulate: Any
+    params: Any
+    point: tuple[float, ...]
+    space: Any = None
+
+    @property
+    def a1(self) -> float:
+        """The ``a1`` the solver runs at, m/s."""
+        if self.space is None:
+            return float(self.point[0])
+        return float(self.space.apply(self.params, self.point).bit_torque.a1)
 
 
 @dataclass(frozen=True, eq=False)
 class Sample:
     """A successful simulation, reduced to arrays (one row of the database)."""
 
+    point: tuple[float, ...]
     a1: float
     t: np.ndarray
     channels: Mapping[str, np.ndarray]
@@ -58,6 +82,7 @@ class Sample:
 class Failure:
     """A simulation that raised (or returned a non-zero status, or non-finite output)."""
 
+    point: tuple[float, ...]
     a1: float
     error_type: str
     message: str
@@ -65,33 +90,45 @@ class Failure:
     finished_at: float = field(default_factory=time.time)
 
 
-def solver_simulate(params: Any, a1: float) -> Any:
-    """The default ``simulate``: the project's solver, ``uqdrill.simulation.simulate``."""
+def solver_simulate(params: Any, a1: float | None = None) -> Any:
+    """The default ``simulate``: the project's solver, ``uqdrill.simulation.simulate``, in
+    both forms (``a1`` None: the N-D form, ``a1`` is taken from ``params``)."""
     from uqdrill.simulation import simulate
 
-    return simulate(params, a1=a1)
+    return simulate(params) if a1 is None else simulate(params, a1=a1)
 
 
-def evaluate(simulate: SimulateFn, params: Any, a1: float) -> Sample | Failure:
-    """Run ``simulate(params, a1)`` and return a `Sample`, or a `Failure` if it did not succeed."""
+def evaluate(task: Task) -> Sample | Failure:
+    """Run ``task`` and return a `Sample`, or a `Failure` if it did not succeed."""
     start = time.perf_counter()
+    a1 = float("nan")
     try:
-        result = simulate(params, a1)
-        return to_sample(result, a1)
+        a1 = task.a1
+        if task.space is None:
+            result = task.simulate(task.params, a1)
+        else:
+            result = task.simulate(task.space.apply(task.params, task.point))
+        return to_sample(result, a1, task.point)
     except Exception as exc:  # every failure is recorded, never raised here
-        return Failure(
-            a1=float(a1),
-            error_type=type(exc).__name__,
-            message=str(exc) or repr(exc),
-            wall_time=time.perf_counter() - start,
-        )
+        return failure(task, type(exc).__name__, str(exc) or repr(exc), time.perf_counter() - start)
+
+
+def failure(task: Task, error_type: str, message: str, wall_time: float) -> Failure:
+    """The `Failure` of ``task``."""
+    try:
+        a1 = task.a1
+    except Exception:  # an invalid point has no a1
+        a1 = float("nan")
+    return Failure(
+        point=tuple(task.point), a1=a1, error_type=error_type, message=message, wall_time=wall_time
+    )
 
 
 class InvalidResultError(RuntimeError):
     """The solver returned something that must not be stored as data."""
 
 
-def to_sample(result: Any, a1: float) -> Sample:
+def to_sample(result: Any, a1: float, point: tuple[float, ...] | None = None) -> Sample:
     """Reduce a result-like object to a `Sample`, checking it is storable."""
     status = int(result.status)
     if status != 0:
@@ -110,6 +147,7 @@ def to_sample(result: Any, a1: float) -> Sample:
     stick = result.stick
     window = tuple(float(w) for w in stick.window)
     return Sample(
+        point=tuple(float(x) for x in (point if point is not None else (a1,))),
         a1=float(a1),
         t=t,
         channels=channels,

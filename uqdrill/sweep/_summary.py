@@ -9,11 +9,13 @@ from uqdrill.sweep._threshold import Threshold
 
 
 class FailedSample(NamedTuple):
-    """A sample whose simulation failed: its ``a1`` (m/s), error type and message."""
+    """A sample whose simulation failed: its ``a1`` (m/s), error type, message and point (SI,
+    axis order of the sweep's space; ``(a1,)`` in a 1-D sweep)."""
 
     a1: float
     error_type: str
     message: str
+    point: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,11 @@ class SweepSummary:
         Samples added by refinement.
     failures
         Samples that failed in this run.
+    recovered
+        What was recovered from the journal or left out because it was damaged (empty when
+        the database was sound).
+    cleaned
+        Temporary files of killed writers that were removed.
     """
 
     path: str
@@ -56,6 +63,8 @@ class SweepSummary:
     transitions: tuple[Threshold, ...] = ()
     n_refined: int = 0
     failures: tuple[FailedSample, ...] = ()
+    recovered: tuple[str, ...] = ()
+    cleaned: tuple[str, ...] = ()
 
     @property
     def sims_per_hour(self) -> float:
@@ -79,6 +88,8 @@ class SweepSummary:
                 f"  the stick-slip flag changes {len(self.transitions)} times: "
                 + ", ".join(f"[{t.lower:.4e}, {t.upper:.4e}]" for t in self.transitions)
             )
+        for message in self.recovered:
+            lines.append(f"  recovered: {message}")
         for failure in self.failures[:10]:
             lines.append(f"  failed a1={failure.a1:.6e}: {failure.error_type}: {failure.message}")
         if len(self.failures) > 10:
@@ -99,4 +110,6 @@ class SweepSummary:
             transitions=later.transitions,
             n_refined=self.n_refined + later.n_refined,
             failures=tuple(sorted(self.failures + later.failures)),
+            recovered=self.recovered + later.recovered,
+            cleaned=self.cleaned + later.cleaned,
         )

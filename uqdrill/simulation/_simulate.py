@@ -207,7 +207,9 @@ class RodModel:
     core_overrides : mapping, optional
         Raw fields of the compiled core's configuration to override after the mapping from
         ``params`` (for verification set-ups the parameter classes deliberately reject,
-        such as a clamped top drive with an infinite inertia). Not validated.
+        such as a top drive clamped by a huge inertia). Not checked by the parameter
+        classes; the core still refuses NaN, non-positive steps, tolerances or geometry and
+        inconsistent step ranges (``ValueError`` naming the field).
     """
 
     def __init__(

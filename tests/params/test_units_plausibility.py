@@ -21,6 +21,7 @@ from uqdrill.params import (
     TopDriveParams,
     allow_implausible,
     from_toml_string,
+    load_toml,
     paper_parameters,
     params_hash,
     parse_quantity,
@@ -261,6 +262,22 @@ def test_toml_value_implausible_gets_the_unit_hint():
         from_toml_string("[bit_torque]\nwob = 80\n")
     with pytest.raises(ImplausibleParameterError, match="100 rpm"):
         from_toml_string("[top_drive]\nomega_target = 100\n")
+
+
+def test_stored_implausible_parameters_can_be_read_back(tmp_path):
+    with allow_implausible():
+        p = paper_parameters().replace(bit_torque={"wob": 1.0})
+    text = to_toml_string(p)
+    with pytest.raises(ImplausibleParameterError, match="wob=1.0"):
+        from_toml_string(text)
+    q = from_toml_string(text, plausible=False)
+    assert q == p and params_hash(q) == params_hash(p)
+    assert q.with_a1(1e-3).bit_torque.wob == 1.0  # the read-back set keeps accepting it
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    assert load_toml(path, plausible=False) == p
+    with pytest.raises(ValueError, match="wob"):  # hard checks still apply
+        from_toml_string("[bit_torque]\nwob = -1.0\n", plausible=False)
 
 
 def test_monitor_depths_plausible_with_units():

@@ -12,6 +12,7 @@ and key order, floats written with ``repr`` so they round-trip exactly), which m
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import os
@@ -21,7 +22,7 @@ from typing import Any
 import tomli_w
 
 from uqdrill.params._model import _SECTION_TYPES, DrillStringParams
-from uqdrill.params._units import FIELD_UNITS, parse_quantity
+from uqdrill.params._units import FIELD_UNITS, allow_implausible, parse_quantity
 
 __all__ = ["from_toml_string", "load_toml", "params_hash", "save_toml", "to_toml_string"]
 
@@ -59,7 +60,7 @@ def to_toml_string(params: DrillStringParams) -> str:
     return tomli_w.dumps(document)
 
 
-def from_toml_string(text: str) -> DrillStringParams:
+def from_toml_string(text: str, *, plausible: bool = True) -> DrillStringParams:
     """Parse TOML text into a validated :class:`DrillStringParams`.
 
     Parameters
@@ -67,6 +68,11 @@ def from_toml_string(text: str) -> DrillStringParams:
     text : str
         TOML with tables named after the sections. Missing sections and keys take the
         defaults of ``DrillStringParams()``.
+    plausible : bool
+        Refuse magnitudes implausible for a drill string (default). ``False`` reads them
+        as :func:`~uqdrill.params.allow_implausible` does: for the stored parameters of
+        results that exist already (a database made from a verification case); the hard
+        checks still apply.
 
     Returns
     -------
@@ -91,6 +97,11 @@ def from_toml_string(text: str) -> DrillStringParams:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"invalid TOML parameter text: {exc}") from exc
+    with contextlib.nullcontext() if plausible else allow_implausible():
+        return _parse(document)
+
+
+def _parse(document: dict[str, Any]) -> DrillStringParams:
     defaults = DrillStringParams()
     sections: dict[str, Any] = {}
     for name, table in document.items():
@@ -129,10 +140,13 @@ def save_toml(params: DrillStringParams, path: str | os.PathLike[str]) -> None:
         fh.write(to_toml_string(params))
 
 
-def load_toml(path: str | os.PathLike[str]) -> DrillStringParams:
-    """Read a parameter file written by :func:`save_toml` or by hand (partial files allowed)."""
+def load_toml(path: str | os.PathLike[str], *, plausible: bool = True) -> DrillStringParams:
+    """Read a parameter file written by :func:`save_toml` or by hand (partial files allowed).
+
+    ``plausible`` as in :func:`from_toml_string`.
+    """
     with open(path, encoding="utf-8") as fh:
-        return from_toml_string(fh.read())
+        return from_toml_string(fh.read(), plausible=plausible)
 
 
 def params_hash(params: DrillStringParams) -> str:

@@ -1,9 +1,15 @@
-"""`reproduce` writes a self-contained report that checks each of the paper's statements."""
+"""`reproduce` writes a self-contained report that checks each of the paper's statements:
+report.md with its figures, and report.html, opened in headless Chromium."""
 
 from __future__ import annotations
 
+import html
+import os
+import re
+
 import numpy as np
 import pytest
+from _browser import blank_fraction, check_page, chromium
 
 from uqdrill.cli import main as cli_main
 from uqdrill.report import STUDIES, reproduce
@@ -62,3 +68,52 @@ def test_missing_database_is_clear(tmp_path, capsys):
     code = cli_main(["reproduce", "--out", str(tmp_path), "--db", str(tmp_path / "none.h5")])
     assert code == 2
     assert "no sweep database" in capsys.readouterr().err
+
+
+def test_html_report_is_self_contained(summary):
+    page = summary.html_path.read_text(encoding="utf-8")
+    assert summary.html_path.name == "report.html"
+    sources = re.findall(r'(?:src|href)="([^"]*)"', page)
+    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
+    assert len(sources) == n_figures > 0
+    assert all(s.startswith("data:image/png;base64,") for s in sources), "nothing fetched"
+    for s in summary.statements:
+        assert html.escape(s["statement"]) in page
+    assert "<table>" in page and "P(stick-slip)" in page
+    assert "<script" not in page
+
+
+def _require_browser():
+    if chromium() is None:
+        if os.environ.get("UQDRILL_REQUIRE_BROWSER"):
+            pytest.fail("no chromium on PATH (.ci/run installs it)")
+        pytest.skip("no chromium on PATH (.ci/run installs it)")
+
+
+def test_html_report_renders_in_a_browser(summary, tmp_path):
+    _require_browser()
+    check = check_page(summary.html_path, tmp_path)
+    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
+    assert len(check.images) == n_figures
+    for img in check.images:
+        assert img["complete"] and img["width"] > 100 and img["height"] > 100, img
+    assert check.errors == []
+    assert check.console == []
+    assert blank_fraction(check.screenshot) < 0.97, "the screenshot is (nearly) blank"
+
+
+def test_browser_check_sees_a_broken_page(tmp_path):
+    """The check itself can fail: a broken image and a console error are reported."""
+    _require_browser()
+    page = tmp_path / "broken.html"
+    page.write_text(
+        "<!DOCTYPE html><html><head><title>x</title></head><body>"
+        '<img alt="broken" src="data:image/png;base64,AAAA">'
+        '<img alt="missing" src="nowhere.png">'
+        '<script>console.error("boom")</script></body></html>'
+    )
+    check = check_page(page, tmp_path / "work", height=400)
+    assert [img["width"] for img in check.images] == [0, 0]
+    assert any("boom" in e for e in check.errors)
+    assert any("nowhere.png" in e for e in check.errors)
+    assert blank_fraction(check.screenshot) > 0.97  # nothing but the white page

@@ -295,7 +295,9 @@ def test_a_rod_is_used_by_one_thread_at_a_time():
     status = []
     worker = threading.Thread(target=lambda: status.append(core.advance(2.0, -1, 1.0)))
     worker.start()
-    time.sleep(0.3)
+    deadline = time.monotonic() + 10.0
+    while core.time == 0.0 and time.monotonic() < deadline:  # wait until it is inside advance
+        time.sleep(0.01)
     try:
         with pytest.raises(RuntimeError, match="another thread"):
             core.get_state()

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 import pytest
+import tolerances as tol
 
 import uqdrill.params
 from uqdrill.params import NumericsParams, paper_parameters
@@ -428,7 +429,7 @@ def test_memory_estimate_matches_what_the_core_allocates():
         )
     )
     measured, estimated = (float(v) for v in out.split())
-    assert 0.8 * estimated < measured < 1.3 * estimated
+    assert measured == pytest.approx(estimated, rel=tol.MEMORY_ESTIMATE_RTOL)
 
 
 # --- one source for the defaults -------------------------------------------------------------

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import tolerances
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -207,7 +208,10 @@ def test_invariants(signal):
     assert np.all(np.abs(np.interp(mid, t, omega)) <= threshold * (1.0 + 1e-9))
     crossings = np.concatenate((stats.starts[stats.starts > t0 + tol], ends[ends < t1 - tol]))
     np.testing.assert_allclose(
-        np.abs(np.interp(crossings, t, omega)), threshold, rtol=1e-6, atol=1e-9
+        np.abs(np.interp(crossings, t, omega)),
+        threshold,
+        rtol=tolerances.STICK_CROSSING_RTOL,
+        atol=1e-9,
     )
     assert np.all(stats.starts >= t0) and np.all(ends <= t1 + tol)
     assert np.all(stats.starts[1:] >= ends[:-1] - tol)  # disjoint

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import tolerances as tol
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -48,10 +49,12 @@ def test_identity_with_rop_and_parity(omega, force, a1):
         direct_tob = stribeck + P.a3 * P.a4 * w**3 / q**1.5 + P.a5 * z
         direct_rop = z * z * (-a1 + P.a2 * force) + z * P.a3 * w
         assert float(tucker_wang_torque(w, force, P, a1=a1)) == pytest.approx(
-            direct_tob, rel=1e-12, abs=1e-12 * scale
+            direct_tob, rel=tol.TOB_DIRECT_RTOL, abs=tol.TOB_DIRECT_RTOL * scale
         )
         assert float(rate_of_penetration(w, force, P, a1=a1)) == pytest.approx(
-            direct_rop, rel=1e-12, abs=1e-12 * (abs(a1) + P.a2 * force + P.a3 * abs(w))
+            direct_rop,
+            rel=tol.TOB_DIRECT_RTOL,
+            abs=tol.TOB_DIRECT_RTOL * (abs(a1) + P.a2 * force + P.a3 * abs(w)),
         )
     if omega != 0.0:
         z = omega / math.sqrt(omega**2 + P.epsilon**2)

@@ -25,6 +25,8 @@ MESH_ORDER_MIN = 1.7  # first torsional frequency converges at second order in t
 IMPLICIT_VS_EXPLICIT_RPM = 0.5
 # Tucker-Wang law in the core vs the Python reference
 TOB_RTOL = 1e-10
+# global sensitivity (Ishigami function, exact indices)
+SOBOL_ISHIGAMI_ATOL = 0.02  # |estimated - exact| of first and total indices
 # Tucker-Wang reference vs the law written directly on the signed speed (round-off only)
 TOB_DIRECT_RTOL = 1e-12
 # stick-phase ends vs the threshold crossing of the piecewise-linear signal (round-off only)

@@ -282,3 +282,16 @@ class NDStandin:
                 f.flush()
                 os.fsync(f.fileno())
         return nd_result(params)
+
+
+def nd_space() -> Any:
+    """The space of the N-D tests: ``a1`` and the weight on bit ``wob``."""
+    from uqdrill.space import Axis, ParameterSpace
+
+    return ParameterSpace(
+        [
+            Axis(name="a1", path="bit_torque.a1", lo=1e-3, hi=8e-3, units="m/s"),
+            Axis(name="wob", path="bit_torque.wob", lo=8e4, hi=1.2e5, units="N"),
+        ],
+        params=standin_params(),
+    )

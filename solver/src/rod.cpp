@@ -184,6 +184,8 @@ void check_config(const RodConfig& c) {
         if (!(v > 0.0 && std::isfinite(v))) fail(name, v, std::string("must be finite and > 0; ") + hint);
     };
     if (c.n_elements < 2) fail("n_elements", c.n_elements, "must be >= 2 (set string.n_elements)");
+    if (c.n_elements > 50000000)  // 36 (n + 1) must stay an int index
+        fail("n_elements", c.n_elements, "must be <= 50000000 (set string.n_elements)");
     positive("length", c.length, "set string.length");
     positive("density", c.density, "set string.density");
     positive("area", c.area, "set the string's radii");

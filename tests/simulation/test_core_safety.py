@@ -461,6 +461,13 @@ def test_every_core_field_comes_from_the_parameters():
     assert defaults.dt_max == NumericsParams().dt_max
 
 
+def test_the_core_refuses_a_mesh_beyond_its_index_range_before_allocating():
+    config = _core_config(SMALL)
+    config.n_elements = 10**8
+    with pytest.raises(ValueError, match="n_elements = 100000000 must be <= 50000000"):
+        _core.Rod(config)
+
+
 def test_unknown_override_is_refused():
     with pytest.raises(ValueError, match="unknown core configuration field 'dt_maximum'"):
         RodModel(SMALL, core_overrides={"dt_maximum": 1e-3})

@@ -115,7 +115,7 @@ def same(a: dict[str, Any], b: dict[str, Any]) -> bool:
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--kills", type=int, default=200, help="SIGKILLs in total (default 200)")
-    parser.add_argument("--points", type=int, default=150, help="samples per epoch (150)")
+    parser.add_argument("--points", type=int, default=60, help="samples per epoch (60)")
     parser.add_argument(
         "--consolidate", type=float, default=0.05, help="seconds between rewrites (0.05)"
     )

@@ -42,6 +42,8 @@ def test_report_written(summary):
     assert [s["id"] for s in summary.statements] == list(STATEMENT_IDS)
     assert "not the paper's sweep" in text  # a synthetic reader is flagged
     assert "Not available" in text  # the missing accuracy report is said, not hidden
+    nominal = summary.statements[0]["evidence"]
+    assert "bracketed by the samples [" in nominal and "located threshold a1* = " in nominal
 
 
 def test_figures_next_to_report(summary):

@@ -1,10 +1,13 @@
-"""Every study script runs at a small size (loaded with runpy), writes its files, and returns
-sane numbers; on the synthetic sweep, and on the shipped database when it exists."""
+"""Every study runs at a small size, writes its files, and returns sane numbers; on the synthetic
+sweep, and on the shipped database when it exists. The scripts in ``studies/`` (run with runpy)
+are entry points to the package's studies."""
 
 from __future__ import annotations
 
 import json
 import math
+import runpy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -105,3 +108,59 @@ def test_surrogate_accuracy(tmp_path, accuracy_json):
     assert res["available"] and "lognormal" in res["best"]
     missing = main(tmp_path / "b", small=True, report_path=tmp_path / "nope.json")
     assert missing["available"] is False and "nope.json" in missing["message"]
+
+
+def test_entry_point_scripts_call_the_package_studies():
+    folder = Path(__file__).parents[2] / "studies"
+    scripts = sorted(p.stem for p in folder.glob("*.py"))
+    assert scripts == sorted(STUDIES)
+    for name in STUDIES:
+        namespace = runpy.run_path(str(folder / f"{name}.py"), run_name="not_main")
+        assert namespace["main"] is load_study(name)
+
+
+def test_unknown_study_is_refused():
+    with pytest.raises(ValueError, match="unknown study"):
+        load_study("fig_11")
+
+
+def _check_edge(edge, a1, inside, located_is_midpoint):
+    """A regime edge: two neighbouring samples, the regime on the lower one only, the located
+    value inside the bracket."""
+    i = int(np.flatnonzero(a1 == edge["lower"])[0])
+    assert a1[i + 1] == edge["upper"]
+    assert inside[i] and not inside[i + 1]
+    assert edge["lower"] <= edge["located"] <= edge["upper"]
+    if located_is_midpoint:
+        assert edge["located"] == pytest.approx(0.5 * (edge["lower"] + edge["upper"]))
+
+
+@pytest.mark.parametrize("make_db", list(_databases()))
+def test_time_histories_bracket_the_regime_edges(make_db, tmp_path):
+    from uqdrill.report import open_database
+    from uqdrill.studies.time_histories import regimes
+
+    db = open_database(make_db())
+    res = load_study("time_histories")(tmp_path, db, small=True)
+    reg = regimes(db, res["target_rpm"])
+    a1 = reg["a1"]
+    _check_edge(res["stick_slip_edge"], a1, reg["stick_slip"], True)
+    sus = res["sustained_stick_slip_edge"]
+    _check_edge(sus, a1, reg["sustained"], False)
+    assert sus["lower"] == res["largest_a1_sustained_stick_slip"]
+    # located where the lowest bit speed of the tail crosses the stick threshold
+    i = int(np.flatnonzero(a1 == sus["lower"])[0])
+    lo, hi = reg["tail_min_rpm"][i], reg["tail_min_rpm"][i + 1]
+    frac = (sus["located"] - sus["lower"]) / (sus["upper"] - sus["lower"])
+    assert lo + frac * (hi - lo) == pytest.approx(reg["stick_threshold_rpm"])
+    steady = res["steady_edge"]
+    assert steady["upper"] == res["steady_from_a1"] and steady["lower"] < steady["upper"]
+
+
+@pytest.mark.skipif(not default_database_path().exists(), reason="no shipped database")
+def test_shipped_sustained_edge_is_located_not_sampled(tmp_path):
+    """The paper sweep: sustained stick-slip ends at 3.2477e-3 m/s, inside [3.225e-3, 3.25e-3]."""
+    res = load_study("time_histories")(tmp_path, small=True)
+    sus = res["sustained_stick_slip_edge"]
+    assert (sus["lower"], sus["upper"]) == pytest.approx((3.225e-3, 3.25e-3))
+    assert sus["located"] == pytest.approx(3.2477e-3, abs=1e-7)

@@ -63,8 +63,12 @@ def main(
         ks = [entry[m]["ks"] if m in entry else np.nan for m in methods]
         ax.bar(range(len(methods)), ks, color=[f"C{i}" for i in range(len(methods))])
         noise = next((entry[m].get("ks_noise") for m in entry if "ks_noise" in entry[m]), None)
-        if noise is not None:
-            ax.axhline(noise, color="k", ls=":", lw=0.8, label="plain MC noise, 0.87/sqrt(n)")
+        how = next(
+            (entry[m]["ks_noise_method"] for m in entry if "ks_noise_method" in entry[m]), ""
+        )
+        if noise is not None:  # reports before the bootstrap estimate give 0.87/sqrt(n)
+            label = f"MC noise, {how or '0.87/sqrt(n) (independent values)'}"
+            ax.axhline(noise, color="k", ls=":", lw=0.8, label=label)
         ax.axhline(target, color="C3", ls="--", lw=0.8, label=f"target {target:g}")
         ax.set_xticks(range(len(methods)), methods, rotation=45, ha="right", fontsize=7)
         ax.set_yscale("log")

@@ -12,8 +12,9 @@ from uqdrill.uq import RPM_PER_RAD_S, PooledChannel, ScalarDerived, StickDuratio
 
 __all__ = ["POOLED_BIT_SPEED", "OutputLaws", "output_laws"]
 
-#: The paper's pooling of the bit speed (Figs 5-8): t = 1:0.1:100 s.
-POOLED_BIT_SPEED = PooledChannel("bit_speed", 1.0, 100.0, 0.1)
+#: The paper's pooling of the bit speed (Figs 5-8): t = 1:0.1:100 s on a 100 s database; the
+#: window's end and step follow the database's stored time grid.
+POOLED_BIT_SPEED = PooledChannel("bit_speed", t_start=1.0)
 
 
 @dataclass(frozen=True)

@@ -73,8 +73,8 @@ def test_pooled_channel_settings_are_checked(kwargs):
 def test_pooling_window_follows_a_short_database(paper_lognormal):
     short = SyntheticSweep(np.linspace(1e-3, 9e-3, 40), t_grid=np.round(np.arange(501) * 0.1, 12))
     assert PooledChannel().window(short.t) == (1.0, 50.0, 0.1)
-    laws = PooledChannel().conditional(short)
-    assert max(v.size + 0 for v in laws.values) <= 491  # 1:0.1:50
+    pooled = PooledChannel()._pool(short.t, short.channel("bit_speed"))
+    np.testing.assert_array_equal(pooled, short.channel("bit_speed")[:, 10:])  # 1:0.1:50
     law = propagate(short, paper_lognormal, "bit_speed", truncate=True)
     assert np.isfinite(law.mean)
     with pytest.raises(ValueError, match="not inside the stored time range"):

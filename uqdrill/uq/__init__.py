@@ -41,6 +41,7 @@ from uqdrill.uq.qoi import (
 from uqdrill.uq.validate import (
     MonteCarloResult,
     ValidationReport,
+    bootstrap_ks_noise,
     direct_monte_carlo,
     ks_distance,
     validate,
@@ -68,6 +69,7 @@ __all__ = [
     "SyntheticStick",
     "SyntheticSweep",
     "ValidationReport",
+    "bootstrap_ks_noise",
     "detect_thresholds",
     "direct_monte_carlo",
     "distribution_from_moments",

@@ -247,6 +247,30 @@ def test_unexpected_errors_are_a_sentence_and_traceback_on_request(monkeypatch, 
         main(["--traceback", "propagate", "--synthetic", "5"])
 
 
+def test_interrupt_is_a_sentence_with_exit_130(monkeypatch, capsys):
+    import uqdrill.cli._propagate as prop
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(prop, "run", interrupted)
+    code, captured = _run(["propagate", "--synthetic", "5"], capsys)
+    assert code == 130
+    _assert_sentence(captured, "propagate", "interrupted")
+
+
+def test_sweep_store_refusals_say_what_to_change(tmp_path, capsys):
+    """A file of another sweep's parameters is refused with the fix, before any simulation."""
+    import h5py
+
+    out = tmp_path / "other.h5"
+    with h5py.File(out, "w") as f:
+        f["x"] = 1
+    code, captured = _run(["sweep", "--a1", "0:0.01:2", "--out", str(out), "--no-progress"], capsys)
+    assert code == 2
+    _assert_sentence(captured, "sweep", "not a uqdrill sweep database", "another --out")
+
+
 def test_negative_values_reach_their_option():
     from uqdrill.cli._common import join_negative_values
 

@@ -182,6 +182,17 @@ def _sweep_params(args: argparse.Namespace, a1: np.ndarray) -> Any:
     return params
 
 
+def _hint(exc: Exception) -> str:
+    """What to change after the sweep store refused the request."""
+    from uqdrill.sweep import ParameterMismatchError, SweepLockedError
+
+    if isinstance(exc, ParameterMismatchError):
+        return "resume with the parameters the file was made with, or choose another --out"
+    if isinstance(exc, SweepLockedError):
+        return "another sweep writes to this file: wait for it to finish, or choose another --out"
+    return "choose another --out"
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; exit code 0 when no sample failed, 1 otherwise, 2 on errors."""
     from uqdrill.sweep import SweepError, refine_sweep, run_sweep
@@ -220,9 +231,7 @@ def run(args: argparse.Namespace) -> int:
                 )
             )
     except SweepError as exc:
-        raise UsageError(
-            describe(exc), "choose another --out, or the parameters the file was made with"
-        ) from exc
+        raise UsageError(describe(exc), _hint(exc)) from exc
     print(summary)
     if summary.failures:
         print(

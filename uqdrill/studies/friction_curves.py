@@ -31,11 +31,12 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     rpm = np.linspace(0.0, 200.0, 201 if small else 2001)
     omega = rpm / RPM_PER_RAD_S
     omega_ref = params.top_drive.omega_target
-    a1_values = A1_VALUES[::2] + (A1_VALUES[3],) if small else A1_VALUES
-    a1_values = tuple(sorted(set(a1_values)))
+    chosen: tuple[float, ...] = A1_VALUES[::2] + (A1_VALUES[3],) if small else A1_VALUES
+    a1_values = tuple(sorted(set(chosen)))
 
     fig, ax = new_figure(figsize=(7.0, 4.2))
-    curves, rows = {}, []
+    curves: dict[str, dict[str, Any]] = {}
+    rows = []
     cmap = _colormap(len(a1_values))
     for k, a1 in enumerate(a1_values):
         tob = tucker_wang_torque(omega, wob, law, a1=a1)
@@ -70,7 +71,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         ["omega_rpm", *[f"tob_Nm_a1={a1:.4e}" for a1 in a1_values]],
         zip(rpm.tolist(), *[r.tolist() for r in rows], strict=True),
     )
-    weakening = [c["a1"] for c in curves.values() if c["velocity_weakening"]]
+    weakening_a1 = [c["a1"] for c in curves.values() if c["velocity_weakening"]]
     # dTOB/domega at 100 rpm is affine in a1: where it changes sign, steady rotation at the
     # target speed stops being negatively damped by the bit
     s0, s1 = (_slope(omega_ref, wob, law, a) for a in (0.0, a1_stribeck))
@@ -80,7 +81,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         "a2_wob": a1_stribeck,
         "nominal_a1": law.a1,
         "a1_zero_slope_at_100rpm": a1_zero_slope,
-        "largest_a1_with_velocity_weakening": max(weakening) if weakening else None,
+        "largest_a1_with_velocity_weakening": max(weakening_a1) if weakening_a1 else None,
         "curves": curves,
         "figures": ["friction_curves.png"],
     }

@@ -58,7 +58,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         t = res.t
         start = res.stick.window[0]
         late = t >= t[-1] - 25.0
-        row = {
+        row: dict[str, Any] = {
             "variant": name,
             "group": group,
             "min_after_startup_rpm": float(w[t >= start].min()),

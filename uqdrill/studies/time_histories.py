@@ -82,8 +82,8 @@ def regimes(db: Any, target_rpm: float) -> dict[str, Any]:
     win = (t >= t0) & (t <= t1)
     tail = (t >= t1 - TAIL) & (t <= t1)
     w, tl = rpm[:, win], rpm[:, tail]
-    sustained = (tl < thr).any(axis=1)
-    steady = (np.abs(tl - target_rpm) <= STEADY_RPM).all(axis=1)
+    sustained = np.asarray((tl < thr).any(axis=1), dtype=bool)
+    steady = np.asarray((np.abs(tl - target_rpm) <= STEADY_RPM).all(axis=1), dtype=bool)
     flag = np.asarray(db.derived("stick_slip"), dtype=bool)
     above_steady = [i for i in range(a1.size) if steady[i:].all()]
     sustained_edge = located_threshold(a1, sustained)

@@ -34,7 +34,7 @@ def _from_database(db: Any) -> dict[str, Any] | None:
         return None
     a1 = np.asarray(db.a1, dtype=float)
     t = np.asarray(db.t, dtype=float)
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for name, target in CASES.items():
         i = int(np.argmin(np.abs(a1 - target)))
         out[name] = {"a1": float(a1[i]), "t": t, "x": np.asarray(lx[i]), "y": np.asarray(ly[i])}
@@ -51,7 +51,7 @@ def _from_simulation(small: bool) -> dict[str, Any]:
 
     params = paper_parameters()
     t_end = 30.0 if small else None
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for name, a1 in CASES.items():
         res = simulate(params, a1=a1, t_end=t_end)
         out[name] = {

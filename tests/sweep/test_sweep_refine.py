@@ -9,15 +9,23 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from uqdrill.sweep import (
+    MASS_TOL,
     SweepDatabase,
     SweepError,
     Threshold,
+    default_refine_law,
     refine_sweep,
     refinement_points,
     run_sweep,
 )
 
 A1_TOL = 2e-6
+
+
+def _coarse(path, a1):
+    return run_sweep(
+        standin_params(), a1, path, executor="serial", progress=False, simulate=StandinSolver()
+    )
 
 
 def _initial(path, n=11, **kwargs):
@@ -103,6 +111,7 @@ def _refine_steep(path, max_new_points):
         derived_tol={"stick_fraction": 0.02},
         derived_min_width=1e-4,
         max_new_points=max_new_points,
+        law=None,
         executor="thread",
         workers=2,
         progress=False,
@@ -188,3 +197,85 @@ def test_proposed_points_split_neighbour_pairs(a1, flags, a1_tol):
         for i in range(n - 1)
     )
     assert len(character) == expected
+
+
+def test_the_default_law_is_the_papers_lognormal():
+    from uqdrill.uq.distributions import PAPER_MEAN, PAPER_VARIANCE
+
+    law = default_refine_law()
+    assert law.mean() == pytest.approx(PAPER_MEAN, rel=1e-12)
+    assert law.var() == pytest.approx(PAPER_VARIANCE, rel=1e-12)
+
+
+def test_refinement_is_weighted_by_the_input_law(tmp_path):
+    """No sample is spent where the law has (almost) no mass; the threshold is still bracketed."""
+    path = tmp_path / "s.h5"
+    _coarse(path, np.linspace(0.0, 0.02, 11))
+    law = default_refine_law()
+    db = SweepDatabase(path)
+    before = set(db.a1)
+    summary = refine_sweep(
+        standin_params(),
+        path,
+        a1_tol=A1_TOL,
+        ssi_tol=np.inf,
+        derived_tol={"ssi": 0.005},
+        derived_min_width=1e-4,
+        max_new_points=40,
+        executor="thread",
+        workers=2,
+        progress=False,
+        simulate=StandinSolver(),
+    )
+    threshold = summary.threshold  # narrowed from the grid's 2e-3, first in every round
+    assert threshold.lower < A1_STAR <= threshold.upper and threshold.width < 1e-4
+    db = SweepDatabase(path)
+    new = np.array(sorted(set(db.a1) - before))
+    assert new.size
+    seq = db.info("seq")
+    for a, s in zip(db.a1, seq, strict=True):  # each split interval held MASS_TOL or more,
+        if a not in new:  # or was the threshold's
+            continue
+        earlier = np.sort(db.a1[seq < s])
+        i = np.searchsorted(earlier, a)
+        lo, hi = earlier[i - 1], earlier[i]
+        in_threshold = summary.threshold.lower - 1e-3 <= a <= summary.threshold.upper + 1e-3
+        assert in_threshold or law.cdf(hi) - law.cdf(lo) >= MASS_TOL
+    assert not np.any((new > 0.0) & (new < 1e-3))  # steep there, but without mass
+    unweighted = refinement_points(
+        db.a1,
+        db.derived("stick_slip"),
+        db.derived("ssi"),
+        {"ssi": db.derived("ssi")},
+        a1_tol=A1_TOL,
+        ssi_tol=np.inf,
+        derived_tol={"ssi": 0.005},
+        derived_min_width=1e-4,
+    )[1]
+    assert any(a < 1e-3 for a in unweighted)  # what weighting saved
+
+
+def test_a_user_law_moves_the_refinement_and_the_cap_goes_to_the_mass(tmp_path):
+    from scipy import stats
+
+    path = tmp_path / "s.h5"
+    _coarse(path, np.linspace(0.0, 0.01, 11))
+    law = stats.uniform(loc=1e-3, scale=1e-3)
+    before = set(SweepDatabase(path).a1)
+    refine_sweep(
+        standin_params(),
+        path,
+        a1_tol=2e-3,  # the threshold's 1e-3 bracket is narrow enough: steep refinement only
+        ssi_tol=np.inf,
+        derived_tol={"ssi": 0.0},
+        derived_min_width=2e-4,
+        max_new_points=3,
+        law=law,
+        executor="serial",
+        progress=False,
+        simulate=StandinSolver(),
+    )
+    new = sorted(set(SweepDatabase(path).a1) - before)
+    assert len(new) == 3 and all(1e-3 < a < 2e-3 for a in new)
+    with pytest.raises(SweepError, match="mass_tol"):
+        refine_sweep(standin_params(), path, mass_tol=1.5, progress=False)

@@ -17,7 +17,14 @@ from uqdrill.sweep._errors import (
     SweepRecoveryWarning,
 )
 from uqdrill.sweep._lock import SweepLock
-from uqdrill.sweep._refine import DERIVED_TOL, refine_sweep, refinement_points
+from uqdrill.sweep._refine import (
+    DERIVED_TOL,
+    MASS_TOL,
+    default_refine_law,
+    interval_mass,
+    refine_sweep,
+    refinement_points,
+)
 from uqdrill.sweep._runner import run_sweep
 from uqdrill.sweep._summary import FailedSample, SweepSummary
 from uqdrill.sweep._threshold import Threshold
@@ -25,6 +32,7 @@ from uqdrill.sweep._threshold import Threshold
 __all__ = [
     "DERIVED_TOL",
     "FailedSample",
+    "MASS_TOL",
     "ParameterMismatchError",
     "SweepDatabase",
     "SweepError",
@@ -33,6 +41,8 @@ __all__ = [
     "SweepRecoveryWarning",
     "SweepSummary",
     "Threshold",
+    "default_refine_law",
+    "interval_mass",
     "refine_sweep",
     "refinement_points",
     "run_sweep",

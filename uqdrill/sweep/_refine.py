@@ -12,6 +12,14 @@ Between each pair of neighbouring samples (ascending ``a1``):
 Each round computes all proposed midpoints in parallel; rounds repeat until nothing is proposed or
 ``max_new_points`` samples were added (character changes first). Midpoints whose simulation
 failed are not proposed again, so a failing bracket stays as wide as it is.
+
+Refinement is **weighted by an input law** of ``a1`` (default `default_refine_law`, the paper's
+lognormal): a pair of neighbours whose interval holds less than ``mass_tol`` of the law's
+probability is not split (no budget is spent where the law has no mass, e.g. on the changes in
+the number of stick phases below ``a1 = 8e-4``, where the paper's law has ~1e-8), except the
+located stick-slip threshold, always bracketed; within each kind the intervals with the most
+mass come first, so the cap on new points is spent where the law is. ``law=None`` weighs
+every interval alike.
 """
 
 from __future__ import annotations
@@ -34,6 +42,36 @@ from uqdrill.sweep._threshold import find_transitions, located_threshold
 #: Default tolerances of `refine_sweep` on derived quantities (absolute; s for durations).
 DERIVED_TOL: Mapping[str, float] = {"stick_fraction": 0.05, "mean_stick_duration": 0.5}
 
+#: Default smallest input-law mass of an interval worth splitting.
+MASS_TOL = 1e-4
+
+#: The paper's ``a1`` moments, m/s and m^2/s^2 (the same as ``uqdrill.uq.distributions``'s
+#: ``PAPER_MEAN`` and ``PAPER_VARIANCE``; a test keeps them equal: the sweep stage does not
+#: import the UQ stage).
+_PAPER_MEAN = 3.429e-3
+_PAPER_VARIANCE = 7.9474e-7
+
+
+def default_refine_law() -> Any:
+    """The law `refine_sweep` weighs by default: the lognormal with the paper's mean and
+    variance of ``a1`` (a frozen ``scipy.stats.lognorm``)."""
+    from scipy import stats
+
+    sigma2 = np.log1p(_PAPER_VARIANCE / _PAPER_MEAN**2)
+    return stats.lognorm(s=np.sqrt(sigma2), scale=_PAPER_MEAN * np.exp(-0.5 * sigma2))
+
+
+def interval_mass(law: Any, a1: np.ndarray) -> np.ndarray:
+    """``(n-1,)`` probability of ``law`` between neighbouring ``a1`` (anything with ``cdf``:
+    a frozen scipy.stats law or a chaospy distribution)."""
+    cdf = np.asarray(law.cdf(np.asarray(a1, dtype=float)), dtype=float).reshape(-1)
+    if cdf.shape != np.shape(a1) or not np.all(np.isfinite(cdf)):
+        raise SweepError(
+            "law.cdf(a1) must return one finite probability per value; give a frozen "
+            "scipy.stats law or a chaospy distribution of a1 (m/s)"
+        )
+    return np.clip(np.diff(cdf), 0.0, 1.0)
+
 
 def refinement_points(
     a1: np.ndarray,
@@ -45,6 +83,8 @@ def refinement_points(
     ssi_tol: float,
     derived_tol: Mapping[str, float],
     derived_min_width: float,
+    mass: np.ndarray | None = None,
+    mass_tol: float = 0.0,
 ) -> tuple[list[float], list[float]]:
     """Midpoints to sample next.
 
@@ -56,13 +96,16 @@ def refinement_points(
         ``(n,)`` the stick-slip flag and severity index of each sample.
     derived
         Name -> ``(n,)`` values of the quantities named in ``derived_tol``.
-    a1_tol, ssi_tol, derived_tol, derived_min_width
+    a1_tol, ssi_tol, derived_tol, derived_min_width, mass_tol
         See `refine_sweep`.
+    mass
+        ``(n-1,)`` input-law probability of each interval (`interval_mass`); None: unweighted.
 
     Returns
     -------
     character, steep : list of float
-        Midpoints of character changes, and of steep derived quantities (not in ``character``).
+        Midpoints of character changes, and of steep derived quantities (not in ``character``),
+        each by decreasing ``mass``.
     """
     a1 = np.asarray(a1, dtype=float)
     width = np.diff(a1)
@@ -79,7 +122,20 @@ def refinement_points(
         with np.errstate(invalid="ignore"):
             steep |= np.abs(np.diff(values)) > tol  # NaN (no stick phase) compares False
     steep &= ~character_change & (width > derived_min_width)
-    return [float(m) for m in mid[character]], [float(m) for m in mid[steep]]
+    if mass is None:
+        return [float(m) for m in mid[character]], [float(m) for m in mid[steep]]
+    mass = np.asarray(mass, dtype=float)
+    heavy = mass >= mass_tol
+    threshold = np.zeros_like(heavy)
+    stops = np.flatnonzero(flags[:-1] & ~flags[1:])
+    if stops.size:  # the located threshold is always bracketed
+        threshold[stops[-1]] = True
+    order = np.argsort(-mass, kind="stable")
+
+    def ranked(selected: np.ndarray) -> list[float]:
+        return [float(mid[i]) for i in order if selected[i]]
+
+    return ranked(character & (heavy | threshold)), ranked(steep & heavy)
 
 
 def refine_sweep(
@@ -91,6 +147,8 @@ def refine_sweep(
     derived_tol: Mapping[str, float] | None = None,
     derived_min_width: float | None = None,
     max_new_points: int = 64,
+    law: Any = "default",
+    mass_tol: float = MASS_TOL,
     workers: int | None = None,
     executor: str = "process",
     dask_address: Any = None,
@@ -118,6 +176,13 @@ def refine_sweep(
         ``10 * a1_tol``.
     max_new_points
         Cap on the samples refinement adds (failed ones included).
+    law
+        Input law of ``a1`` to weigh the refinement by (anything with ``cdf``: a frozen
+        scipy.stats law, a chaospy distribution); default `default_refine_law` (the paper's
+        lognormal); None weighs every interval alike.
+    mass_tol
+        Intervals holding less probability of ``law`` than this are not split (except the
+        located threshold's bracket).
     workers, executor, dask_address, progress, simulate, command
         As in `run_sweep`.
 
@@ -137,6 +202,10 @@ def refine_sweep(
             f"{', '.join(SweepDatabase.derived_names())}"
         )
     min_width = 10.0 * a1_tol if derived_min_width is None else derived_min_width
+    if isinstance(law, str) and law == "default":
+        law = default_refine_law()
+    if not 0.0 <= mass_tol < 1.0:
+        raise SweepError(f"mass_tol must be in [0, 1), got {mass_tol!r}")
     start = time.perf_counter()
     n_requested = n_done = n_failed = 0
     failures: list[FailedSample] = []
@@ -153,6 +222,8 @@ def refine_sweep(
             ssi_tol=ssi_tol,
             derived_tol=tolerances,
             derived_min_width=min_width,
+            mass=None if law is None else interval_mass(law, db.a1),
+            mass_tol=mass_tol,
         )
         failed = np.sort([f.a1 for f in db.failed])
         points = [a for a in character + steep if not contains(failed, a)]

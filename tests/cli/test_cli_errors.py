@@ -230,6 +230,7 @@ def test_reproduce_usage_errors(tmp_path, not_a_folder, capsys):
         code, captured = _run(argv, capsys)
         assert code == 2, extra
         _assert_sentence(captured, "reproduce", *words)
+        assert not (tmp_path / "r").exists(), "nothing made before the inputs pass"
 
 
 # ---------------------------------------------------------------- the shared path

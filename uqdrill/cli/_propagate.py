@@ -152,19 +152,15 @@ def _plot(law: Any, path: str) -> None:
 
 
 def _check_out(path: str) -> Path:
-    out = check_output_file(path, "--out")
-    if out.suffix not in OUT_SUFFIXES:
+    if Path(path).suffix not in OUT_SUFFIXES:
         raise UsageError(
-            f"--out {path}: unknown file type {out.suffix or '(none)'}",
+            f"--out {path}: unknown file type {Path(path).suffix or '(none)'}",
             "name the file with .csv or .nc",
         )
-    return out
+    return check_output_file(path, "--out")
 
 
 def run(args: argparse.Namespace) -> int:
-    out = _check_out(args.out) if args.out else None
-    plot = check_output_file(args.plot, "--plot") if args.plot else None
-
     from uqdrill.uq import (
         PAPER_MEAN,
         PAPER_VARIANCE,
@@ -178,6 +174,8 @@ def run(args: argparse.Namespace) -> int:
     with usage_errors("give a positive --mean and --variance (m/s and m^2/s^2)"):
         dist = distribution_from_moments(args.dist, mean, variance)
     db = _open(args)
+    out = _check_out(args.out) if args.out else None  # inputs first, then the outputs
+    plot = check_output_file(args.plot, "--plot") if args.plot else None
     with usage_errors(
         "the message says what the sweep lacks: a longer or wider sweep, --truncate, another "
         "--qoi or --method",

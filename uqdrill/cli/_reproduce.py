@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import Any
 
 from uqdrill.cli._common import (
@@ -89,26 +88,30 @@ def _open_database(path: str) -> Any:
         ) from exc
 
 
+def _shipped_database() -> Any:
+    from uqdrill.report import default_database_path
+
+    shipped = default_database_path()
+    if not shipped.exists():
+        raise UsageError(
+            f"the shipped sweep database is missing (expected at {shipped})",
+            "pass one with --db, or compute it with `uqdrill reproduce --recompute`",
+        )
+    return _open_database(str(shipped))
+
+
 def run(args: argparse.Namespace) -> int:
     """Check every path first, then run the studies and write the report."""
-    from uqdrill.report import default_database_path, reproduce
+    from uqdrill.report import reproduce
 
-    out = check_output_dir(args.out, "--out")
     if args.accuracy_report is not None:
         _check_accuracy_report(args.accuracy_report)
+    db: Any = None
+    if not args.recompute:  # else the sweep is written below, into --db or the output folder
+        db = _open_database(args.db) if args.db is not None else _shipped_database()
+    out = check_output_dir(args.out, "--out")  # inputs first: nothing is made before they pass
     if args.recompute:
-        target = Path(args.db) if args.db else out / _recompute_name(args.small)
-        db: Any = check_output_file(target, "--db")
-    elif args.db is not None:
-        db = _open_database(args.db)
-    else:
-        shipped = default_database_path()
-        if not shipped.exists():
-            raise UsageError(
-                f"the shipped sweep database is missing (expected at {shipped})",
-                "pass one with --db, or compute it with `uqdrill reproduce --recompute`",
-            )
-        db = _open_database(str(shipped))
+        db = check_output_file(args.db or out / _recompute_name(args.small), "--db")
     summary = reproduce(
         out,
         db,

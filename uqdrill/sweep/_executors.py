@@ -85,21 +85,31 @@ class SerialExecutor(Executor):
 
 
 class ThreadExecutor(Executor):
-    """A `concurrent.futures` thread pool (the compiled solver releases the GIL)."""
+    """A `concurrent.futures` thread pool (the compiled solver releases the GIL).
+
+    At most ``2 * workers`` tasks are submitted ahead of the writer, so that few computed
+    samples wait uncommitted (a kill loses only those).
+    """
 
     def __init__(self, workers: int) -> None:
+        self.n = workers
         self._pool = cf.ThreadPoolExecutor(workers, thread_name_prefix="uqdrill-sweep")
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
     def imap_unordered(self, tasks: Sequence[Task]) -> Generator[Outcome, None, None]:
-        futures = [self._pool.submit(evaluate, task) for task in tasks]
+        todo = deque(tasks)
+        running: set[cf.Future[Outcome]] = set()
         try:
-            for future in cf.as_completed(futures):
-                yield future.result()
+            while todo or running:
+                while todo and len(running) < 2 * self.n:
+                    running.add(self._pool.submit(evaluate, todo.popleft()))
+                done, running = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
         finally:
-            for future in futures:
+            for future in running:
                 future.cancel()
 
 

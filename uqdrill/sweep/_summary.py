@@ -91,7 +91,12 @@ class SweepSummary:
         for message in self.recovered:
             lines.append(f"  recovered: {message}")
         for failure in self.failures[:10]:
-            lines.append(f"  failed a1={failure.a1:.6e}: {failure.error_type}: {failure.message}")
+            where = (
+                "point (" + ", ".join(f"{x:.6g}" for x in failure.point) + ")"
+                if len(failure.point) > 1
+                else f"a1={failure.a1:.6e}"
+            )
+            lines.append(f"  failed {where}: {failure.error_type}: {failure.message}")
         if len(self.failures) > 10:
             lines.append(f"  ... and {len(self.failures) - 10} more failures")
         return "\n".join(lines)

@@ -272,6 +272,19 @@ def test_sweep_store_refusals_say_what_to_change(tmp_path, capsys):
     _assert_sentence(captured, "sweep", "not a uqdrill sweep database", "another --out")
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [["sweep", "--params"], ["sweep", "--out", "s.h5"], ["propagate", "--synthetic", "two"]],
+)
+def test_argument_errors_end_with_a_hint(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert f"uqdrill {argv[0]}: error: " in err
+    assert err.rstrip().endswith(f"hint: see `uqdrill {argv[0]} --help`")
+
+
 def test_negative_values_reach_their_option():
     from uqdrill.cli._common import join_negative_values
 

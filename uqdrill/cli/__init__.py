@@ -12,6 +12,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from uqdrill._version import __version__
 from uqdrill.cli._common import (
@@ -29,9 +30,17 @@ _SUBCOMMANDS = ("simulate", "sweep", "propagate", "reproduce")
 EXIT_INTERRUPTED = 130
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose errors end with a hint, like every other error of the CLI."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n  hint: see `{self.prog} --help`\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``uqdrill`` parser with every subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="uqdrill",
         description="Surrogate-based uncertainty quantification for drill-string dynamics.",
     )

@@ -19,19 +19,13 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory):
     out = tmp_path_factory.mktemp("wheel")
+    # reuse the build tools and the CMake build folder when they are here (seconds); else pip
+    # builds in an isolated environment (a minute)
+    have_tools = all(importlib.util.find_spec(m) for m in ("scikit_build_core", "nanobind"))
+    isolation = ["--no-build-isolation"] if have_tools else []
     done = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "--no-deps",
-            "--no-build-isolation",
-            "-q",
-            "-w",
-            str(out),
-            str(ROOT),
-        ],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", *isolation, "-q", "-w", str(out)]
+        + [str(ROOT)],
         capture_output=True,
         text=True,
         timeout=900,

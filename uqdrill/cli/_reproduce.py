@@ -39,7 +39,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--recompute",
         action="store_true",
         help="run (or resume) the sweep first with the shipped database's command, into --db "
-        "or else DIR/paper_sweep.h5 (hours with the full grid; with --small a 21-point grid)",
+        "or else DIR/paper_sweep.h5 (about 240 simulations, minutes on a few cores; with "
+        "--small a 21-point grid into DIR/sweep_small.h5)",
     )
     parser.add_argument(
         "--small", action="store_true", help="quick settings in every study (a smoke test)"

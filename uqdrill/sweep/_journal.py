@@ -104,7 +104,7 @@ class Journal:
         arrays = dict(row)
         arrays["kind"] = np.array(kind)
         arrays["checksum"] = np.array(_schema.stored_checksum(row))
-        return _commit(self.directory, f"{seq:09d}.npz", lambda f: np.savez(f, **arrays))  # type: ignore[arg-type]
+        return _commit(self.directory, f"{seq:09d}.npz", lambda f: np.savez_compressed(f, **arrays))  # type: ignore[arg-type]
 
     def commit_run(self, entry: Mapping[str, Any]) -> int:
         """Record one run's provenance; returns its run number."""

@@ -118,7 +118,7 @@ Failed samples, an append-only log (a later success at the same point supersedes
 A journal entry ``<seq>.npz`` (`numpy.load`, no pickles) holds one row: the arrays above under
 their dataset paths (``samples/a1``, ``channels/bit_speed``, ``stick/starts``, ...; ``t`` and
 ``monitor_depths`` too), already in the file's storage types, plus ``kind`` (``"sample"`` or
-``"failure"``) and ``checksum``.
+``"failure"``) and ``checksum``; entries are zlib-compressed (``numpy.savez_compressed``).
 
 Format version 1 (uqdrill 0.1) is the same layout without ``point``, ``checksum``,
 ``sustained_stick_slip``, ``quantiles`` and the ``space``/``store``/``channel_dtype``

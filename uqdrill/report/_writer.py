@@ -32,7 +32,8 @@ FIGURE_CAPTIONS = {
     "from sustained stick-slip at small a1 to steady rotation at the top-drive target.",
     "time_histories_sweep.png": "Range of the bit speed over the analysis window and over its "
     "last 25 s for every sample of the sweep, against a1: where stick-slip persists, decays, "
-    "or the rotation is steady.",
+    "or the rotation is steady; vertical lines at the located edges (sustained stick-slip, "
+    "stick phases).",
     "distribution_type_input.png": "The uniform, gamma and lognormal input PDFs of a1 at the "
     "paper's mean and variance, with the sweep range shaded (paper Fig. 5, input).",
     "distribution_type_output.png": "PDF and CDF of the bit speed pooled over t = 1–100 s for "

@@ -235,6 +235,12 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     ax.axvline(nominal * 1e3, color="k", lw=0.8, ls="--", label="nominal a1")
     a2wob = params.bit_torque.a2 * params.bit_torque.wob
     ax.axvline(a2wob * 1e3, color="C2", lw=0.8, ls="--", label="a2·WOB (Stribeck off)")
+    for key, color, text in (
+        ("sustained_edge", "C3", "sustained stick-slip ends"),
+        ("stick_slip_edge", "C4", "stick phases end (a1*)"),
+    ):
+        if reg[key] is not None:
+            ax.axvline(reg[key]["located"] * 1e3, color=color, lw=0.8, label=f"{text} (located)")
     ax.set_xlabel("a1 (10⁻³ m/s)")
     ax.set_ylabel("bit speed (rpm)")
     ax.legend(fontsize=7)

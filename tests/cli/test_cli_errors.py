@@ -325,9 +325,8 @@ def test_every_option_has_help_with_its_default(command, action):
 
 def test_no_traceback_from_the_console_script(tmp_path):
     """The installed entry point (a fresh process) ends in a sentence too."""
-    script = "import sys; from uqdrill.cli import main; sys.exit(main())"
     done = subprocess.run(
-        [sys.executable, "-c", script, "propagate", "--db", str(tmp_path / "none.h5")],
+        [sys.executable, "-m", "uqdrill.cli", "propagate", "--db", str(tmp_path / "none.h5")],
         capture_output=True,
         text=True,
         timeout=120,

@@ -229,3 +229,27 @@ def test_a_version_1_file_reads_as_a_one_axis_space_and_extends(tmp_path):
     np.testing.assert_array_equal(db.a1, [1e-3, 4e-3, 6e-3, 9e-3])
     path.unlink()  # the journal holds the old rows too
     np.testing.assert_array_equal(SweepDatabase(path).a1, [1e-3, 4e-3, 6e-3, 9e-3])
+
+
+def test_an_interrupted_upgrade_of_a_version_1_file_still_journals_every_row(tmp_path, monkeypatch):
+    path = tmp_path / "v1.h5"
+    a1 = [4e-3, 1e-3, 6e-3]
+    write_v1(path, PARAMS, [(a, standin_result(PARAMS, a)) for a in a1])
+    from uqdrill.sweep._journal import Journal
+
+    real_commit, calls = Journal.commit, []
+
+    def dying_commit(self, row):
+        if calls:
+            raise KeyboardInterrupt  # killed while journaling the old rows
+        calls.append(row)
+        return real_commit(self, row)
+
+    monkeypatch.setattr(Journal, "commit", dying_commit)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(PARAMS, [9e-3], path, executor="serial", progress=False, simulate=StandinSolver())
+    monkeypatch.setattr(Journal, "commit", real_commit)
+    assert SweepDatabase(path).attrs["format_version"] == 1  # untouched
+    run_sweep(PARAMS, [9e-3], path, executor="serial", progress=False, simulate=StandinSolver())
+    path.unlink()
+    np.testing.assert_array_equal(SweepDatabase(path).a1, [1e-3, 4e-3, 6e-3, 9e-3])

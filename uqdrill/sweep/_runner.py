@@ -156,11 +156,14 @@ def run_sweep(
         failed = PointSet(snap.failures["failures/point"], d)
         todo = [p for p in points if p not in done and (retry_failed or p not in failed)]
         journal = Journal(path)
-        if (todo or snap.pending) and not journal.exists:
-            journal.create(snap.attrs)
+        if todo or snap.pending:
+            if not journal.exists:
+                journal.create(snap.attrs)
             if snap.version == 1:  # the journal must be able to rebuild the whole database
+                have = journal.entries()
                 for row in snap.rows():
-                    journal.commit(row)
+                    if _schema.row_seq(row) not in have:
+                        journal.commit(row)
         if todo:
             entry = {
                 "time": _schema.now_iso(),

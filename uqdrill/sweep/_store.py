@@ -188,8 +188,9 @@ class Snapshot:
             kind, where = self.origins[i]
             if kind == "row":
                 parts[k] = where[name]
-            elif kind == "entry":
-                parts[k] = read_entry(where)[name]
+            elif kind == "entry":  # verified when loaded: read just this member
+                with np.load(where, allow_pickle=False) as npz:
+                    parts[k] = npz[name]
         if not parts:
             return np.empty((0,))
         return np.stack(parts)  # type: ignore[arg-type]
@@ -698,6 +699,9 @@ def consolidate(snap: Snapshot) -> None:
     Afterwards every successful row's data is read from the new file.
     """
     path = snap.path
+    for i, (kind, where) in enumerate(snap.origins):
+        if kind == "entry":  # read each journal entry once, not once per dataset
+            snap.origins[i] = ("row", read_entry(where))
     tmp = path.with_name(f"{tmp_prefix(path)}{os.getpid()}")
     tmp.unlink(missing_ok=True)
     try:

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from uqdrill.params import paper_parameters
+from uqdrill.params import allow_implausible, paper_parameters
 from uqdrill.simulation import (
     torque_reversal,
     torque_reversal_onset,
@@ -86,9 +86,10 @@ def test_rejects_a_section_instead_of_the_whole_set():
 )
 def test_flag_and_onset_agree_with_the_grid(a1, a3_scale, a5_scale, wob):
     law = P.bit_torque
-    params = P.replace(
-        bit_torque={"a3": law.a3 * a3_scale, "a5": law.a5 * a5_scale, "wob": wob, "a1": a1}
-    )
+    with allow_implausible():  # the flag must hold for any law, drilling or not
+        params = P.replace(
+            bit_torque={"a3": law.a3 * a3_scale, "a5": law.a5 * a5_scale, "wob": wob, "a1": a1}
+        )
     negative = _grid_negative_speeds(params, a1)
     onset = torque_reversal_onset(params)
     speeds = torque_reversal_speeds(params)

@@ -149,10 +149,22 @@ def load_toml(path: str | os.PathLike[str], *, plausible: bool = True) -> DrillS
         return from_toml_string(fh.read(), plausible=plausible)
 
 
+#: Fields that bound what a run may cost but never change the results of a run that finishes:
+#: left out of `params_hash`, so a database keeps its identity when a budget is changed or a
+#: budget field is added to the package.
+COST_ONLY_FIELDS = ("numerics.max_steps", "numerics.max_wall_time")
+
+
 def params_hash(params: DrillStringParams) -> str:
-    """SHA-256 hex digest of the canonical TOML text of ``params``.
+    """SHA-256 hex digest of the canonical TOML text of ``params``, less `COST_ONLY_FIELDS`.
 
     Equal parameter sets give equal hashes, across processes and sessions; any change of a
-    value changes the hash.
+    value that can change a result changes the hash.
     """
-    return hashlib.sha256(to_toml_string(params).encode("utf-8")).hexdigest()
+    if not isinstance(params, DrillStringParams):
+        raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
+    document = {name: _section_to_dict(getattr(params, name)) for name in _SECTION_TYPES}
+    for path in COST_ONLY_FIELDS:
+        section, name = path.split(".")
+        document[section].pop(name, None)
+    return hashlib.sha256(tomli_w.dumps(document).encode("utf-8")).hexdigest()

@@ -23,6 +23,14 @@ Usage (the committed figures, ``bench/results_stress_store.json``)::
     python bench/stress_store.py --kills 200 --out bench/results_stress_store.json
 
 Prints the JSON summary. ``tests/stress`` runs it with ``--kills 30``.
+
+A frozen copy: the sweeps import ``uqdrill`` anew at every restart, so the code must not change
+while the script runs (in a checkout others are editing, the parameter hash can change between
+two restarts and the resume is rightly refused). The committed figures were measured on a copy
+of the commit, made with ``git archive HEAD uqdrill tests bench | tar -x -C COPY`` plus the
+compiled ``uqdrill/simulation/_core*.so``, and run as
+``PYTHONPATH=COPY:SITE_PACKAGES python -S COPY/bench/stress_store.py ...`` (``-S`` keeps the
+editable install out; the sweeps and their workers inherit it).
 """
 
 from __future__ import annotations
@@ -56,7 +64,9 @@ def child_env() -> dict[str, str]:
 
 
 def start(path: Path, log: Path, n: int, executor: str, every: float) -> subprocess.Popen:
-    command = [sys.executable, "-m", "_sweep_script", "stress", str(path), str(log), str(n)]
+    flags = ["-S"] if sys.flags.no_site else []  # see "A frozen copy" in the docstring
+    command = [sys.executable, *flags, "-m", "_sweep_script", "stress", str(path), str(log)]
+    command.append(str(n))
     return subprocess.Popen(
         [*command, executor, repr(every)],
         env=child_env(),

@@ -113,6 +113,12 @@ class ThreadExecutor(Executor):
                 future.cancel()
 
 
+def _interpreter_flags() -> list[str]:
+    """This interpreter's command-line flags (``-S``, ``-I``, ``-O``, ...) for the workers, as
+    `multiprocessing` passes them to the processes it spawns."""
+    return list(subprocess._args_from_interpreter_flags())  # type: ignore[attr-defined]
+
+
 class _Worker:
     """One worker process and its two pipes."""
 
@@ -123,6 +129,7 @@ class _Worker:
             self.proc = subprocess.Popen(
                 [
                     sys.executable,
+                    *_interpreter_flags(),
                     "-m",
                     "uqdrill.sweep._worker",
                     str(task_r),

@@ -1,0 +1,87 @@
+"""Calibration: infer the friction law from surface measurements, then predict with it.
+
+Pipeline stage above ``uq`` and below ``report``: a surface record (top-drive speed and torque)
+is reduced to summary statistics; a surrogate of the same statistics over the cached sweep, with
+its own leave-one-out error, gives a Gaussian likelihood; emcee samples the posterior of ``a1``
+(in 1-D it is also computed on a grid); the posterior, as a chaospy law, goes through the
+existing propagation for the posterior predictive. No new simulation is needed.
+
+Examples
+--------
+>>> import numpy as np
+>>> from uqdrill.calibrate import SurfaceRecord, record_statistics
+>>> t = np.arange(0.0, 60.0, 0.1)
+>>> rec = SurfaceRecord.from_arrays(t, 10.0 + np.sin(2 * np.pi * t / 4.0), np.full(t.size, 5e3))
+>>> s = record_statistics(rec)
+>>> round(s.values["period"], 2), round(s.values["torque_mean"])
+(4.0, 5000)
+"""
+
+from uqdrill.calibrate._calibrate import (
+    CalibrationResult,
+    RecordOutsideDatabase,
+    calibrate,
+    check_params,
+    posterior_law,
+    predictive,
+)
+from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel, parse_noise
+from uqdrill.calibrate._plots import plot_coverage as plot_coverage_figure
+from uqdrill.calibrate._posterior import (
+    GridPosterior,
+    McmcPosterior,
+    Prior,
+    grid_posterior,
+    parse_prior,
+    sample_posterior,
+    split_rhat,
+)
+from uqdrill.calibrate._record import RECORD_COLUMNS, RecordError, SurfaceRecord, read_record_csv
+from uqdrill.calibrate._stats import (
+    DEFAULT_STATISTICS,
+    STATISTICS,
+    SummaryStatistics,
+    database_statistics,
+    database_window,
+    read_statistics_json,
+    record_statistics,
+)
+from uqdrill.calibrate._surrogate import RegimeInterpolant, SummarySurrogate, fit_database_surrogate
+from uqdrill.calibrate._twin import TwinNoise, coverage_experiment, twin_record
+
+__all__ = [
+    "DEFAULT_STATISTICS",
+    "RECORD_COLUMNS",
+    "STATISTICS",
+    "CalibrationResult",
+    "GaussianSummaryLikelihood",
+    "GridPosterior",
+    "McmcPosterior",
+    "NoiseModel",
+    "Prior",
+    "RecordError",
+    "RecordOutsideDatabase",
+    "RegimeInterpolant",
+    "SummaryStatistics",
+    "SummarySurrogate",
+    "SurfaceRecord",
+    "TwinNoise",
+    "calibrate",
+    "check_params",
+    "coverage_experiment",
+    "database_statistics",
+    "database_window",
+    "fit_database_surrogate",
+    "grid_posterior",
+    "parse_noise",
+    "parse_prior",
+    "plot_coverage_figure",
+    "posterior_law",
+    "predictive",
+    "read_record_csv",
+    "read_statistics_json",
+    "record_statistics",
+    "sample_posterior",
+    "split_rhat",
+    "twin_record",
+]

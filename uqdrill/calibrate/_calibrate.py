@@ -1,0 +1,384 @@
+"""Calibrate the friction law on a surface record: posterior of ``a1`` and its prediction."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import stats as sps
+
+from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel
+from uqdrill.calibrate._posterior import (
+    GridPosterior,
+    McmcPosterior,
+    Prior,
+    grid_posterior,
+    sample_posterior,
+    summarize,
+)
+from uqdrill.calibrate._record import RecordError, SurfaceRecord
+from uqdrill.calibrate._stats import (
+    DEFAULT_STATISTICS,
+    STATISTICS,
+    SummaryStatistics,
+    database_window,
+    record_statistics,
+)
+from uqdrill.calibrate._surrogate import SummarySurrogate, fit_database_surrogate
+
+__all__ = [
+    "CalibrationResult",
+    "RecordOutsideDatabase",
+    "calibrate",
+    "check_params",
+    "posterior_law",
+]
+
+#: A statistic farther than this many noise standard deviations outside the range of the
+#: database's samples is refused.
+RANGE_SIGMAS = 4.0
+#: Goodness-of-fit p-value below which the best fit is refused (no a1 reproduces the record).
+FIT_P_MIN = 1e-4
+
+
+class RecordOutsideDatabase(RecordError):
+    """A record the database cannot explain (statistics out of range, other parameters)."""
+
+
+def check_params(db_params: Any, stated: Any) -> None:
+    """Refuse a record taken with parameters other than the database's (except ``a1``).
+
+    ``stated`` is a ``DrillStringParams`` (every field compared) or a nested dict like a
+    parameter TOML file (only the fields it states compared; units allowed as in TOML).
+    """
+    import tomli_w
+
+    from uqdrill.params import DrillStringParams, from_toml_string
+
+    if isinstance(stated, DrillStringParams):
+        record = stated
+        keys = [
+            (f.name, g.name)
+            for f in dataclasses.fields(record)
+            for g in dataclasses.fields(getattr(record, f.name))
+        ]
+    else:
+        try:
+            record = from_toml_string(tomli_w.dumps(stated), plausible=False)
+        except (ValueError, TypeError) as exc:
+            raise RecordError(f"the record's parameters cannot be read: {exc}") from None
+        keys = [(s, k) for s, table in stated.items() for k in table]
+    cost_only = {("numerics", "max_steps"), ("numerics", "max_wall_time"), ("bit_torque", "a1")}
+    differ = []
+    for section, key in keys:
+        if (section, key) in cost_only:
+            continue
+        a = getattr(getattr(db_params, section), key)
+        b = getattr(getattr(record, section), key)
+        same = (
+            np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=1e-9)
+            if isinstance(a, int | float | tuple | list) and not isinstance(a, bool)
+            else a == b
+        )
+        if not same:
+            differ.append(f"{section}.{key} = {b!r} (database: {a!r})")
+    if differ:
+        raise RecordOutsideDatabase(
+            "the record was taken with parameters other than the database's: "
+            + "; ".join(differ)
+            + "; calibrate on a database swept with those parameters (uqdrill sweep --params)"
+        )
+
+
+@dataclass
+class CalibrationResult:
+    """Posterior of the friction parameter(s) given a record's summary statistics.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Statistics used.
+    observed : SummaryStatistics
+    likelihood : GaussianSummaryLikelihood
+    prior : Prior
+    mcmc : McmcPosterior
+    grid : GridPosterior or None
+        1-D only: the posterior on a fine grid.
+    fit_p_value : float
+        ``P(chi2_k > chi2 at the best fit)`` with ``k`` the number of statistics (less one
+        per parameter when possible); tiny values mean no parameter reproduces the record.
+    warnings : list of str
+        Flags raised instead of refusals (``allow_outside=True``).
+    """
+
+    names: tuple[str, ...]
+    observed: SummaryStatistics
+    likelihood: GaussianSummaryLikelihood
+    prior: Prior
+    mcmc: McmcPosterior
+    grid: GridPosterior | None
+    best: NDArray[np.float64]
+    fit_p_value: float
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return tuple(self.likelihood.surrogate.param_names)
+
+    @property
+    def samples(self) -> NDArray[np.float64]:
+        return self.mcmc.samples
+
+    def summary(self) -> dict[str, Any]:
+        """Everything as plain JSON-able data (SI units)."""
+        mu, sd = self.likelihood.predicted(self.best[None, :])
+        pm, psd = self.likelihood.predicted(self.thinned(400))
+        out: dict[str, Any] = {
+            "parameters": list(self.param_names),
+            "posterior": summarize(self.samples, self.param_names),
+            "diagnostics": self.mcmc.diagnostics(),
+            "prior": {
+                "law": self.prior.describe(),
+                "bounds": self.prior.bounds.tolist(),
+                "mass_outside_database": self.prior.mass_outside,
+            },
+            "statistics": {
+                n: {
+                    "unit": STATISTICS[n][0],
+                    "observed": float(self.likelihood.y[i]),
+                    "noise_sd": float(self.likelihood.noise_sd[i]),
+                    "record_sd": float(self.likelihood.record_sd[i]),
+                    "predicted_at_best": float(mu[0, i]),
+                    "total_sd_at_best": float(sd[0, i]),
+                    "posterior_predictive_mean": float(pm[:, i].mean()),
+                    "posterior_predictive_sd": float(
+                        math.sqrt(pm[:, i].var() + np.mean(psd[:, i] ** 2))
+                    ),
+                }
+                for i, n in enumerate(self.names)
+            },
+            "record": {
+                "duration_s": self.observed.duration,
+                "stick_slip_flag": self.observed.stick_slip,
+            },
+            "best_fit": self.best.tolist(),
+            "fit_p_value": self.fit_p_value,
+            "warnings": list(self.warnings),
+        }
+        if self.grid is not None:
+            out["grid_posterior"] = {self.param_names[0]: self.grid.summary()}
+        return out
+
+    def thinned(self, n: int, rng: int = 0) -> NDArray[np.float64]:
+        """At most ``n`` posterior samples, drawn without replacement: ``(<= n, d)``."""
+        s = self.samples
+        if s.shape[0] <= n:
+            return s
+        return s[np.random.default_rng(rng).choice(s.shape[0], n, replace=False)]
+
+    def write(self, out_dir: str | os.PathLike[str], *, figures: bool = True) -> dict[str, str]:
+        """Write ``calibration.json``, ``posterior_samples.csv`` and the figures."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        files = {"summary": out / "calibration.json", "samples": out / "posterior_samples.csv"}
+        with open(files["samples"], "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow([f"{p} [m/s]" if p == "a1" else p for p in self.param_names])
+            w.writerows(self.samples.tolist())
+        if figures:
+            from uqdrill.calibrate._plots import plot_prior_posterior, plot_statistics
+
+            files["prior_posterior"] = plot_prior_posterior(self, out / "prior_posterior.png")
+            files["statistics"] = plot_statistics(self, out / "statistics.png")
+        summary = self.summary()
+        summary["files"] = {k: str(v) for k, v in files.items()}
+        with open(files["summary"], "w") as fh:
+            json.dump(summary, fh, indent=2, allow_nan=False, default=_jsonable)
+        return {k: str(v) for k, v in files.items()}
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"cannot write {type(obj).__name__} as JSON")
+
+
+def posterior_law(result: CalibrationResult, *, n: int = 2000) -> Any:
+    """A chaospy law of ``a1`` from the posterior: a Gaussian KDE of (at most ``n``) samples.
+
+    For 1-D results with a grid posterior, the kernel bandwidth is that of chaospy's default
+    (Scott's rule). Its tails may reach beyond the database's range; pass the law to
+    ``uqdrill.propagate`` with ``truncate=True`` (the amount is reported as ``mass_outside``).
+    """
+    import chaospy
+
+    s = result.thinned(n)
+    if s.shape[1] != 1:
+        return chaospy.GaussianKDE(s.T)
+    return chaospy.GaussianKDE(s[:, 0])
+
+
+def predictive(db: Any, result: CalibrationResult, qoi: Any = None, **opts: Any) -> Any:
+    """Posterior predictive output law of ``qoi`` (default the pooled bit speed)."""
+    from uqdrill.uq import PooledChannel, propagate
+
+    qoi = PooledChannel("bit_speed") if qoi is None else qoi
+    opts.setdefault("method", "interpolate")
+    return propagate(db, posterior_law(result), qoi, truncate=True, mass_tol=1.0, **opts)
+
+
+def _outside_ranges(
+    surrogate: SummarySurrogate, names: Sequence[str], y: NDArray[np.float64], sd: NDArray
+) -> list[str]:
+    out = []
+    for i, n in enumerate(names):
+        lo, hi = surrogate.range_[surrogate.names.index(n)]
+        if y[i] < lo - RANGE_SIGMAS * sd[i] or y[i] > hi + RANGE_SIGMAS * sd[i]:
+            unit = STATISTICS[n][0]
+            out.append(
+                f"{n} = {y[i]:.4g} {unit} lies outside [{lo:.4g}, {hi:.4g}] {unit}, the range "
+                f"the database's samples produce, by more than {RANGE_SIGMAS:g} noise sd "
+                f"({sd[i]:.3g} {unit})"
+            )
+    return out
+
+
+def calibrate(
+    db: Any,
+    observed: SurfaceRecord | SummaryStatistics,
+    *,
+    noise: NoiseModel | None = None,
+    prior: Prior | Any | None = None,
+    statistics: Sequence[str] | None = None,
+    window: tuple[float | None, float | None] | None = None,
+    surrogate: SummarySurrogate | None = None,
+    params: Any = None,
+    allow_outside: bool = False,
+    n_walkers: int = 32,
+    n_steps: int = 1500,
+    grid: bool = True,
+    random_state: np.random.Generator | int | None = None,
+) -> CalibrationResult:
+    """Posterior of ``a1`` given a surface record (or its summary statistics).
+
+    Parameters
+    ----------
+    db : sweep reader
+        A 1-D sweep database with ``top_torque`` and ``top_speed`` channels (full store).
+        Not read when ``surrogate`` is given (except for a parameter check).
+    observed : SurfaceRecord or SummaryStatistics
+    noise : NoiseModel, optional
+        Measurement noise (default :class:`NoiseModel`'s).
+    prior : Prior or chaospy.Distribution, optional
+        Default: uniform over the database's range.
+    statistics : sequence of str, optional
+        Statistics used (default :data:`DEFAULT_STATISTICS` that the record has).
+    window : (t0, t1), optional
+        Analysis window of a record (s); default the whole record.
+    surrogate : summary surrogate, optional
+        Default: :func:`fit_database_surrogate` of ``db`` over the last part of its runs as
+        long as the record (:func:`database_window`).
+    params : DrillStringParams or dict, optional
+        Parameters the record was taken with, checked against the database's.
+    allow_outside : bool
+        Flag a record outside the database in ``warnings`` instead of refusing it.
+    n_walkers, n_steps : int
+        emcee's settings.
+    grid : bool
+        Also compute the exact posterior on a grid (1-D).
+
+    Raises
+    ------
+    RecordOutsideDatabase
+        The record's statistics lie far outside anything the database produces, no ``a1``
+        fits them (goodness-of-fit p-value below ``FIT_P_MIN``), or its stated parameters
+        differ from the database's; unless ``allow_outside``.
+    RecordError
+        A record that cannot be used (too short window, missing statistics, ...).
+    """
+    noise = NoiseModel() if noise is None else noise
+    if isinstance(observed, SurfaceRecord):
+        observed = record_statistics(observed, window=window, white_sd=noise.white_sd)
+    warnings: list[str] = []
+    stated = params if params is not None else observed.params
+    if stated is not None and getattr(db, "params", None) is not None:
+        try:
+            check_params(db.params, stated)
+        except RecordOutsideDatabase as exc:
+            if not allow_outside:
+                raise
+            warnings.append(str(exc))
+    if surrogate is None:
+        names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
+        surrogate = fit_database_surrogate(
+            db, names_all, window=database_window(db, observed.duration)
+        )
+    if statistics is None:
+        statistics = [
+            n for n in DEFAULT_STATISTICS if n in observed.values and n in surrogate.names
+        ]
+    names = tuple(statistics)
+    like = GaussianSummaryLikelihood(surrogate, observed, noise, names=names)
+    sd = np.sqrt(like.fixed_var + like.white**2)
+    problems = _outside_ranges(surrogate, names, like.y, sd)
+    if problems:
+        message = (
+            "the record lies outside what the database covers: "
+            + "; ".join(problems)
+            + ". It was probably taken with another drill string or operating point; "
+            "calibrate on a database swept for that case"
+        )
+        if not allow_outside:
+            raise RecordOutsideDatabase(message)
+        warnings.append(message)
+    if prior is None:
+        prior = Prior(surrogate.bounds)
+    elif not isinstance(prior, Prior):
+        prior = Prior(surrogate.bounds, prior)
+
+    def log_post(theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        lp = prior.logpdf(theta)
+        ok = np.isfinite(lp)
+        out = np.full(lp.shape, -np.inf)
+        if ok.any():
+            out[ok] = lp[ok] + like(theta[ok])
+        return out
+
+    rng = np.random.default_rng(random_state)
+    gp = None
+    if grid and len(surrogate.bounds) == 1:
+        gp = grid_posterior(log_post, *surrogate.bounds[0])
+    mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
+    if gp is not None:
+        best = np.array([gp.x[np.argmax(gp.density)]])
+    else:
+        lp = log_post(mcmc.samples)
+        best = mcmc.samples[int(np.argmax(lp))]
+    chi2 = float(like.chi2(best[None, :])[0])
+    dof = max(len(names) - len(best), 1)
+    p_value = float(sps.chi2.sf(chi2, dof))
+    if p_value < FIT_P_MIN:
+        message = (
+            f"no {', '.join(surrogate.param_names)} in the database's range reproduces the "
+            f"record: at the best fit the statistics are off by chi^2 = {chi2:.3g} over "
+            f"{dof} degree(s) of freedom (p = {p_value:.2g} < {FIT_P_MIN:g}); check the units "
+            "and the noise model, or the record comes from a case the database does not cover"
+        )
+        if not allow_outside:
+            raise RecordOutsideDatabase(message)
+        warnings.append(message)
+    return CalibrationResult(names, observed, like, prior, mcmc, gp, best, p_value, warnings)
+
+
+def statistics_from_mapping(values: Mapping[str, float], **kwargs: Any) -> SummaryStatistics:
+    """Summary statistics from a mapping name -> value (SI), e.g. for tests."""
+    return SummaryStatistics(dict(values), **kwargs)

@@ -1,0 +1,108 @@
+"""Figures of a calibration: prior vs posterior, predicted vs recorded statistics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["plot_coverage", "plot_prior_posterior", "plot_statistics"]
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_prior_posterior(result: Any, path: Path) -> Path:
+    """Prior density, posterior histogram (MCMC) and grid posterior of the first parameter."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    lo, hi = result.prior.bounds[0]
+    x = np.linspace(lo, hi, 600)
+    prior = np.exp(result.prior.logpdf(x[:, None]))
+    mass = np.trapezoid(prior, x)
+    ax.plot(x, prior / mass if mass > 0 else prior, "k--", lw=1, label="prior (on the sweep)")
+    s = result.samples[:, 0]
+    span = np.ptp(s) or (hi - lo) / 100
+    bins = np.linspace(s.min() - 0.1 * span, s.max() + 0.1 * span, 60)
+    ax.hist(s, bins=bins, density=True, alpha=0.5, label="posterior (emcee)")
+    if result.grid is not None:
+        ax.plot(result.grid.x, result.grid.density, "C3", lw=1.2, label="posterior (grid)")
+    q05, q95 = np.quantile(s, [0.05, 0.95])
+    ax.axvspan(q05, q95, color="C0", alpha=0.1, label="90 % credible interval")
+    ax.set_xlabel(f"{result.param_names[0]} (m/s)")
+    ax.set_ylabel("density (s/m)")
+    ax.set_yscale("log")
+    top = max(float(np.max(np.histogram(s, bins, density=True)[0])), 1.0)
+    ax.set_ylim(top * 1e-4, top * 3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_statistics(result: Any, path: Path) -> Path:
+    """Each statistic: recorded value with its noise, and the posterior predictive spread."""
+    plt = _pyplot()
+    names = result.names
+    fig, axes = plt.subplots(1, len(names), figsize=(2.6 * len(names), 3.0), squeeze=False)
+    pm, psd = result.likelihood.predicted(result.thinned(400))
+    like = result.likelihood
+    for i, (ax, n) in enumerate(zip(axes[0], names, strict=True)):
+        total = np.sqrt(like.fixed_var[i])
+        ax.errorbar([0], [like.y[i]], yerr=[total], fmt="ko", capsize=4, label="record ± noise")
+        spread = np.sqrt(pm[:, i].var() + np.mean(psd[:, i] ** 2))
+        ax.errorbar(
+            [1], [pm[:, i].mean()], yerr=[spread], fmt="C0s", capsize=4, label="predictive ± sd"
+        )
+        ax.set_xticks([0, 1], ["record", "posterior\npredictive"])
+        ax.set_xlim(-0.6, 1.6)
+        from uqdrill.calibrate._stats import STATISTICS
+
+        ax.set_title(f"{n} ({STATISTICS[n][0]})", fontsize=8)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_coverage(rows: list[dict[str, Any]], path: Path, title: str = "") -> Path:
+    """True against inferred ``a1`` with 90 % credible intervals, one point per twin."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.0, 4.4))
+    true = np.array([r["true"] for r in rows])
+    mean = np.array([r["mean"] for r in rows])
+    lo = np.array([r["ci90"][0] for r in rows])
+    hi = np.array([r["ci90"][1] for r in rows])
+    inside = np.array([r["covered"] for r in rows])
+    for ok, colour, label in ((True, "C0", "truth inside"), (False, "C3", "truth outside")):
+        sel = inside == ok
+        if sel.any():
+            ax.errorbar(
+                true[sel] * 1e3,
+                mean[sel] * 1e3,
+                yerr=[(mean[sel] - lo[sel]) * 1e3, (hi[sel] - mean[sel]) * 1e3],
+                fmt="o",
+                ms=3,
+                color=colour,
+                capsize=2,
+                label=f"{label} ({int(sel.sum())})",
+            )
+    edge = [min(true.min(), lo.min()) * 1e3, max(true.max(), hi.max()) * 1e3]
+    ax.plot(edge, edge, "k:", lw=1)
+    ax.set_xlabel("true a1 (mm/s)")
+    ax.set_ylabel("posterior mean and 90 % interval (mm/s)")
+    ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

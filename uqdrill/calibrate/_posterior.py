@@ -1,0 +1,309 @@
+"""Priors, the posterior by MCMC (emcee's ensemble sampler) and, in 1-D, on a fine grid."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import chaospy
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "GridPosterior",
+    "McmcPosterior",
+    "Prior",
+    "grid_posterior",
+    "parse_prior",
+    "sample_posterior",
+    "split_rhat",
+]
+
+
+class Prior:
+    """A prior on the parameters, restricted to the box the surrogate covers.
+
+    Parameters
+    ----------
+    bounds : array (d, 2)
+        The box (the sweep's range); the posterior lives in it.
+    dist : chaospy.Distribution, optional
+        The law before restriction; default: uniform over ``bounds``.
+    """
+
+    def __init__(self, bounds: ArrayLike, dist: chaospy.Distribution | None = None) -> None:
+        self.bounds = np.asarray(bounds, dtype=float).reshape(-1, 2)
+        if np.any(self.bounds[:, 1] <= self.bounds[:, 0]):
+            raise ValueError(f"empty prior box {self.bounds.tolist()}")
+        if dist is None:
+            dist = chaospy.J(*(chaospy.Uniform(lo, hi) for lo, hi in self.bounds))
+            if len(self.bounds) == 1:
+                dist = chaospy.Uniform(*self.bounds[0])
+        if len(dist) != len(self.bounds):
+            raise ValueError(
+                f"the prior has {len(dist)} dimensions, the surrogate {len(self.bounds)}"
+            )
+        self.dist = dist
+        inside = self._mass_inside()
+        if inside <= 0.0:
+            raise ValueError(
+                f"the prior puts no probability on the range the database covers "
+                f"{self.bounds.tolist()}; choose a prior that overlaps it"
+            )
+        #: Prior probability outside the database's range (cut off: no fit is possible there).
+        self.mass_outside = 1.0 - inside
+
+    def _mass_inside(self) -> float:
+        if len(self.bounds) == 1:
+            lo, hi = np.ravel(self.dist.cdf(self.bounds[0]))
+            return float(hi - lo)
+        draws = np.asarray(self.dist.sample(20000, seed=0)).reshape(len(self.bounds), -1).T
+        return float(np.mean(self.contains(draws)))
+
+    def contains(self, theta: ArrayLike) -> NDArray[np.bool_]:
+        t = np.atleast_2d(np.asarray(theta, dtype=float))
+        return np.all((t >= self.bounds[:, 0]) & (t <= self.bounds[:, 1]), axis=1)
+
+    def logpdf(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Log density (unnormalised inside the box) at ``theta (m, d)``: ``(m,)``."""
+        t = np.atleast_2d(np.asarray(theta, dtype=float))
+        inside = self.contains(t)
+        out = np.full(t.shape[0], -np.inf)
+        if inside.any():
+            pdf = np.asarray(self.dist.pdf(t[inside].T), dtype=float).reshape(-1)
+            with np.errstate(divide="ignore"):
+                out[inside] = np.log(pdf)
+        return out
+
+    def sample(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+        """``n`` draws inside the box, shape ``(n, d)`` (by rejection)."""
+        out = np.empty((0, len(self.bounds)))
+        while out.shape[0] < n:
+            seed = int(rng.integers(2**31))
+            draws = np.asarray(self.dist.sample(4 * n, seed=seed), dtype=float)
+            draws = draws.reshape(len(self.bounds), -1).T
+            out = np.vstack([out, draws[self.contains(draws)]])
+        return out[:n]
+
+    def describe(self) -> str:
+        return str(self.dist)
+
+
+def parse_prior(text: str | None, bounds: ArrayLike) -> Prior:
+    """A :class:`Prior` from ``[a1=]KIND[:A,B]``.
+
+    ``uniform`` (default: over the database's range), ``uniform:LO,HI`` (m/s), or a law
+    matched to a mean and a variance: ``lognormal:MEAN,VAR``, ``gamma:MEAN,VAR``,
+    ``truncnormal:MEAN,VAR`` (m/s and m^2/s^2, as ``uqdrill propagate``).
+    """
+    from uqdrill.uq import distribution_from_moments
+
+    if text is None or text.strip() in ("", "uniform"):
+        return Prior(bounds)
+    body = text.strip()
+    if "=" in body:
+        name, body = (s.strip() for s in body.split("=", 1))
+        if name != "a1":
+            raise ValueError(f"--prior {text!r}: this database has one parameter, a1")
+    kind, _, args = body.partition(":")
+    try:
+        numbers = [float(v) for v in args.split(",")] if args else []
+    except ValueError:
+        raise ValueError(f"--prior {text!r}: the numbers after ':' must be A,B") from None
+    if kind == "uniform" and len(numbers) == 2:
+        lo, hi = numbers
+        if not hi > lo:
+            raise ValueError(f"--prior {text!r}: uniform:LO,HI needs HI > LO")
+        return Prior(bounds, chaospy.Uniform(lo, hi))
+    if len(numbers) != 2:
+        raise ValueError(
+            f"--prior {text!r}: write uniform, uniform:LO,HI or KIND:MEAN,VARIANCE with KIND "
+            "lognormal, gamma, truncnormal or uniform"
+        )
+    mean, variance = numbers
+    if not (mean > 0.0 and variance > 0.0):
+        raise ValueError(f"--prior {text!r}: the mean and the variance must be > 0")
+    return Prior(bounds, distribution_from_moments(kind, mean, variance))
+
+
+def split_rhat(chains: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Split-R-hat (Gelman-Rubin, each chain halved) of ``chains (n_steps, n_chains, d)``."""
+    n = chains.shape[0] // 2
+    halves = np.concatenate([chains[:n], chains[n : 2 * n]], axis=1)
+    means = halves.mean(axis=0)
+    within = halves.var(axis=0, ddof=1).mean(axis=0)
+    between = n * means.var(axis=0, ddof=1)
+    var_hat = (n - 1) / n * within + between / n
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(np.where(within > 0.0, var_hat / within, 1.0))
+
+
+def summarize(samples: NDArray[np.float64], names: tuple[str, ...]) -> dict[str, Any]:
+    """Mean, sd, median and the 90 % equal-tailed credible interval of each parameter."""
+    out: dict[str, Any] = {}
+    for j, name in enumerate(names):
+        x = samples[:, j]
+        q05, q50, q95 = np.quantile(x, [0.05, 0.5, 0.95])
+        out[name] = {
+            "mean": float(x.mean()),
+            "sd": float(x.std(ddof=1)),
+            "median": float(q50),
+            "ci90": [float(q05), float(q95)],
+        }
+    if samples.shape[1] > 1:
+        out["correlation"] = np.corrcoef(samples.T).tolist()
+    return out
+
+
+@dataclass(frozen=True)
+class McmcPosterior:
+    """Posterior samples from emcee and their diagnostics.
+
+    Attributes
+    ----------
+    samples : ndarray (n, d)
+        Flattened chain after burn-in (not thinned).
+    chains : ndarray (n_steps, n_walkers, d)
+    acceptance : float
+        Mean acceptance fraction of the walkers.
+    tau : ndarray (d,)
+        Integrated autocorrelation time (steps), emcee's estimate.
+    ess : ndarray (d,)
+        Effective sample size ``n_walkers * n_steps / tau``.
+    rhat : ndarray (d,)
+        Split-R-hat over the walkers.
+    tau_reliable : bool
+        Whether the chain is longer than 50 autocorrelation times (emcee's criterion).
+    """
+
+    samples: NDArray[np.float64]
+    chains: NDArray[np.float64]
+    acceptance: float
+    tau: NDArray[np.float64]
+    ess: NDArray[np.float64]
+    rhat: NDArray[np.float64]
+    tau_reliable: bool
+
+    def diagnostics(self) -> dict[str, Any]:
+        return {
+            "sampler": "emcee EnsembleSampler (stretch move)",
+            "n_walkers": int(self.chains.shape[1]),
+            "n_steps_kept": int(self.chains.shape[0]),
+            "acceptance_fraction": self.acceptance,
+            "autocorr_time": self.tau.tolist(),
+            "autocorr_time_reliable": self.tau_reliable,
+            "ess": self.ess.tolist(),
+            "rhat": self.rhat.tolist(),
+        }
+
+
+def sample_posterior(
+    log_posterior: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    prior: Prior,
+    *,
+    n_walkers: int = 32,
+    n_steps: int = 1500,
+    burn: int | None = None,
+    rng: np.random.Generator | int | None = None,
+    n_init: int = 4000,
+) -> McmcPosterior:
+    """Sample ``log_posterior`` (vectorised: ``(m, d) -> (m,)``) with emcee.
+
+    The walkers start at prior draws resampled by their posterior weight (so that they start
+    where the posterior has mass, in any dimension), with a small jitter; the first ``burn``
+    steps (default a third) are dropped.
+    """
+    import emcee
+
+    rng = np.random.default_rng(rng)
+    d = len(prior.bounds)
+    n_walkers = max(n_walkers, 2 * d + 2)
+    draws = prior.sample(n_init, rng)
+    lp = log_posterior(draws)
+    if not np.isfinite(lp).any():
+        raise ValueError("the posterior is zero at every prior draw: the record cannot be fitted")
+    w = np.exp(lp - lp[np.isfinite(lp)].max())
+    w = np.where(np.isfinite(w), w, 0.0)
+    pick = rng.choice(draws.shape[0], size=n_walkers, p=w / w.sum())
+    width = prior.bounds[:, 1] - prior.bounds[:, 0]
+    start = draws[pick] + rng.normal(scale=1e-4 * width, size=(n_walkers, d))
+    start = np.clip(start, prior.bounds[:, 0], prior.bounds[:, 1])
+    sampler = emcee.EnsembleSampler(
+        n_walkers, d, lambda x: log_posterior(np.atleast_2d(x)), vectorize=True
+    )
+    sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
+    sampler.run_mcmc(start, n_steps, progress=False)
+    burn = n_steps // 3 if burn is None else burn
+    chains = sampler.get_chain(discard=burn)
+    n_kept = chains.shape[0]
+    tau = np.array(
+        [
+            emcee.autocorr.integrated_time(chains[:, :, j], quiet=True)[0]
+            if np.ptp(chains[:, :, j]) > 0
+            else np.inf
+            for j in range(d)
+        ]
+    )
+    return McmcPosterior(
+        samples=chains.reshape(-1, d),
+        chains=chains,
+        acceptance=float(np.mean(sampler.acceptance_fraction)),
+        tau=tau,
+        ess=n_walkers * n_kept / tau,
+        rhat=split_rhat(chains),
+        tau_reliable=bool(np.all(n_kept > 50 * tau)),
+    )
+
+
+@dataclass(frozen=True)
+class GridPosterior:
+    """A 1-D posterior on a fine grid (exact up to the grid step, for checking MCMC)."""
+
+    x: NDArray[np.float64]
+    density: NDArray[np.float64]
+    cdf: NDArray[np.float64]
+
+    def quantile(self, p: ArrayLike) -> NDArray[np.float64]:
+        return np.interp(p, self.cdf, self.x)
+
+    def summary(self) -> dict[str, Any]:
+        w = np.gradient(self.cdf)
+        mean = float(np.sum(w * self.x))
+        sd = float(math.sqrt(max(np.sum(w * (self.x - mean) ** 2), 0.0)))
+        q05, q50, q95 = self.quantile([0.05, 0.5, 0.95])
+        return {
+            "mean": mean,
+            "sd": sd,
+            "median": float(q50),
+            "ci90": [float(q05), float(q95)],
+            "n_grid": int(self.x.size),
+        }
+
+
+def grid_posterior(
+    log_posterior: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    lo: float,
+    hi: float,
+    *,
+    n: int = 4001,
+) -> GridPosterior:
+    """The 1-D posterior on ``n`` points of ``[lo, hi]``, refined once where its mass is."""
+
+    def on(x: NDArray[np.float64]) -> GridPosterior:
+        lp = log_posterior(x[:, None])
+        if not np.isfinite(lp).any():
+            raise ValueError("the posterior is zero everywhere on the grid")
+        dens = np.exp(lp - lp.max())
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(x))])
+        total = cdf[-1]
+        return GridPosterior(x, dens / total, cdf / total)
+
+    coarse = on(np.linspace(lo, hi, n))
+    a, b = coarse.quantile([1e-6, 1.0 - 1e-6])
+    step = coarse.x[1] - coarse.x[0]
+    a, b = max(lo, a - 2 * step), min(hi, b + 2 * step)
+    if b - a < 0.5 * (hi - lo):
+        return on(np.linspace(a, b, n))
+    return coarse

@@ -1,0 +1,289 @@
+"""Surface records: read a rig's top-drive speed and torque, check them, resample them.
+
+A record is a time series of the top-drive speed and torque, as a CSV file whose header names
+the columns ``time``, ``top_speed``, ``top_torque`` with their units in brackets
+(``time [s], top_speed [rpm], top_torque [kN m]``), optionally a ``stick_slip`` column (0/1,
+from a downhole memory tool). Units may instead be given by the caller. Values are converted to
+SI (s, rad/s, N m) with pint; unequal sampling and short gaps are handled by linear
+interpolation onto a regular grid; long gaps, NaN, too few points, missing columns and units of
+the wrong dimension are refused with :class:`RecordError`, whose message says what to change.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+import os
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["RECORD_COLUMNS", "RecordError", "SurfaceRecord", "read_record_csv"]
+
+#: Column name -> SI unit of a surface record (pint notation).
+RECORD_COLUMNS: Mapping[str, str] = {"time": "s", "top_speed": "rad/s", "top_torque": "N*m"}
+#: Fewest samples a record may have after resampling.
+MIN_SAMPLES = 32
+_HEADER = re.compile(r"^\s*([A-Za-z_][\w]*)\s*(?:\[(.*)\])?\s*$")
+
+
+class RecordError(ValueError):
+    """A surface record that cannot be used as given (the message says what to change)."""
+
+
+@functools.cache
+def _registry() -> Any:
+    import pint
+
+    return pint.UnitRegistry()
+
+
+def to_si(values: NDArray[np.float64], unit: str, column: str) -> NDArray[np.float64]:
+    """``values`` in ``unit`` converted to the SI unit of ``column`` (a record column)."""
+    target = RECORD_COLUMNS[column]
+    ureg = _registry()
+    try:
+        q = ureg.Quantity(1.0, unit)
+    except Exception as exc:  # pint raises several types (undefined unit, syntax)
+        raise RecordError(
+            f"column {column!r}: unknown unit {unit!r} ({exc}); give a unit pint reads, "
+            f"e.g. {_EXAMPLES[column]}"
+        ) from None
+    try:
+        factor = float(q.to(target).magnitude)
+    except Exception:
+        raise RecordError(
+            f"column {column!r}: unit {unit!r} is not a unit of {_WHAT[column]} "
+            f"(expected something convertible to {target}, e.g. {_EXAMPLES[column]})"
+        ) from None
+    return np.asarray(values, dtype=float) * factor
+
+
+_EXAMPLES = {"time": "'s' or 'min'", "top_speed": "'rpm' or 'rad/s'", "top_torque": "'kN m'"}
+_WHAT = {"time": "time", "top_speed": "rotational speed", "top_torque": "torque"}
+
+
+@dataclass(frozen=True)
+class SurfaceRecord:
+    """A surface record on a regular time grid, in SI units.
+
+    Attributes
+    ----------
+    t : ndarray (n,)
+        Times (s), equally spaced, ascending.
+    top_speed : ndarray (n,)
+        Top-drive speed (rad/s).
+    top_torque : ndarray (n,)
+        Top-drive torque (N m).
+    stick_slip : bool or None
+        Whether a downhole tool saw stick-slip (a stick phase) in the record; ``None`` if
+        unknown.
+    source : str
+        Where the record came from (file name or a description).
+    """
+
+    t: NDArray[np.float64]
+    top_speed: NDArray[np.float64]
+    top_torque: NDArray[np.float64]
+    stick_slip: bool | None = None
+    source: str = ""
+
+    @property
+    def dt(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    @classmethod
+    def from_arrays(
+        cls,
+        t: ArrayLike,
+        top_speed: ArrayLike,
+        top_torque: ArrayLike,
+        *,
+        dt: float | None = None,
+        max_gap: float | None = None,
+        stick_slip: bool | None = None,
+        source: str = "",
+    ) -> SurfaceRecord:
+        """A record from samples in SI units, checked and resampled onto a regular grid.
+
+        Parameters
+        ----------
+        t, top_speed, top_torque : array_like (n,)
+            Times (s, any order, unequal spacing allowed), speed (rad/s), torque (N m).
+        dt : float, optional
+            Step of the regular grid (s); default: the median step of ``t``.
+        max_gap : float, optional
+            Longest gap between samples that is bridged by interpolation (s); default
+            ``10 * dt``. A longer gap is refused: cut the record into pieces instead.
+        """
+        arrays = {}
+        for name, values in (("time", t), ("top_speed", top_speed), ("top_torque", top_torque)):
+            a = np.asarray(values, dtype=float).ravel()
+            bad = ~np.isfinite(a)
+            if bad.any():
+                first = int(np.flatnonzero(bad)[0])
+                raise RecordError(
+                    f"column {name!r} has {int(bad.sum())} missing or non-finite values "
+                    f"(NaN or inf; the first at row {first + 1}); remove those rows or fill them"
+                )
+            arrays[name] = a
+        n = arrays["time"].size
+        if arrays["top_speed"].size != n or arrays["top_torque"].size != n:
+            raise RecordError("time, top_speed and top_torque must have the same length")
+        if n < MIN_SAMPLES:
+            raise RecordError(
+                f"the record has {n} samples; at least {MIN_SAMPLES} are needed to estimate "
+                "its oscillation (give a longer record)"
+            )
+        order = np.argsort(arrays["time"], kind="stable")
+        tt = arrays["time"][order]
+        if np.any(np.diff(tt) == 0.0):
+            raise RecordError("the record has repeated time stamps; keep one row per time")
+        steps = np.diff(tt)
+        step = float(np.median(steps)) if dt is None else float(dt)
+        if not (math.isfinite(step) and step > 0.0):
+            raise RecordError(f"invalid resampling step dt={dt!r}; give a positive step in s")
+        gap_limit = 10.0 * step if max_gap is None else float(max_gap)
+        if steps.max() > gap_limit:
+            k = int(np.argmax(steps))
+            raise RecordError(
+                f"the record has a gap of {steps[k]:g} s after t = {tt[k]:g} s, longer than "
+                f"max_gap = {gap_limit:g} s; cut the record at the gap or raise max_gap"
+            )
+        grid = tt[0] + step * np.arange(int(math.floor((tt[-1] - tt[0]) / step + 1e-9)) + 1)
+        if grid.size < MIN_SAMPLES:
+            raise RecordError(
+                f"the record spans {tt[-1] - tt[0]:g} s, {grid.size} steps of {step:g} s; at "
+                f"least {MIN_SAMPLES} are needed (give a longer record or a smaller dt)"
+            )
+        speed = np.interp(grid, tt, arrays["top_speed"][order])
+        torque = np.interp(grid, tt, arrays["top_torque"][order])
+        return cls(grid, speed, torque, stick_slip=stick_slip, source=source)
+
+    def window(self, t0: float | None = None, t1: float | None = None) -> SurfaceRecord:
+        """The part of the record with ``t0 <= t <= t1`` (s)."""
+        lo = self.t[0] if t0 is None else t0
+        hi = self.t[-1] if t1 is None else t1
+        keep = (self.t >= lo - 1e-9) & (self.t <= hi + 1e-9)
+        if keep.sum() < MIN_SAMPLES:
+            raise RecordError(
+                f"the window [{lo:g}, {hi:g}] s holds {int(keep.sum())} samples of the record "
+                f"(which spans [{self.t[0]:g}, {self.t[-1]:g}] s); at least {MIN_SAMPLES} "
+                "are needed"
+            )
+        return SurfaceRecord(
+            self.t[keep], self.top_speed[keep], self.top_torque[keep], self.stick_slip, self.source
+        )
+
+
+def _parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
+    out: dict[str, tuple[int, str | None]] = {}
+    for i, cell in enumerate(header):
+        m = _HEADER.match(cell)
+        if m is None:
+            raise RecordError(
+                f"cannot read the header cell {cell!r}; write it as 'name [unit]', e.g. "
+                "'top_torque [kN m]'"
+            )
+        out[m.group(1).lower()] = (i, (m.group(2) or "").strip() or None)
+    return out
+
+
+def read_record_csv(
+    path: str | os.PathLike[str],
+    *,
+    units: Mapping[str, str] | None = None,
+    dt: float | None = None,
+    max_gap: float | None = None,
+) -> SurfaceRecord:
+    """Read a surface record from a CSV file (see the module docstring for the layout).
+
+    Parameters
+    ----------
+    path : path
+    units : mapping, optional
+        Unit of a column (``{"top_torque": "kN m"}``), for a header without units or to
+        override them. A column with no unit in either place is refused.
+    dt, max_gap : float, optional
+        Resampling step and longest bridged gap (s), see :meth:`SurfaceRecord.from_arrays`.
+
+    Raises
+    ------
+    RecordError
+        Missing columns or units, units of the wrong dimension, text or NaN in the data,
+        too few samples, long gaps.
+    """
+    units = dict(units or {})
+    for name in units:
+        if name not in RECORD_COLUMNS:
+            raise RecordError(
+                f"unit given for unknown column {name!r}; the columns are {list(RECORD_COLUMNS)}"
+            )
+    with open(path, newline="") as fh:
+        rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    if not rows:
+        raise RecordError(f"{path} is empty; a record needs a header and data rows")
+    columns = _parse_header(rows[0])
+    missing = [c for c in RECORD_COLUMNS if c not in columns]
+    if missing:
+        raise RecordError(
+            f"{path}: missing column(s) {missing}; the header has {list(columns)} and must "
+            "name 'time', 'top_speed' and 'top_torque' (with units, e.g. 'top_speed [rpm]')"
+        )
+    data: dict[str, NDArray[np.float64]] = {}
+    body = rows[1:]
+    for name in (*RECORD_COLUMNS, "stick_slip"):
+        if name not in columns:
+            continue
+        col, header_unit = columns[name]
+        values = np.full(len(body), np.nan)
+        for r, row in enumerate(body):
+            cell = row[col].strip() if col < len(row) else ""
+            if cell == "":
+                continue  # a NaN, refused below with its row
+            try:
+                values[r] = float(cell)
+            except ValueError:
+                raise RecordError(
+                    f"{path}: row {r + 2}, column {name!r}: {cell!r} is not a number"
+                ) from None
+        if name == "stick_slip":
+            data[name] = values
+            continue
+        unit = units.get(name, header_unit)
+        if unit is None:
+            raise RecordError(
+                f"{path}: column {name!r} has no unit; write it in the header "
+                f"('{name} [{RECORD_COLUMNS[name]}]') or give it on the command line"
+            )
+        if np.isnan(values).any():
+            first = int(np.flatnonzero(np.isnan(values))[0])
+            raise RecordError(
+                f"{path}: column {name!r} has {int(np.isnan(values).sum())} empty or NaN "
+                f"values (the first at row {first + 2}); remove those rows or fill them"
+            )
+        data[name] = to_si(values, unit, name)
+    flag: bool | None = None
+    if "stick_slip" in data:
+        seen = data["stick_slip"][np.isfinite(data["stick_slip"])]
+        if seen.size and not np.all(np.isin(seen, (0.0, 1.0))):
+            raise RecordError(f"{path}: column 'stick_slip' must hold 0 or 1")
+        flag = bool(seen.size and seen.max() == 1.0) if seen.size else None
+    return SurfaceRecord.from_arrays(
+        data["time"],
+        data["top_speed"],
+        data["top_torque"],
+        dt=dt,
+        max_gap=max_gap,
+        stick_slip=flag,
+        source=str(path),
+    )

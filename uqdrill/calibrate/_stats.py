@@ -1,0 +1,285 @@
+"""Summary statistics of a surface record, and of every sample of a sweep database.
+
+The statistics (:data:`STATISTICS`) describe a top-drive record over its analysis window: the
+mean and the standard deviation (oscillation amplitude) of the torque and of the speed, and the
+dominant oscillation period of the speed (mean time between upward mean crossings, with a
+hysteresis band so that sensor noise does not count as a crossing). Each comes with the
+standard error its finite record length leaves (``record_sd``): batch means over
+``n_batches`` equal blocks for the moments, the spread of the cycle lengths for the period, so
+that a shorter record constrains the friction law less.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.calibrate._record import RecordError, SurfaceRecord, _registry
+
+__all__ = [
+    "DEFAULT_STATISTICS",
+    "STATISTICS",
+    "SummaryStatistics",
+    "database_statistics",
+    "database_window",
+    "read_statistics_json",
+    "record_statistics",
+]
+
+#: Statistic name -> (SI unit, description).
+STATISTICS: Mapping[str, tuple[str, str]] = {
+    "torque_mean": ("N*m", "mean top-drive torque"),
+    "torque_std": ("N*m", "standard deviation of the top-drive torque"),
+    "speed_mean": ("rad/s", "mean top-drive speed"),
+    "speed_std": ("rad/s", "standard deviation of the top-drive speed"),
+    "period": ("s", "dominant oscillation period of the top-drive speed"),
+}
+#: The statistics a calibration uses unless told otherwise (the period is left out by
+#: default: where the oscillation is tiny it is set by slow drifts and jumps between samples).
+DEFAULT_STATISTICS = ("torque_mean", "torque_std", "speed_mean", "speed_std")
+#: Blocks of the batch-means estimate of a statistic's record-length error.
+N_BATCHES = 8
+#: Hysteresis of the crossing count, as a fraction of the detrended signal's std.
+HYSTERESIS = 0.5
+
+
+@dataclass(frozen=True)
+class SummaryStatistics:
+    """Summary statistics of one record, in SI units.
+
+    Attributes
+    ----------
+    values : dict
+        Statistic name -> value (units in :data:`STATISTICS`).
+    record_sd : dict
+        Statistic name -> standard error left by the finite record length (0 if unknown).
+    duration : float
+        Length of the analysed window (s); ``nan`` when given as statistics only.
+    stick_slip : bool or None
+        Stick-slip seen by a downhole tool, ``None`` if unknown.
+    white_sd : dict
+        Channel (``"top_torque"``, ``"top_speed"``) -> std of the sensor's white noise per
+        sample that the record's standard deviations include (SI); empty if none.
+    params : dict or None
+        Parameters the record states (a TOML-like nested dict), checked against the database's.
+    """
+
+    values: dict[str, float]
+    record_sd: dict[str, float] = field(default_factory=dict)
+    duration: float = math.nan
+    stick_slip: bool | None = None
+    white_sd: dict[str, float] = field(default_factory=dict)
+    params: dict[str, Any] | None = None
+
+    def vector(self, names: Sequence[str]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(values (k,), record_sd (k,))`` of the statistics ``names``."""
+        missing = [n for n in names if n not in self.values]
+        if missing:
+            raise RecordError(
+                f"the record has no statistic {missing}; it has {sorted(self.values)}; "
+                "choose the statistics to use among those"
+            )
+        return (
+            np.array([self.values[n] for n in names], dtype=float),
+            np.array([self.record_sd.get(n, 0.0) for n in names], dtype=float),
+        )
+
+
+def _crossing_period(x: NDArray[np.float64], dt: float) -> tuple[float, float]:
+    """Mean and standard error of the time between upward crossings (s); nan if < 2."""
+    n = x.size
+    tt = np.arange(n) * dt
+    y = x - np.polyval(np.polyfit(tt, x, 1), tt)
+    band = HYSTERESIS * float(np.std(y))
+    if band == 0.0:
+        return math.nan, math.nan
+    ups = []
+    low = False
+    for i in range(1, n):
+        if y[i] < -band:
+            low = True
+        elif low and y[i - 1] < 0.0 <= y[i]:
+            frac = -y[i - 1] / (y[i] - y[i - 1])
+            ups.append((i - 1 + frac) * dt)
+            low = False
+    if len(ups) < 3:
+        return math.nan, math.nan
+    cycles = np.diff(ups)
+    return float(cycles.mean()), float(cycles.std(ddof=1) / math.sqrt(cycles.size))
+
+
+def _moments(
+    torque: NDArray[np.float64], speed: NDArray[np.float64], n_batches: int
+) -> dict[str, tuple[float, float]]:
+    out: dict[str, tuple[float, float]] = {}
+    for prefix, x in (("torque", torque), ("speed", speed)):
+        mean = float(x.mean())
+        blocks = np.array_split(x, n_batches)
+        means = np.array([b.mean() for b in blocks])
+        sq = np.array([np.mean((b - mean) ** 2) for b in blocks])
+        std = float(np.sqrt(np.mean((x - mean) ** 2)))
+        sd_mean = float(means.std(ddof=1) / math.sqrt(n_batches))
+        sd_var = float(sq.std(ddof=1) / math.sqrt(n_batches))
+        sd_std = sd_var / (2.0 * std) if std > 0.0 else 0.0  # delta method
+        out[f"{prefix}_mean"] = (mean, sd_mean)
+        out[f"{prefix}_std"] = (std, sd_std)
+    return out
+
+
+def record_statistics(
+    record: SurfaceRecord,
+    *,
+    window: tuple[float | None, float | None] | None = None,
+    white_sd: Mapping[str, float] | None = None,
+    n_batches: int = N_BATCHES,
+) -> SummaryStatistics:
+    """The summary statistics of ``record`` over ``window`` (s; default the whole record).
+
+    ``white_sd`` states the std of the sensors' white noise per sample (``{"top_torque":
+    100.0}`` in N m), which the record's standard deviations include; the likelihood adds it
+    to the predicted ones.
+    """
+    rec = record.window(*window) if window is not None else record
+    stats = _moments(rec.top_torque, rec.top_speed, n_batches)
+    period, period_sd = _crossing_period(rec.top_speed, rec.dt)
+    values = {k: v for k, (v, _) in stats.items()}
+    sds = {k: s for k, (_, s) in stats.items()}
+    if math.isfinite(period):
+        values["period"] = period
+        sds["period"] = period_sd
+    return SummaryStatistics(
+        values,
+        sds,
+        duration=rec.duration,
+        stick_slip=rec.stick_slip,
+        white_sd=dict(white_sd or {}),
+    )
+
+
+def database_window(db: Any, duration: float | None = None) -> tuple[float, float]:
+    """The part of a database's runs that a record of ``duration`` seconds is compared with.
+
+    The last ``duration`` seconds of the analysis window ``[analysis_start, t_end]`` (the
+    whole window when ``duration`` is ``None`` or longer): a rig's record is taken while
+    drilling steadily, and the end of a run is the nearest the simulation comes to that
+    (in the regime without stick-slip the oscillations keep decaying over the window, so
+    their amplitude depends on which part is compared).
+    """
+    t = np.asarray(db.t, dtype=float)
+    t0 = float(db.params.analysis.analysis_start) if hasattr(db, "params") else float(t[0])
+    t1 = float(t[-1])
+    if duration is None or not math.isfinite(duration) or duration >= t1 - t0:
+        return t0, t1
+    return t1 - float(duration), t1
+
+
+def database_statistics(
+    db: Any, names: Sequence[str] = tuple(STATISTICS), *, window: tuple[float, float] | None = None
+) -> NDArray[np.float64]:
+    """Statistics ``names`` of every sample of a sweep database, shape ``(n, len(names))``.
+
+    Computed from its ``top_torque`` and ``top_speed`` channels over ``window`` (s; default
+    the database's analysis window ``[analysis_start, t_end]``, see :func:`database_window`),
+    exactly as for a record. A
+    period that cannot be measured (fewer than three cycles) is ``nan``.
+    """
+    t = np.asarray(db.t, dtype=float)
+    if window is None:
+        window = database_window(db)
+    keep = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    torque = np.asarray(db.channel("top_torque"), dtype=float)[:, keep]
+    speed = np.asarray(db.channel("top_speed"), dtype=float)[:, keep]
+    dt = float(np.median(np.diff(t)))
+    out = np.full((torque.shape[0], len(names)), np.nan)
+    for i in range(torque.shape[0]):
+        m = _moments(torque[i], speed[i], N_BATCHES)
+        if "period" in names:
+            m["period"] = _crossing_period(speed[i], dt)
+        out[i] = [m[n][0] for n in names]
+    return out
+
+
+_UNIT_EXAMPLES = {"N*m": "5.2 kN m", "rad/s": "100 rpm", "s": "4 s"}
+
+
+def _quantity(value: Any, name: str, what: str) -> float:
+    unit = STATISTICS[name][0]
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise RecordError(f"{what} {name}: {value!r} is not a number or a quantity")
+    if isinstance(value, str):
+        ureg = _registry()
+        try:
+            q = ureg.Quantity(value)
+            out = float(q.to(unit).magnitude) if hasattr(q, "to") else float(q)
+        except Exception:
+            raise RecordError(
+                f"{what} {name}: cannot read {value!r} as a quantity in {unit} "
+                f"(e.g. '{_UNIT_EXAMPLES[unit]}')"
+            ) from None
+    else:
+        out = float(value)
+    if not math.isfinite(out):
+        raise RecordError(f"{what} {name}: {value!r} is not finite")
+    return out
+
+
+def read_statistics_json(path: str | os.PathLike[str]) -> SummaryStatistics:
+    """Summary statistics from a JSON file.
+
+    The file holds an object with a ``"statistics"`` object (name -> number in SI, a quantity
+    string such as ``"5.2 kN m"``, or ``{"value": ..., "sd": ...}`` with the record-length
+    standard error), and optionally ``"stick_slip"`` (true/false), ``"duration"`` (s),
+    ``"white_sd"`` (channel -> per-sample noise std) and ``"params"`` (the parameters the
+    record was taken with, as in a parameter TOML file, without ``bit_torque.a1``).
+    """
+    try:
+        with open(path) as fh:
+            data = json.load(fh)
+    except json.JSONDecodeError as exc:
+        raise RecordError(f"{path} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("statistics"), dict):
+        raise RecordError(
+            f"{path}: expected an object with a 'statistics' object, e.g. "
+            '{"statistics": {"torque_mean": "5.2 kN m"}}'
+        )
+    values: dict[str, float] = {}
+    sds: dict[str, float] = {}
+    for name, spec in data["statistics"].items():
+        if name not in STATISTICS:
+            raise RecordError(f"{path}: unknown statistic {name!r}; known: {list(STATISTICS)}")
+        if isinstance(spec, dict):
+            if "value" not in spec:
+                raise RecordError(f"{path}: statistic {name!r} has no 'value'")
+            values[name] = _quantity(spec["value"], name, "statistic")
+            if "sd" in spec:
+                sds[name] = abs(_quantity(spec["sd"], name, "sd of"))
+        else:
+            values[name] = _quantity(spec, name, "statistic")
+    if not values:
+        raise RecordError(f"{path}: 'statistics' is empty")
+    flag = data.get("stick_slip")
+    if flag is not None and not isinstance(flag, bool):
+        raise RecordError(f"{path}: 'stick_slip' must be true, false or null")
+    white = {}
+    for ch, v in (data.get("white_sd") or {}).items():
+        if ch not in ("top_torque", "top_speed"):
+            raise RecordError(f"{path}: white_sd of unknown channel {ch!r}")
+        white[ch] = abs(float(v))
+    params = data.get("params")
+    if params is not None and not isinstance(params, dict):
+        raise RecordError(f"{path}: 'params' must be an object like a parameter TOML file")
+    return SummaryStatistics(
+        values,
+        sds,
+        duration=float(data.get("duration", math.nan)),
+        stick_slip=flag,
+        white_sd=white,
+        params=params,
+    )

@@ -33,3 +33,14 @@ TOB_DIRECT_RTOL = 1e-12
 STICK_CROSSING_RTOL = 1e-6
 # memory the core allocates (resident set) vs uqdrill.simulation.memory_estimate
 MEMORY_ESTIMATE_RTOL = 0.25
+# N-D surrogates on the analytic stand-in (tests/uq/_nd_standin.py), 128 samples
+ND_P_ATOL = 0.02  # |P(stick-slip)| error after boundary refinement (64 Sobol + 64 adaptive)
+ND_POOLED_KS = 0.04  # KS of the pooled bit speed against the exact mixture
+ND_ERROR_BAND_FACTOR = 3.0  # |error| <= factor x the surrogate's stated standard error
+# stepped strings and stabilisers (tests/simulation/test_sections.py)
+STEPPED_STATIC_RTOL = 1e-12  # discrete static state on bottom vs the sum over sections (exact)
+STEPPED_STRETCH_RTOL = 1e-9  # relaxed free-hanging stepped string vs the sum over sections
+STEPPED_TWIST_RTOL = 1e-3  # steady twist vs TOB sum L_i / (G_i Ip_i)
+STEPPED_TORSION_FREQ_RTOL = 5e-4  # vs transfer matrix, elements of 30-60 m (measured 3e-5)
+STEPPED_AXIAL_FREQ_RTOL = 5e-4  # vs transfer matrix, elements of 30-60 m (measured 3e-5)
+STABILISER_FORCE_RTOL = 1e-2  # stabiliser force vs Euler-Bernoulli, 48 elements (measured 3e-3)

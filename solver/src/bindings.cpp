@@ -13,6 +13,10 @@
 // link unit quaternions (w, x, y, z), body -> lab, link 0 is the top drive and link e + 1
 // element e (the bit is fixed to the last element); w (n + 1, 3) link spatial angular
 // velocities [rad/s]; imperfection (n + 1, 2) lateral offsets [m]; output (n_times, n_channels).
+// The string's sections: elements (n, 6) with columns element length [m], area [m^2], second
+// moment of area [m^4], density [kg/m^3], Young's and shear modulus [Pa]; nodes (n + 1, 2) with
+// columns wall clearance [m] and contact radius [m]; stabiliser nodes (m,) int32/int64 and
+// stabilisers (m, 3) with columns clearance [m], stiffness [N/m] and blade radius [m].
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
@@ -104,11 +108,55 @@ OutArr new_array(std::initializer_list<size_t> shape, double** data) {
     return OutArr(p, shape, owner);
 }
 
+// The string layout from the binding's arrays (checked and copied). The configuration is
+// checked first, so that an unset n_elements is reported as such rather than as a shape.
+StringLayout make_layout(const RodConfig& c, const InArr& elements, const InArr& nodes,
+                         const InArr& stab_nodes, const InArr& stabilisers) {
+    check_config(c);
+    const size_t n = static_cast<size_t>(c.n_elements);
+    const double* el = f64(elements, {n, 6}, "elements");
+    const double* nd = f64(nodes, {n + 1, 2}, "nodes");
+    const size_t m = stab_nodes.ndim() == 1 ? stab_nodes.shape(0) : 0;
+    require(stab_nodes, {m}, "stabiliser nodes", {nb::dtype<int32_t>(), nb::dtype<int64_t>()},
+            "int32 or int64");
+    const double* st = f64(stabilisers, {m, 3}, "stabilisers");
+    StringLayout s;
+    std::vector<double>* cols[6] = {&s.element_length, &s.area,           &s.second_moment,
+                                    &s.density,        &s.youngs_modulus, &s.shear_modulus};
+    for (int k = 0; k < 6; ++k) {
+        cols[k]->resize(n);
+        for (size_t e = 0; e < n; ++e) (*cols[k])[e] = el[6 * e + k];
+    }
+    s.node_clearance.resize(n + 1);
+    s.node_radius.resize(n + 1);
+    for (size_t i = 0; i <= n; ++i) {
+        s.node_clearance[i] = nd[2 * i];
+        s.node_radius[i] = nd[2 * i + 1];
+    }
+    s.stabiliser_node.resize(m);
+    s.stabiliser_clearance.resize(m);
+    s.stabiliser_stiffness.resize(m);
+    s.stabiliser_radius.resize(m);
+    for (size_t k = 0; k < m; ++k) {
+        const int64_t v = stab_nodes.dtype() == nb::dtype<int32_t>()
+                              ? static_cast<const int32_t*>(stab_nodes.data())[k]
+                              : static_cast<const int64_t*>(stab_nodes.data())[k];
+        if (v < 0 || v > c.n_elements)
+            throw std::invalid_argument("stabiliser node index " + std::to_string(v) +
+                                        " out of range 0.." + std::to_string(c.n_elements));
+        s.stabiliser_node[k] = static_cast<int>(v);
+        s.stabiliser_clearance[k] = st[3 * k];
+        s.stabiliser_stiffness[k] = st[3 * k + 1];
+        s.stabiliser_radius[k] = st[3 * k + 2];
+    }
+    return s;
+}
+
 // The Rod with the flag that keeps it to one thread at a time.
 struct PyRod {
     Rod rod;
     std::atomic<bool> busy{false};
-    explicit PyRod(const RodConfig& c) : rod(c) {}
+    PyRod(const RodConfig& c, const StringLayout& s) : rod(c, s) {}
 };
 
 class Exclusive {
@@ -192,7 +240,14 @@ NB_MODULE(_core, m) {
     m.attr("CONFIG_FIELDS") = nb::cast(names);
 
     nb::class_<PyRod>(m, "Rod")
-        .def(nb::init<const RodConfig&>(), "config"_a)
+        .def("__init__",
+             [](PyRod* self, const RodConfig& c, const InArr& elements, const InArr& nodes,
+                const InArr& stabiliser_nodes, const InArr& stabilisers) {
+                 const StringLayout s = make_layout(c, elements, nodes, stabiliser_nodes,
+                                                    stabilisers);
+                 new (self) PyRod(c, s);
+             },
+             "config"_a, "elements"_a, "nodes"_a, "stabiliser_nodes"_a, "stabilisers"_a)
         .def("init_static",
              [](PyRod& pr, const InArr& imp) {
                  Exclusive lock(pr);

@@ -186,15 +186,8 @@ void check_config(const RodConfig& c) {
     if (c.n_elements < 2) fail("n_elements", c.n_elements, "must be >= 2 (set string.n_elements)");
     if (c.n_elements > 50000000)  // 36 (n + 1) must stay an int index
         fail("n_elements", c.n_elements, "must be <= 50000000 (set string.n_elements)");
-    positive("length", c.length, "set string.length");
-    positive("density", c.density, "set string.density");
-    positive("area", c.area, "set the string's radii");
-    positive("second_moment", c.second_moment, "set the string's radii");
-    positive("youngs_modulus", c.youngs_modulus, "set string.youngs_modulus");
-    positive("shear_modulus", c.shear_modulus, "set string.shear_modulus");
     positive("top_inertia", c.top_inertia, "set top_drive.rotary_inertia");
     positive("rock_stiffness", c.rock_stiffness, "set bit.rock_stiffness");
-    positive("clearance", c.clearance, "set borehole.clearance");
     for (const auto& [name, v] : {std::pair<const char*, int>{"integrator", c.integrator},
                                   {"top_axial_fixed", c.top_axial_fixed},
                                   {"bit_pinned", c.bit_pinned},
@@ -221,25 +214,79 @@ void check_config(const RodConfig& c) {
     positive("dt_explicit", c.dt_explicit, "set numerics.explicit_dt, e.g. 1e-5 s");
 }
 
+void check_layout(const RodConfig& c, const StringLayout& s) {
+    const size_t n = static_cast<size_t>(c.n_elements);
+    auto size = [](const char* name, size_t got, size_t want) {
+        if (got != want)
+            throw std::invalid_argument(std::string("StringLayout.") + name + " has " +
+                                        std::to_string(got) + " entries, expected " +
+                                        std::to_string(want));
+    };
+    auto entries = [&](const char* name, const std::vector<double>& v, size_t want,
+                       bool zero_ok, const char* hint) {
+        size(name, v.size(), want);
+        for (size_t k = 0; k < v.size(); ++k)
+            if (!std::isfinite(v[k]) || !(zero_ok ? v[k] >= 0.0 : v[k] > 0.0))
+                throw std::invalid_argument(std::string("StringLayout.") + name + "[" +
+                                            std::to_string(k) + "] = " + show(v[k]) +
+                                            (zero_ok ? " must be finite and >= 0; "
+                                                     : " must be finite and > 0; ") + hint);
+    };
+    entries("element_length", s.element_length, n, false, "set the string's sections");
+    entries("area", s.area, n, false, "set the sections' radii");
+    entries("second_moment", s.second_moment, n, false, "set the sections' radii");
+    entries("density", s.density, n, false, "set the sections' density");
+    entries("youngs_modulus", s.youngs_modulus, n, false, "set the sections' youngs_modulus");
+    entries("shear_modulus", s.shear_modulus, n, false, "set the sections' shear_modulus");
+    entries("node_clearance", s.node_clearance, n + 1, false,
+            "set borehole.clearance larger (a section is wider than the hole)");
+    entries("node_radius", s.node_radius, n + 1, true, "set the sections' r_ext");
+    const size_t m = s.stabiliser_node.size();
+    entries("stabiliser_clearance", s.stabiliser_clearance, m, false,
+            "set the stabilisers' clearance");
+    entries("stabiliser_stiffness", s.stabiliser_stiffness, m, false,
+            "set the stabilisers' stiffness");
+    entries("stabiliser_radius", s.stabiliser_radius, m, true, "set the stabilisers' clearance");
+    for (size_t k = 0; k < m; ++k)
+        if (s.stabiliser_node[k] < 0 || s.stabiliser_node[k] > c.n_elements)
+            throw std::invalid_argument("StringLayout.stabiliser_node[" + std::to_string(k) +
+                                        "] = " + std::to_string(s.stabiliser_node[k]) +
+                                        " out of range 0.." + std::to_string(c.n_elements));
+}
+
 double Rod::memory_bytes(double n_elements, double n_times, double n_monitor) {
-    // per node/link/block (n + 1 of each): 282 doubles of state and work arrays (see the
-    // constructor), 6 pivot ints and 6 fixed-dof flags; per output row: the row and its time
-    const double per_node = 282.0 * sizeof(double) + 6.0 * sizeof(int) + 6.0;
+    // per node/link/block (n + 1 of each): 289 doubles of state, work arrays and sections
+    // (see the constructor), 6 pivot ints and 6 fixed-dof flags; per output row: the row and
+    // its time (the few stabilisers are left out)
+    const double per_node = 289.0 * sizeof(double) + 6.0 * sizeof(int) + 6.0;
     const double per_row = (N_SCALAR_CHANNELS + 2.0 * n_monitor + 1.0) * sizeof(double);
     return (n_elements + 1.0) * per_node + n_times * per_row;
 }
 
-Rod::Rod(const RodConfig& cfg) : c_(cfg) {
+Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     check_config(c_);
+    check_layout(c_, layout);
     n_ = c_.n_elements;
     nl_ = n_ + 1;
     nb_ = n_ + 1;
     ndof_ = 6 * nb_;
-    h0_ = c_.length / n_;
-    ga_ = c_.shear_modulus * c_.area;
-    ea_ = c_.youngs_modulus * c_.area;
-    ei_ = c_.youngs_modulus * c_.second_moment;
-    gip_ = c_.shear_modulus * 2.0 * c_.second_moment;
+    const StringLayout& s = layout;
+    elem_len_ = s.element_length;
+    shear_stiff_.resize(n_);
+    axial_stiff_.resize(n_);
+    std::vector<double> ei(n_), gip(n_);
+    for (int e = 0; e < n_; ++e) {
+        shear_stiff_[e] = s.shear_modulus[e] * s.area[e];
+        axial_stiff_[e] = s.youngs_modulus[e] * s.area[e];
+        ei[e] = s.youngs_modulus[e] * s.second_moment[e];
+        gip[e] = s.shear_modulus[e] * 2.0 * s.second_moment[e];
+    }
+    node_clearance_ = s.node_clearance;
+    node_radius_ = s.node_radius;
+    stab_node_ = s.stabiliser_node;
+    stab_clearance_ = s.stabiliser_clearance;
+    stab_stiffness_ = s.stabiliser_stiffness;
+    stab_radius_ = s.stabiliser_radius;
     const double r = c_.rho_inf;
     am_ = (2.0 * r - 1.0) / (r + 1.0);
     af_ = r / (r + 1.0);
@@ -249,29 +296,48 @@ Rod::Rod(const RodConfig& cfg) : c_(cfg) {
     const int nn = n_ + 1;  // nodes
     node_mass_.assign(nn, 0.0);
     node_len_.assign(nn, 0.0);
-    const double mline = c_.density * c_.area;
+    // each node carries half of each adjacent element (consistent across a section joint)
     for (int e = 0; e < n_; ++e) {
-        node_len_[e] += 0.5 * h0_;
-        node_len_[e + 1] += 0.5 * h0_;
+        const double half = 0.5 * elem_len_[e];
+        const double half_mass = s.density[e] * s.area[e] * half;
+        node_len_[e] += half;
+        node_len_[e + 1] += half;
+        node_mass_[e] += half_mass;
+        node_mass_[e + 1] += half_mass;
     }
-    for (int i = 0; i < nn; ++i) node_mass_[i] = mline * node_len_[i];
     node_mass_[0] += c_.top_mass;
     node_mass_[n_] += c_.bit_mass;
     // Joints k = 0..n-1 between links k and k+1. The top drive sits at s = 0, half an element
-    // above the first element's centre (joint 0 spans h/2). The bit is rigidly fixed to the
-    // last element, whose centre is half an element above s = L; the last joint also spans
-    // that half element, so the joints add up to the string length and the end-to-end
-    // torsional and bending compliance is that of the continuum.
-    joint_len_.assign(n_, h0_);
-    joint_len_[0] = 0.5 * h0_;
-    joint_len_[n_ - 1] += 0.5 * h0_;
+    // above the first element's centre (joint 0 spans half of element 0). The bit is rigidly
+    // fixed to the last element, whose centre is half an element above s = L; the last joint
+    // also spans that half element, so the joints add up to the string length and the
+    // end-to-end torsional and bending compliance is that of the continuum: a joint's
+    // stiffness is that of its pieces of elements in series, l / sum(l_piece / EI_piece)
+    // (exactly the element's EI when the pieces are of one section).
+    joint_len_.assign(n_, 0.0);
+    bend_stiff_.assign(n_, 0.0);
+    twist_stiff_.assign(n_, 0.0);
+    for (int k = 0; k < n_; ++k) {
+        // pieces: half of element k - 1 (none for k = 0), half (last joint: all) of element k
+        const int first = k > 0 ? k - 1 : k;
+        const double lo = k > 0 ? 0.5 * elem_len_[k - 1] : 0.0;
+        const double hi = k == n_ - 1 ? elem_len_[k] : 0.5 * elem_len_[k];
+        joint_len_[k] = k == 0 ? 0.5 * elem_len_[0] : 0.5 * (elem_len_[k - 1] + elem_len_[k]);
+        if (k == n_ - 1) joint_len_[k] += 0.5 * elem_len_[k];
+        for (auto [out, per] : {std::pair<double*, const std::vector<double>*>{&bend_stiff_[k], &ei},
+                                {&twist_stiff_[k], &gip}}) {
+            const std::vector<double>& v = *per;
+            if (v[first] == v[k]) *out = v[k];
+            else *out = joint_len_[k] / (lo / v[first] + hi / v[k]);
+        }
+    }
     link_inertia_.assign(3 * nl_, 0.0);
     link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway
     link_inertia_[2] = c_.top_inertia;
     for (int e = 0; e < n_; ++e) {
         double* j = &link_inertia_[3 * (e + 1)];
-        j[0] = j[1] = c_.density * c_.second_moment * h0_;
-        j[2] = c_.density * 2.0 * c_.second_moment * h0_;
+        j[0] = j[1] = s.density[e] * s.second_moment[e] * elem_len_[e];
+        j[2] = s.density[e] * 2.0 * s.second_moment[e] * elem_len_[e];
     }
     link_inertia_[3 * n_ + 2] += c_.bit_inertia;  // bit/BHA spins with the last element
 
@@ -304,7 +370,7 @@ void Rod::init_static(const double* imp) {
     double z = 0.0;
     std::fill(x_.begin(), x_.end(), 0.0);
     for (int e = 0; e < n_; ++e) {
-        z += h0_ * (1.0 + tension[e] / ea_);
+        z += elem_len_[e] * (1.0 + tension[e] / axial_stiff_[e]);
         x_[3 * (e + 1) + 2] = z;
     }
     z_rock_ = z - c_.wob / c_.rock_stiffness;
@@ -360,9 +426,10 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         const double* Re = &R[9 * (e + 1)];
         const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
         V3 sig = mul_t(Re, dx);
-        sig = (1.0 / h0_) * sig;
+        sig = (1.0 / elem_len_[e]) * sig;
         sig.z -= 1.0;
-        const V3 nb{ga_ * sig.x, ga_ * sig.y, ea_ * sig.z};
+        const double ga = shear_stiff_[e];
+        const V3 nb{ga * sig.x, ga * sig.y, axial_stiff_[e] * sig.z};
         const V3 nl = mul(Re, nb);
         add(&f[6 * e], nl);
         sub(&f[6 * (e + 1)], nl);
@@ -372,7 +439,8 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
     for (int k = 0; k < n_; ++k) {
         const double l = joint_len_[k];
         const V3 th = quat_rel_log(&q[4 * k], &q[4 * (k + 1)]);
-        const V3 m{ei_ * th.x / l, ei_ * th.y / l, gip_ * th.z / l};
+        const double ei = bend_stiff_[k];
+        const V3 m{ei * th.x / l, ei * th.y / l, twist_stiff_[k] * th.z / l};
         const V3 tl = mul(&R[9 * (k + 1)], jr_inv_t(th, m));
         add(&f[6 * k + 3], tl);
         sub(&f[6 * (k + 1) + 3], tl);
@@ -385,40 +453,16 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         const double ct = c_.damping_translational * node_len_[i];
         sub(&f[6 * i], ct * v);
         p_diss += ct * dot(v, v);
-        const double px = x[3 * i], py = x[3 * i + 1];
-        const double rr = std::sqrt(px * px + py * py);
-        if (rr > c_.clearance) {
-            const double pen = rr - c_.clearance;
-            const double fn = c_.wall_stiffness * node_len_[i] * pen;
-            const V3 nrm{px / rr, py / rr, 0.0};
-            sub(&f[6 * i], fn * nrm);
-            wall += fn;
-            if (record) max_penetration_ = std::max(max_penetration_, pen);
-            if (c_.wall_friction > 0.0) {
-                // contact point velocity: node velocity without its normal part plus the
-                // surface speed of the spinning pipe (mean spin of the adjacent elements)
-                // (mean angular velocity of the adjacent elements, the links the friction
-                // torque acts on, so the friction power is exactly -ff . vc)
-                V3 wm{0.0, 0.0, 0.0};
-                int ne = 0;
-                if (i > 0) { wm = wm + v3(&vel[6 * i + 3]); ++ne; }          // element i - 1
-                if (i < n_) { wm = wm + v3(&vel[6 * (i + 1) + 3]); ++ne; }  // element i
-                wm = (1.0 / ne) * wm;
-                const V3 vc = v - dot(v, nrm) * nrm + cross(wm, c_.r_ext * nrm);
-                const double sp = std::sqrt(dot(vc, vc) + c_.friction_regularisation *
-                                                              c_.friction_regularisation);
-                const V3 ff = (-c_.wall_friction * fn / sp) * vc;
-                add(&f[6 * i], ff);
-                const V3 tq = cross(c_.r_ext * nrm, ff);
-                if (i > 0) add(&f[6 * i + 3], (1.0 / ne) * tq);
-                if (i < n_) add(&f[6 * (i + 1) + 3], (1.0 / ne) * tq);
-                p_diss -= dot(ff, vc);
-            }
-        }
+        wall += radial_contact(i, c_.wall_stiffness * node_len_[i], node_clearance_[i],
+                               node_radius_[i], x, vel, f, &p_diss, record);
     }
+    // stabilisers: a concentrated ring contact of their own at their node
+    for (size_t k = 0; k < stab_node_.size(); ++k)
+        wall += radial_contact(stab_node_[k], stab_stiffness_[k], stab_clearance_[k],
+                               stab_radius_[k], x, vel, f, &p_diss, record);
     for (int e = 0; e < n_; ++e) {
         const V3 w = v3(&vel[6 * (e + 1) + 3]);
-        const double cr = c_.damping_rotational * h0_;
+        const double cr = c_.damping_rotational * elem_len_[e];
         sub(&f[6 * (e + 1) + 3], cr * w);
         p_diss += cr * dot(w, w);
     }
@@ -449,6 +493,39 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         rec_power_ext_ = p_ext;
         rec_power_diss_ = p_diss;
     }
+}
+
+double Rod::radial_contact(int i, double k, double clearance, double radius, const double* x,
+                           const double* vel, double* f, double* p_diss, bool record) {
+    const double px = x[3 * i], py = x[3 * i + 1];
+    const double rr = std::sqrt(px * px + py * py);
+    if (!(rr > clearance)) return 0.0;
+    const double pen = rr - clearance;
+    const double fn = k * pen;
+    const V3 nrm{px / rr, py / rr, 0.0};
+    sub(&f[6 * i], fn * nrm);
+    if (record) max_penetration_ = std::max(max_penetration_, pen);
+    if (c_.wall_friction > 0.0) {
+        // contact point velocity: node velocity without its normal part plus the surface
+        // speed of the spinning pipe (mean angular velocity of the adjacent elements, the
+        // links the friction torque acts on, so the friction power is exactly -ff . vc)
+        const V3 v = v3(&vel[6 * i]);
+        V3 wm{0.0, 0.0, 0.0};
+        int ne = 0;
+        if (i > 0) { wm = wm + v3(&vel[6 * i + 3]); ++ne; }          // element i - 1
+        if (i < n_) { wm = wm + v3(&vel[6 * (i + 1) + 3]); ++ne; }  // element i
+        wm = (1.0 / ne) * wm;
+        const V3 vc = v - dot(v, nrm) * nrm + cross(wm, radius * nrm);
+        const double sp = std::sqrt(dot(vc, vc) + c_.friction_regularisation *
+                                                      c_.friction_regularisation);
+        const V3 ff = (-c_.wall_friction * fn / sp) * vc;
+        add(&f[6 * i], ff);
+        const V3 tq = cross(radius * nrm, ff);
+        if (i > 0) add(&f[6 * i + 3], (1.0 / ne) * tq);
+        if (i < n_) add(&f[6 * (i + 1) + 3], (1.0 / ne) * tq);
+        *p_diss -= dot(ff, vc);
+    }
+    return fn;
 }
 
 void Rod::configure_from_increment(const double* d) {
@@ -745,9 +822,17 @@ void Rod::channels_now(double* ch) const {
         ke += 0.5 * node_mass_[i] * dot(v, v);
         pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
         const double rr = std::hypot(x_[3 * i], x_[3 * i + 1]);
-        if (rr > c_.clearance) {
-            const double pen = rr - c_.clearance;
+        if (rr > node_clearance_[i]) {
+            const double pen = rr - node_clearance_[i];
             pe += 0.5 * c_.wall_stiffness * node_len_[i] * pen * pen;
+        }
+    }
+    for (size_t k = 0; k < stab_node_.size(); ++k) {
+        const int i = stab_node_[k];
+        const double rr = std::hypot(x_[3 * i], x_[3 * i + 1]);
+        if (rr > stab_clearance_[k]) {
+            const double pen = rr - stab_clearance_[k];
+            pe += 0.5 * stab_stiffness_[k] * pen * pen;
         }
     }
     for (int j = 0; j < nl_; ++j) {
@@ -756,13 +841,16 @@ void Rod::channels_now(double* ch) const {
     }
     for (int e = 0; e < n_; ++e) {
         const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
-        V3 sig = (1.0 / h0_) * mul_t(&rot_[9 * (e + 1)], dx);
+        const double h = elem_len_[e];
+        V3 sig = (1.0 / h) * mul_t(&rot_[9 * (e + 1)], dx);
         sig.z -= 1.0;
-        pe += 0.5 * h0_ * (ga_ * (sig.x * sig.x + sig.y * sig.y) + ea_ * sig.z * sig.z);
+        pe += 0.5 * h *
+              (shear_stiff_[e] * (sig.x * sig.x + sig.y * sig.y) + axial_stiff_[e] * sig.z * sig.z);
     }
     for (int k = 0; k < n_; ++k) {
         const V3 th = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
-        pe += 0.5 / joint_len_[k] * (ei_ * (th.x * th.x + th.y * th.y) + gip_ * th.z * th.z);
+        pe += 0.5 / joint_len_[k] *
+              (bend_stiff_[k] * (th.x * th.x + th.y * th.y) + twist_stiff_[k] * th.z * th.z);
     }
     const double zb = x_[3 * n_ + 2];
     if (zb > z_rock_) pe += 0.5 * c_.rock_stiffness * (zb - z_rock_) * (zb - z_rock_);
@@ -830,7 +918,7 @@ int Rod::check_state() {
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(x_[3 * i + k]) || !std::isfinite(vel_[6 * i + k]))
                 return fail(i, STATUS_NONFINITE);
-        if (std::hypot(x_[3 * i], x_[3 * i + 1]) > 10.0 * c_.clearance)
+        if (std::hypot(x_[3 * i], x_[3 * i + 1]) > 10.0 * node_clearance_[i])
             return fail(i, STATUS_DIVERGED);
     }
     for (int j = 0; j < nl_; ++j)
@@ -838,7 +926,7 @@ int Rod::check_state() {
             if (!std::isfinite(vel_[6 * j + 3 + k])) return fail(std::min(j, n_), STATUS_NONFINITE);
     for (int e = 0; e < n_; ++e) {
         const double len = norm(v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]));
-        if (len > 1.1 * h0_ || len < 0.9 * h0_) return fail(e, STATUS_DIVERGED);
+        if (len > 1.1 * elem_len_[e] || len < 0.9 * elem_len_[e]) return fail(e, STATUS_DIVERGED);
     }
     return STATUS_RUNNING;
 }

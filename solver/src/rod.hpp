@@ -6,9 +6,12 @@
 // Discretisation (staggered, as in PyElastica): positions and translational velocities live on
 // the n+1 nodes; orientations (unit quaternions, body -> lab) and spatial angular velocities on
 // n+1 rotating "links": link 0 is the top drive (spins about z only), link e+1 is element e;
-// the bit/BHA is rigidly fixed to the last element. Joint k (k = 0..n-1) is a bending/torsion
-// spring between links k and k+1 (lengths h/2, h, ..., h, 3h/2, adding up to the string
-// length). The lab frame has z pointing down (depth); s = 0 is the top drive.
+// the bit/BHA is rigidly fixed to the last element. Every element has its own length and
+// section (StringLayout: a stepped string of drill pipe, heavy-weight pipe and collars).
+// Joint k (k = 0..n-1) is a bending/torsion spring between links k and k+1, from the centre
+// of element k-1 (the top drive for k = 0) to the centre of element k (to the bit for the
+// last joint), so the joints add up to the string length; across a section change its two
+// halves act in series. The lab frame has z pointing down (depth); s = 0 is the top drive.
 // Unknowns of one implicit step are ordered in n+1 blocks of 6: block i holds the increment of
 // node i's position (3) and of link i's rotation vector (3, spatial). Every residual block
 // couples only with its neighbours, so the Newton matrix is block tridiagonal.
@@ -24,18 +27,15 @@ namespace uqdrill {
 // Every field of the configuration, once: X(type, name). The binding exposes exactly these,
 // and check_config() refuses a configuration in which any of them was left unset.
 #define UQDRILL_ROD_CONFIG_FIELDS(X)                                                         \
-    /* string */                                                                             \
-    X(int, n_elements) X(double, length) X(double, density) X(double, area)                  \
-    X(double, second_moment) X(double, youngs_modulus) X(double, shear_modulus)              \
-    X(double, gravity)                                                                       \
+    /* string (the sections of the elements are in StringLayout) */                          \
+    X(int, n_elements) X(double, gravity)                                                    \
     /* top drive; top_axial_fixed 1: fixed height, 0: constant hook load */                  \
     X(double, top_mass) X(double, top_inertia) X(double, kp) X(double, ki)                   \
     X(double, omega_target) X(int, top_axial_fixed)                                          \
     /* bit / BHA; bit_pinned 1: pinned at the hole axis, 0: free inside the wall contact */  \
     X(double, bit_mass) X(double, bit_inertia) X(double, rock_stiffness) X(int, bit_pinned)  \
-    /* borehole wall (wall_stiffness in N/m per m of string; r_ext: friction lever arm) */   \
-    X(double, clearance) X(double, wall_stiffness) X(double, wall_friction)                  \
-    X(double, friction_regularisation) X(double, r_ext)                                      \
+    /* borehole wall (wall_stiffness in N/m per m of string; clearances in StringLayout) */  \
+    X(double, wall_stiffness) X(double, wall_friction) X(double, friction_regularisation)    \
     /* Tucker-Wang bit torque; force_from_contact 1: F = rock contact force, 0: F = WOB */   \
     X(double, a1) X(double, a2) X(double, a3) X(double, a4) X(double, a5)                    \
     X(double, epsilon) X(double, wob) X(int, force_from_contact)                             \
@@ -66,6 +66,26 @@ struct RodConfig {
 // numerics meaningless or non-terminating (non-positive steps or tolerances, a step range
 // dt_min <= dt_initial <= dt_max that does not hold, fewer than 2 elements, ...).
 void check_config(const RodConfig& c);
+
+// Per-element sections, per-node wall contact and the stabilisers of a string (SI units).
+// Sizes: n elements, n + 1 nodes, m stabilisers; check_layout() refuses anything else.
+struct StringLayout {
+    // element e = 0..n-1, top to bottom
+    std::vector<double> element_length, area, second_moment, density, youngs_modulus,
+        shear_modulus;
+    // node i = 0..n: radial clearance of the axis to the borehole wall, and the radius of the
+    // pipe's contact surface (the friction lever arm)
+    std::vector<double> node_clearance, node_radius;
+    // stabiliser s = 0..m-1: node it acts on, its radial clearance, contact stiffness (N/m,
+    // a concentrated spring) and blade radius (the friction lever arm)
+    std::vector<int> stabiliser_node;
+    std::vector<double> stabiliser_clearance, stabiliser_stiffness, stabiliser_radius;
+};
+
+// Throws std::invalid_argument for sizes that do not match c.n_elements, or an entry that is
+// not finite and positive (radii and clearances: >= 0 and > 0), or a stabiliser node out of
+// range.
+void check_layout(const RodConfig& c, const StringLayout& layout);
 
 // Indices of the scalar output channels (one row of the output buffer).
 enum Channel : int {
@@ -111,7 +131,7 @@ struct Counters {
 
 class Rod {
 public:
-    explicit Rod(const RodConfig& cfg);
+    Rod(const RodConfig& cfg, const StringLayout& layout);
 
     // Static equilibrium: string hanging, bit on bottom at the WOB, not rotating; the lateral
     // imperfection (n+1 x 2, metres) is added to the node positions and the element frames are
@@ -174,14 +194,25 @@ private:
     void record_outputs(double t_old, const double* ch_old, double t_new, const double* ch_new);
     int check_state();
     double tucker_wang(double omega, double force, double* rop) const;
+    // radial penalty contact (stiffness k, N/m) of node i outside `clearance`, with Coulomb
+    // friction at lever arm `radius`; adds to f, returns the normal force
+    double radial_contact(int i, double k, double clearance, double radius, const double* x,
+                          const double* vel, double* f, double* p_diss, bool record);
 
     RodConfig c_;
     int n_;        // elements
     int nl_;       // rotating links = n + 1 (top drive, n elements)
     int nb_;       // blocks = n + 1
     int ndof_;
-    double h0_;    // reference element length
-    double ga_, ea_, ei_, gip_;
+    // per element e: undeformed length, shear GA and axial EA stiffness (N)
+    std::vector<double> elem_len_, shear_stiff_, axial_stiff_;
+    // per joint k: bending EI and torsional G Ip stiffness (N m^2), of the two half elements
+    // in series
+    std::vector<double> bend_stiff_, twist_stiff_;
+    // per node: wall clearance and contact radius; stabilisers
+    std::vector<double> node_clearance_, node_radius_;
+    std::vector<int> stab_node_;
+    std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // generalized-alpha coefficients
     double am_, af_, gamma_, beta_;
 

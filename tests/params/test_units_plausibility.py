@@ -17,7 +17,9 @@ from uqdrill.params import (
     DrillStringParams,
     ImplausibleParameterError,
     NumericsParams,
+    Stabiliser,
     StringParams,
+    StringSection,
     TopDriveParams,
     allow_implausible,
     from_toml_string,
@@ -94,6 +96,11 @@ def test_unit_table_covers_every_real_field():
             default = getattr(cls(), f.name)
             if isinstance(default, float) or f.name == "monitor_depths":
                 expected.add(f"{section}.{f.name}")
+    # the items of the string's sections and stabilisers (arrays of tables)
+    for path, cls in (("string.sections", StringSection), ("string.stabilisers", Stabiliser)):
+        for f in dataclasses.fields(cls):
+            if f.type == "float":
+                expected.add(f"{path}.{f.name}")
     assert set(FIELD_UNITS) == expected
 
 

@@ -32,7 +32,7 @@ from uqdrill.simulation import (
     simulate,
     step_budget,
 )
-from uqdrill.simulation._simulate import _core_config
+from uqdrill.simulation._simulate import _core_config, _core_layout
 
 N = 10
 SMALL = paper_parameters().replace(
@@ -441,7 +441,7 @@ def test_the_core_configuration_has_no_defaults_of_its_own():
         value = getattr(fresh, name)
         assert math.isnan(value) if isinstance(value, float) else value == -(2**31), name
     with pytest.raises(ValueError, match="RodConfig.n_elements is NaN or not set"):
-        _core.Rod(fresh)
+        _core.Rod(fresh, *_core_layout(SMALL))
 
 
 def test_every_core_field_comes_from_the_parameters():
@@ -465,7 +465,7 @@ def test_the_core_refuses_a_mesh_beyond_its_index_range_before_allocating():
     config = _core_config(SMALL)
     config.n_elements = 10**8
     with pytest.raises(ValueError, match="n_elements = 100000000 must be <= 50000000"):
-        _core.Rod(config)
+        _core.Rod(config, *_core_layout(SMALL))
 
 
 def test_unknown_override_is_refused():

@@ -154,7 +154,7 @@ def test_runs_in_threads_give_the_same_result_as_serial():
 
 def test_the_core_refuses_arrays_of_the_wrong_size():
     from uqdrill.simulation import RodModel, _core
-    from uqdrill.simulation._simulate import _core_config
+    from uqdrill.simulation._simulate import _core_config, _core_layout
 
     model = RodModel(_small())
     n = model.params.string.n_elements
@@ -172,4 +172,4 @@ def test_the_core_refuses_arrays_of_the_wrong_size():
     config = _core_config(_small())
     config.n_elements = 1
     with pytest.raises(ValueError, match="n_elements = 1 must be >= 2"):
-        _core.Rod(config)
+        _core.Rod(config, *_core_layout(_small()))

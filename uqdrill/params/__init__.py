@@ -1,7 +1,8 @@
 """Parameters of the drill-string model: frozen dataclasses in SI units, TOML I/O, named sets.
 
 The top-level object is :class:`DrillStringParams` with one section per concern;
-:func:`paper_parameters` returns the paper's set (Tables 1-2). Values are in SI; parameter
+:func:`paper_parameters` returns the paper's set (Tables 1-2), :func:`field_string_parameters`
+a stepped string of drill pipe over drill collars with two stabilisers. Values are in SI; parameter
 files and the command line also take quantities with units (:func:`parse_quantity`,
 :data:`FIELD_UNITS`), and magnitudes implausible for a drill string are refused with a
 message that suggests the unit meant (:func:`plausible_range`, :func:`allow_implausible`).
@@ -15,10 +16,12 @@ from uqdrill.params._model import (
     DampingParams,
     DrillStringParams,
     NumericsParams,
+    Stabiliser,
     StringParams,
+    StringSection,
     TopDriveParams,
 )
-from uqdrill.params._sets import paper_parameters
+from uqdrill.params._sets import field_string_parameters, paper_parameters
 from uqdrill.params._toml import (
     from_toml_string,
     load_toml,
@@ -46,9 +49,12 @@ __all__ = [
     "ImplausibleParameterError",
     "NumericsParams",
     "PlausibleRange",
+    "Stabiliser",
     "StringParams",
+    "StringSection",
     "TopDriveParams",
     "allow_implausible",
+    "field_string_parameters",
     "from_toml_string",
     "load_toml",
     "paper_parameters",

@@ -23,6 +23,7 @@ import contextlib
 import dataclasses
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -47,7 +48,9 @@ __all__ = [
     "DampingParams",
     "DrillStringParams",
     "NumericsParams",
+    "Stabiliser",
     "StringParams",
+    "StringSection",
     "TopDriveParams",
 ]
 
@@ -101,6 +104,8 @@ def _nonnegative(obj: object, name: str, meaning: str = "") -> float:
 #: TOML section of each section class (the field paths of the unit and plausibility tables).
 _SECTION_NAMES = {
     "StringParams": "string",
+    "StringSection": "string.sections",
+    "Stabiliser": "string.stabilisers",
     "TopDriveParams": "top_drive",
     "BitParams": "bit",
     "BoreholeParams": "borehole",
@@ -163,6 +168,140 @@ def _choice(obj: object, name: str, allowed: tuple[str, ...]) -> str:
 
 # --- sections -----------------------------------------------------------------------------
 
+#: Fields of StringParams that describe the top section when the string has sections.
+_TOP_SECTION_FIELDS = ("r_ext", "r_int", "density", "youngs_modulus", "shear_modulus")
+
+
+@dataclass(frozen=True, kw_only=True)
+class StringSection:
+    """One section of a stepped drill-string: a length of one pipe (drill pipe, heavy-weight
+    drill pipe, drill collars, ...) with its own radii and material.
+
+    Attributes
+    ----------
+    length : float
+        Length of the section along the string (m), > 0.
+    r_ext, r_int : float
+        Outer and inner radius of its hollow circular cross-section (m), ``0 <= r_int < r_ext``.
+    density : float
+        Mass density of its material (kg/m^3), > 0.
+    youngs_modulus, shear_modulus : float
+        Young's and shear modulus of its material (Pa), > 0.
+    n_elements : int
+        Rod elements in the section, >= 0; 0 (default): from ``element_length``.
+    element_length : float
+        Target element length (m), >= 0: the section gets ``max(1, round(length /
+        element_length))`` elements of equal length; 0 (default): ``n_elements`` is given.
+        Exactly one of ``n_elements`` and ``element_length`` is set (> 0). Either way the
+        section's ends are element boundaries.
+    name : str
+        What the section is, for the record (e.g. ``"5 in drill pipe"``).
+    """
+
+    length: float
+    r_ext: float
+    r_int: float
+    density: float
+    youngs_modulus: float
+    shear_modulus: float
+    n_elements: int = 0
+    element_length: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        _positive(self, "length")
+        r_ext = _positive(self, "r_ext")
+        r_int = _nonnegative(self, "r_int", " (the inner radius of the section)")
+        if not r_int < r_ext:
+            raise _fail(self, "r_int", r_int, f"must be smaller than r_ext={r_ext!r}")
+        _positive(self, "density")
+        _positive(self, "youngs_modulus")
+        _positive(self, "shear_modulus")
+        n = _integer(self, "n_elements")
+        if n < 0:
+            raise _fail(self, "n_elements", n, "must be >= 0 (0: from element_length)")
+        target = _nonnegative(self, "element_length", " (0: n_elements is given)")
+        if (n > 0) == (target > 0.0):
+            raise ValueError(
+                f"StringSection {self.name!r}: set exactly one of n_elements (got {n}) and "
+                f"element_length (got {target!r} m), the other to 0"
+            )
+        if not isinstance(self.name, str):
+            raise _fail(self, "name", self.name, "must be a string")
+        _plausible_fields(self)
+
+    @property
+    def elements(self) -> int:
+        """Number of elements of the section (from ``n_elements`` or ``element_length``)."""
+        if self.n_elements > 0:
+            return self.n_elements
+        return max(1, round(self.length / self.element_length))
+
+    @property
+    def area(self) -> float:
+        """Cross-section area pi (r_ext^2 - r_int^2) (m^2)."""
+        return math.pi * (self.r_ext**2 - self.r_int**2)
+
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area pi/4 (r_ext^4 - r_int^4) (m^4), about a diameter."""
+        return math.pi / 4.0 * (self.r_ext**4 - self.r_int**4)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Stabiliser:
+    """A stabiliser: a ring contact with the borehole wall at one depth of the string.
+
+    It acts on the node nearest its depth (:attr:`StringParams.stabiliser_nodes`; make the
+    depth an element boundary to place it exactly) as a radial penalty spring of its own:
+    ``stiffness (r - clearance)`` when the axis' radial offset ``r`` exceeds ``clearance``,
+    with the wall's friction coefficient at the blade radius (hole radius - clearance).
+
+    Attributes
+    ----------
+    depth : float
+        Arc length from the top (m), ``0 < depth <= string.length``.
+    clearance : float
+        Radial clearance of the stabiliser blades to the wall (m), > 0, smaller than the
+        wall clearance of the pipe there (checked by :class:`DrillStringParams`).
+    stiffness : float
+        Contact stiffness (N/m), > 0: a concentrated spring, not per unit length.
+    """
+
+    depth: float
+    clearance: float
+    stiffness: float
+
+    def __post_init__(self) -> None:
+        _positive(self, "depth", " (m below the top drive)")
+        _positive(self, "clearance", " (the blades' radial gap to the wall)")
+        _positive(self, "stiffness", " (N/m, concentrated contact spring)")
+        _plausible_fields(self)
+
+
+def _items(raw: Any, where: str, item_type: type) -> tuple[Any, ...]:
+    """``raw`` as a tuple of ``item_type`` (mappings of fields are converted)."""
+    if isinstance(raw, str | bytes | Mapping) or not hasattr(raw, "__iter__"):
+        raise ValueError(f"{where}={raw!r} must be a sequence of {item_type.__name__}")
+    items = []
+    for item in raw:
+        if isinstance(item, Mapping):
+            item = item_type(**item)
+        if not isinstance(item, item_type):
+            raise ValueError(
+                f"{where}={raw!r} must hold {item_type.__name__} objects (or mappings of "
+                "their fields)"
+            )
+        items.append(item)
+    return tuple(items)
+
+
+def _as_items(obj: object, name: str, item_type: type) -> tuple[Any, ...]:
+    """Field ``name`` of ``obj`` converted by :func:`_items` and stored back."""
+    out = _items(getattr(obj, name), f"{type(obj).__name__}.{name}", item_type)
+    object.__setattr__(obj, name, out)
+    return out
+
 
 @dataclass(frozen=True, kw_only=True)
 class StringParams:
@@ -189,6 +328,14 @@ class StringParams:
         as given and does not derive one from the other.
     gravity : float
         Gravitational acceleration g (m/s^2), >= 0, acting downwards along the string.
+    sections : tuple of StringSection
+        The string top to bottom when it is not one uniform pipe; empty (default): one
+        uniform pipe of the fields above. With sections, ``length`` and ``n_elements`` must
+        be their sums and ``r_ext``, ``r_int``, ``density``, ``youngs_modulus`` and
+        ``shear_modulus`` those of the top section (``borehole.clearance`` is the top
+        section's clearance); :meth:`from_sections` sets them.
+    stabilisers : tuple of Stabiliser
+        Ring contacts with the wall at given depths; empty (default): none.
     """
 
     n_elements: int = 150
@@ -200,6 +347,8 @@ class StringParams:
     shear_modulus: float = 7.96e10
     poisson_ratio: float = 0.30
     gravity: float = 9.81
+    sections: tuple[StringSection, ...] = ()
+    stabilisers: tuple[Stabiliser, ...] = ()
 
     def __post_init__(self) -> None:
         n = _integer(self, "n_elements")
@@ -223,6 +372,115 @@ class StringParams:
             raise _fail(self, "poisson_ratio", nu, "must satisfy -1 < poisson_ratio < 0.5")
         _nonnegative(self, "gravity")
         _plausible_fields(self)
+        self._check_sections()
+        for stabiliser in _as_items(self, "stabilisers", Stabiliser):
+            if stabiliser.depth > self.length:
+                raise ValueError(
+                    f"Stabiliser.depth={stabiliser.depth!r} must lie in (0, string.length="
+                    f"{self.length!r}] (m, arc length from the top); it is beyond the bit"
+                )
+
+    def _check_sections(self) -> None:
+        sections = _as_items(self, "sections", StringSection)
+        if not sections:
+            return
+        hint = (
+            " when the string has sections; StringParams.from_sections(sections, ...) "
+            "sets length, n_elements and the top section's radii and material"
+        )
+        total = math.fsum(s.length for s in sections)
+        if not math.isclose(self.length, total, rel_tol=1e-12):
+            raise _fail(
+                self,
+                "length",
+                self.length,
+                f"must be {total!r}, the sum of the section lengths,{hint}",
+            )
+        count = sum(s.elements for s in sections)
+        if self.n_elements != count:
+            raise _fail(
+                self,
+                "n_elements",
+                self.n_elements,
+                f"must be {count}, the sum of the sections' elements,{hint}",
+            )
+        for name in _TOP_SECTION_FIELDS:
+            if getattr(self, name) != getattr(sections[0], name):
+                raise _fail(
+                    self,
+                    name,
+                    getattr(self, name),
+                    f"must be {getattr(sections[0], name)!r}, that of the top section,{hint}",
+                )
+
+    @classmethod
+    def from_sections(
+        cls,
+        sections: Any,
+        *,
+        stabilisers: Any = (),
+        gravity: float = 9.81,
+        poisson_ratio: float = 0.30,
+    ) -> StringParams:
+        """A stepped string of ``sections`` (top to bottom) with ``stabilisers``.
+
+        ``length`` and ``n_elements`` are the sums over the sections; ``r_ext``, ``r_int``,
+        ``density``, ``youngs_modulus`` and ``shear_modulus`` are the top section's.
+        Sections and stabilisers may be given as objects or as mappings of their fields.
+        """
+        items = _items(sections, "StringParams.from_sections(sections)", StringSection)
+        if not items:
+            raise ValueError("StringParams.from_sections needs at least one StringSection")
+        top = items[0]
+        return cls(
+            n_elements=sum(s.elements for s in items),
+            length=math.fsum(s.length for s in items),
+            gravity=gravity,
+            poisson_ratio=poisson_ratio,
+            sections=items,
+            stabilisers=tuple(stabilisers),
+            **{name: getattr(top, name) for name in _TOP_SECTION_FIELDS},
+        )
+
+    def element_properties(self) -> dict[str, NDArray[np.float64]]:
+        """Per-element properties top to bottom, arrays of shape (n_elements,).
+
+        Keys: ``length`` (undeformed element length, m), ``area`` (m^2), ``second_moment``
+        (m^4), ``density`` (kg/m^3), ``youngs_modulus`` and ``shear_modulus`` (Pa),
+        ``r_ext`` (m). The uniform string (no sections) has ``n_elements`` equal elements.
+        """
+        keys = ("area", "second_moment", "density", "youngs_modulus", "shear_modulus", "r_ext")
+        if not self.sections:
+            out = {"length": np.full(self.n_elements, self.length / self.n_elements)}
+            out.update({k: np.full(self.n_elements, float(getattr(self, k))) for k in keys})
+            return out
+        counts = [s.elements for s in self.sections]
+        out = {"length": np.repeat([s.length / s.elements for s in self.sections], counts)}
+        out.update({k: np.repeat([getattr(s, k) for s in self.sections], counts) for k in keys})
+        return out
+
+    @property
+    def node_depths(self) -> NDArray[np.float64]:
+        """Undeformed arc length of the nodes from the top (m), shape (n_elements + 1,)."""
+        if not self.sections:
+            return np.arange(self.n_elements + 1) * self.element_length
+        return np.concatenate([[0.0], np.cumsum(self.element_properties()["length"])])
+
+    @property
+    def section_of_element(self) -> NDArray[np.int64]:
+        """Index of the section of every element (all 0 for the uniform string)."""
+        if not self.sections:
+            return np.zeros(self.n_elements, dtype=np.int64)
+        counts = [s.elements for s in self.sections]
+        return np.repeat(np.arange(len(self.sections)), counts)
+
+    @property
+    def stabiliser_nodes(self) -> NDArray[np.int64]:
+        """Node each stabiliser acts on: the node nearest its depth."""
+        depths = self.node_depths
+        return np.array(
+            [int(np.argmin(np.abs(depths - s.depth))) for s in self.stabilisers], dtype=np.int64
+        )
 
     @property
     def area(self) -> float:
@@ -241,7 +499,7 @@ class StringParams:
 
     @property
     def element_length(self) -> float:
-        """Undeformed element length L / n_elements (m)."""
+        """Undeformed element length L / n_elements (m); the mean one with sections."""
         return self.length / self.n_elements
 
 
@@ -693,6 +951,7 @@ class DrillStringParams:
                     f"[0, string.length={length!r}] (m, arc length from the top); "
                     f"{depth!r} is beyond the bit"
                 )
+        self._check_contacts()
         amplitude = self.numerics.imperfection_amplitude
         clearance = self.borehole.clearance
         if not amplitude < clearance:
@@ -729,6 +988,52 @@ class DrillStringParams:
                 f"target speed would count as stuck. Both are angular speeds in rad/s "
                 f"(1 rpm = {2.0 * math.pi / 60.0:.6g} rad/s)."
             )
+
+    @property
+    def hole_radius(self) -> float:
+        """Radius of the borehole's contact surface (m): the top section's r_ext + clearance."""
+        return self.borehole.clearance + self.string.r_ext
+
+    def node_wall_contact(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per node: radial clearance of the axis to the wall (m) and contact radius (m).
+
+        A node's contact radius is the larger ``r_ext`` of its two elements; its clearance is
+        :attr:`hole_radius` minus that (exactly ``borehole.clearance`` on the top section's
+        pipe). Shapes (n_elements + 1,).
+        """
+        r_ext = self.string.element_properties()["r_ext"]
+        radius = np.maximum(np.append(r_ext, r_ext[-1]), np.insert(r_ext, 0, r_ext[0]))
+        clearance = np.where(
+            radius == self.string.r_ext, self.borehole.clearance, self.hole_radius - radius
+        )
+        return clearance, radius
+
+    def _check_contacts(self) -> None:
+        for k, section in enumerate(self.string.sections):
+            if not section.r_ext < self.hole_radius:
+                raise ValueError(
+                    f"string.sections[{k}] ({section.name or 'unnamed'}) has r_ext="
+                    f"{section.r_ext!r} m, not inside the hole of radius {self.hole_radius:.6g} "
+                    f"m (borehole.clearance={self.borehole.clearance!r} is the clearance of the "
+                    "top section); set a larger borehole.clearance or a smaller r_ext"
+                )
+        clearance, _ = self.node_wall_contact()
+        amplitude = self.numerics.imperfection_amplitude
+        if self.string.sections and not amplitude < clearance.min():
+            raise ValueError(
+                f"NumericsParams.imperfection_amplitude={amplitude!r} must be smaller than the "
+                f"smallest wall clearance of the sections, {clearance.min():.6g} m (the initial "
+                "state must lie inside the wall)"
+            )
+        for k, (stab, node) in enumerate(
+            zip(self.string.stabilisers, self.string.stabiliser_nodes, strict=True)
+        ):
+            if not stab.clearance < clearance[node]:
+                raise ValueError(
+                    f"string.stabilisers[{k}].clearance={stab.clearance!r} m must be smaller "
+                    f"than the wall clearance {clearance[node]:.6g} m of the pipe at its depth "
+                    f"{stab.depth!r} m (a stabiliser's blades reach further out than the pipe)"
+                )
 
     def _context(self) -> Any:
         """Context of a derived copy: keeps accepting implausible values if ``self`` did."""

@@ -12,11 +12,18 @@ from uqdrill.params._model import (
     DampingParams,
     DrillStringParams,
     NumericsParams,
+    Stabiliser,
     StringParams,
+    StringSection,
     TopDriveParams,
 )
 
-__all__ = ["paper_parameters"]
+__all__ = ["field_string_parameters", "paper_parameters"]
+
+_INCH = 0.0254  # m
+#: Steel as in Bourgoyne et al., Applied Drilling Engineering: 65.5 lbm/gal = 7849 kg/m^3,
+#: E = 30e6 psi = 207 GPa; G = E / (2 (1 + 0.3)) = 79.6 GPa (the paper's value).
+_STEEL = {"density": 7850.0, "youngs_modulus": 2.07e11, "shear_modulus": 7.96e10}
 
 
 def paper_parameters() -> DrillStringParams:
@@ -86,4 +93,78 @@ def paper_parameters() -> DrillStringParams:
         damping=DampingParams(),
         numerics=NumericsParams(),
         analysis=AnalysisParams(),
+    )
+
+
+def field_string_parameters() -> DrillStringParams:
+    """A string as it is run: 2 700 m of 5-inch drill pipe over 300 m of 6.5-inch collars.
+
+    The paper's set (:func:`paper_parameters`) with its uniform pipe replaced by a stepped
+    string in an 8 1/2-inch (215.9 mm) hole, from public tables of API Spec 7-1 / API RP 7G
+    (drill pipe and drill collar dimensions and weights) and Bourgoyne, Millheim, Chenevert &
+    Young, *Applied Drilling Engineering* (SPE Textbook Series vol. 2, 1986):
+
+    - **drill pipe**, 5 in, 19.50 lb/ft nominal weight: OD 5.000 in (127.0 mm), ID 4.276 in
+      (108.6 mm, wall 0.362 in); plain-end weight 17.93 lb/ft (26.7 kg/m, the tube: tool
+      joints are not modelled), 2 700 m in elements of 20 m (135 elements);
+    - **drill collars**, 6 1/2 in x 2 13/16 in (NC46): OD 165.1 mm, ID 71.4 mm, about 91 lb/ft
+      (136.6 kg/m), 300 m (about 33 collars of 30 ft) in elements of 10 m (30 elements): the
+      collars weigh 402 kN in air, four times the 100 kN weight on bit, so the neutral point
+      lies in the collars;
+    - **steel** for both: density 7 850 kg/m^3, E = 207 GPa, G = 79.6 GPa;
+    - **borehole**: 8 1/2 in, so the drill pipe's radial clearance is (215.9 - 127.0) / 2 =
+      44.45 mm (``borehole.clearance``) and the collars' 25.4 mm;
+    - **stabilisers**: two 8 1/2-in stabilisers 1/16 in under gauge (radial clearance
+      0.79 mm), 10 m and 30 m above the bit (about one and three collars up), on element
+      boundaries; contact stiffness 1e7 N/m each (our choice: a stiff formation);
+    - **bit**: the collars are now modelled, so the lumped bit is the bit and near-bit sub
+      only: 100 kg, 0.6 kg m^2 (a 8 1/2-in bit body, m r^2 / 2) instead of the paper's
+      500 kg and 394 kg m^2 lumped BHA.
+
+    Everything else (top drive and PI controller, Tucker-Wang law and WOB, damping,
+    numerics, analysis) is the paper's. Bit pinned at the hole axis, as in the paper.
+
+    Returns
+    -------
+    DrillStringParams
+        A fresh parameter set.
+
+    Examples
+    --------
+    >>> p = field_string_parameters()
+    >>> p.string.n_elements, p.string.length, len(p.string.stabilisers)
+    (165, 3000.0, 2)
+    """
+    paper = paper_parameters()
+    sections = (
+        StringSection(
+            name="5 in drill pipe, 19.50 lb/ft",
+            length=2700.0,
+            r_ext=0.5 * 5.000 * _INCH,
+            r_int=0.5 * 4.276 * _INCH,
+            element_length=20.0,
+            **_STEEL,
+        ),
+        StringSection(
+            name="6 1/2 in x 2 13/16 in drill collars",
+            length=300.0,
+            r_ext=0.5 * 6.5 * _INCH,
+            r_int=0.5 * (2.0 + 13.0 / 16.0) * _INCH,
+            element_length=10.0,
+            **_STEEL,
+        ),
+    )
+    hole_radius = 0.5 * 8.5 * _INCH
+    stabiliser_clearance = 0.5 * (1.0 / 16.0) * _INCH
+    stabilisers = tuple(
+        Stabiliser(depth=depth, clearance=stabiliser_clearance, stiffness=1.0e7)
+        for depth in (2970.0, 2990.0)
+    )
+    string = StringParams.from_sections(
+        sections, stabilisers=stabilisers, gravity=paper.string.gravity
+    )
+    return paper.replace(
+        string=string,
+        borehole={"clearance": hole_radius - string.r_ext},
+        bit=BitParams(mass=100.0, rotary_inertia=0.6),
     )

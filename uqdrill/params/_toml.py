@@ -5,9 +5,15 @@ names as keys. Values are numbers in SI units or strings with units read by
 :func:`~uqdrill.params.parse_quantity` (``wob = "80 kN"``, ``omega_target = "100 rpm"``,
 ``length = "10000 ft"``, ``monitor_depths = ["500 m", "1 km"]``). A partial file is
 completed with the defaults of ``DrillStringParams()``; unknown sections or keys are
-rejected. The text written by :func:`to_toml_string` is canonical (SI floats, fixed section
-and key order, floats written with ``repr`` so they round-trip exactly), which makes
-:func:`params_hash` a stable identifier of a parameter set.
+rejected. A stepped string is an array of tables ``[[string.sections]]`` (top to bottom, keys
+of :class:`~uqdrill.params.StringSection`) and stabilisers ``[[string.stabilisers]]``
+(:class:`~uqdrill.params.Stabiliser`); with sections, the ``[string]`` keys ``length``,
+``n_elements`` and the top section's radii and material may be left out (they follow from
+the sections). Empty lists of sections and stabilisers are not written, so the uniform
+string's text (and hash) is what it was before strings had sections. The text written by
+:func:`to_toml_string` is canonical (SI floats, fixed section and key order, floats written
+with ``repr`` so they round-trip exactly), which makes :func:`params_hash` a stable identifier
+of a parameter set.
 """
 
 from __future__ import annotations
@@ -21,16 +27,34 @@ from typing import Any
 
 import tomli_w
 
-from uqdrill.params._model import _SECTION_TYPES, DrillStringParams
+from uqdrill.params._model import (
+    _SECTION_TYPES,
+    _TOP_SECTION_FIELDS,
+    DrillStringParams,
+    Stabiliser,
+    StringParams,
+    StringSection,
+)
 from uqdrill.params._units import FIELD_UNITS, allow_implausible, parse_quantity
 
 __all__ = ["from_toml_string", "load_toml", "params_hash", "save_toml", "to_toml_string"]
 
 
-def _section_to_dict(section: object) -> dict[str, Any]:
+#: List fields of sections whose items are tables (``[[string.sections]]``): item type.
+_TABLE_LISTS: dict[str, type] = {
+    "string.sections": StringSection,
+    "string.stabilisers": Stabiliser,
+}
+
+
+def _section_to_dict(section: object, name: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for f in dataclasses.fields(section):  # type: ignore[arg-type]
         value = getattr(section, f.name)
+        if f"{name}.{f.name}" in _TABLE_LISTS:
+            if value:  # empty lists are left out: the text of a uniform string is unchanged
+                out[f.name] = [_section_to_dict(item) for item in value]
+            continue
         out[f.name] = list(value) if isinstance(value, tuple) else value
     return out
 
@@ -56,7 +80,7 @@ def to_toml_string(params: DrillStringParams) -> str:
     """
     if not isinstance(params, DrillStringParams):
         raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
-    document = {name: _section_to_dict(getattr(params, name)) for name in _SECTION_TYPES}
+    document = {name: _section_to_dict(getattr(params, name), name) for name in _SECTION_TYPES}
     return tomli_w.dumps(document)
 
 
@@ -117,9 +141,49 @@ def _parse(document: dict[str, Any]) -> DrillStringParams:
                 raise ValueError(
                     f"unknown key {key!r} in [{name}]; allowed keys: {', '.join(allowed_keys)}"
                 )
-        values = {key: _with_units(name, key, value) for key, value in table.items()}
+        values = {
+            key: _table_list(f"{name}.{key}", value)
+            if f"{name}.{key}" in _TABLE_LISTS
+            else _with_units(name, key, value)
+            for key, value in table.items()
+        }
+        if name == "string" and values.get("sections"):
+            # what follows from the sections need not be written
+            derived = StringParams.from_sections(values["sections"])
+            for key in ("length", "n_elements", *_TOP_SECTION_FIELDS):
+                values.setdefault(key, getattr(derived, key))
         sections[name] = dataclasses.replace(getattr(defaults, name), **values)
     return dataclasses.replace(defaults, **sections)
+
+
+def _table_list(path: str, value: Any) -> tuple[Any, ...]:
+    """The items of an array of tables ``[[path]]``, built with units read."""
+    item_type = _TABLE_LISTS[path]
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ValueError(f"{path} must be an array of tables ([[{path}]]), got {value!r}")
+    allowed = [f.name for f in dataclasses.fields(item_type)]
+    items = []
+    for k, table in enumerate(value):
+        for key in table:
+            if key not in allowed:
+                raise ValueError(
+                    f"unknown key {key!r} in [[{path}]] number {k + 1}; allowed keys: "
+                    f"{', '.join(allowed)}"
+                )
+        required = [
+            f.name
+            for f in dataclasses.fields(item_type)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        ]
+        missing = [key for key in required if key not in table]
+        if missing:
+            raise ValueError(
+                f"[[{path}]] number {k + 1} lacks {', '.join(missing)} (required keys: "
+                f"{', '.join(required)})"
+            )
+        fields = {key: _with_units(path, key, v) for key, v in table.items()}
+        items.append(item_type(**fields))
+    return tuple(items)
 
 
 def _with_units(section: str, key: str, value: Any) -> Any:
@@ -163,7 +227,7 @@ def params_hash(params: DrillStringParams) -> str:
     """
     if not isinstance(params, DrillStringParams):
         raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
-    document = {name: _section_to_dict(getattr(params, name)) for name in _SECTION_TYPES}
+    document = {name: _section_to_dict(getattr(params, name), name) for name in _SECTION_TYPES}
     for path in COST_ONLY_FIELDS:
         section, name = path.split(".")
         document[section].pop(name, None)

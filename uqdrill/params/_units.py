@@ -50,6 +50,16 @@ FIELD_UNITS: Mapping[str, str] = MappingProxyType(
         "string.shear_modulus": "Pa",
         "string.poisson_ratio": "",
         "string.gravity": "m/s^2",
+        "string.sections.length": "m",
+        "string.sections.r_ext": "m",
+        "string.sections.r_int": "m",
+        "string.sections.density": "kg/m^3",
+        "string.sections.youngs_modulus": "Pa",
+        "string.sections.shear_modulus": "Pa",
+        "string.sections.element_length": "m",
+        "string.stabilisers.depth": "m",
+        "string.stabilisers.clearance": "m",
+        "string.stabilisers.stiffness": "N/m",
         "top_drive.mass": "kg",
         "top_drive.rotary_inertia": "kg*m^2",
         "top_drive.kp": "N*m*s/rad",
@@ -151,6 +161,20 @@ _PLAUSIBLE: dict[str, PlausibleRange] = {
     "string.gravity": PlausibleRange(
         0.0, 30.0, "9.81 m/s^2 on Earth; 0 switches gravity off", ("cm/s^2",)
     ),
+    "string.sections.length": PlausibleRange(
+        0.1,
+        2.0e4,
+        "a section is at least a short sub (tens of centimetres) and no well is deeper than "
+        "about 12.3 km measured depth",
+        ("km", "ft"),
+    ),
+    "string.stabilisers.clearance": PlausibleRange(
+        0.0,
+        0.1,
+        "stabiliser blades are at or a few millimetres under the hole gauge; clearance is "
+        "the radial gap in m",
+        ("mm", "in"),
+    ),
     "top_drive.mass": PlausibleRange(
         1.0e2,
         1.0e6,
@@ -190,6 +214,11 @@ _PLAUSIBLE: dict[str, PlausibleRange] = {
         ("kN", "klbf"),
     ),
 }
+
+# a section's radii and material are judged as the uniform string's
+for _name in ("density", "r_ext", "youngs_modulus", "shear_modulus"):
+    _PLAUSIBLE[f"string.sections.{_name}"] = _PLAUSIBLE[f"string.{_name}"]
+del _name
 
 #: Fewest output intervals the analysis window ``[analysis_start, t_end]`` must hold: SSI,
 #: stick fraction and stick phases from fewer samples are not statistics of the motion.

@@ -17,12 +17,6 @@ def memory_bytes(n_elements: float, n_times: float, n_monitor: float) -> float: 
 
 class RodConfig:
     n_elements: int
-    length: float
-    density: float
-    area: float
-    second_moment: float
-    youngs_modulus: float
-    shear_modulus: float
     gravity: float
     top_mass: float
     top_inertia: float
@@ -34,11 +28,9 @@ class RodConfig:
     bit_inertia: float
     rock_stiffness: float
     bit_pinned: int
-    clearance: float
     wall_stiffness: float
     wall_friction: float
     friction_regularisation: float
-    r_ext: float
     a1: float
     a2: float
     a3: float
@@ -86,7 +78,14 @@ class Rod:
     def counters(self) -> dict[str, int]: ...
     @property
     def output(self) -> NDArray[np.float64] | None: ...  # read-only, (n_times, n_channels)
-    def __init__(self, config: RodConfig) -> None: ...
+    def __init__(
+        self,
+        config: RodConfig,
+        elements: NDArray[np.float64],  # (n, 6): length, area, I, density, E, G per element
+        nodes: NDArray[np.float64],  # (n + 1, 2): wall clearance, contact radius per node
+        stabiliser_nodes: NDArray[np.int32] | NDArray[np.int64],  # (m,)
+        stabilisers: NDArray[np.float64],  # (m, 3): clearance, stiffness, blade radius
+    ) -> None: ...
     def init_static(self, imperfection: NDArray[np.float64]) -> None: ...
     def set_output(
         self,

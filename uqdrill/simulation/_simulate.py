@@ -121,14 +121,7 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     )
     c = _core.RodConfig()
     c.n_elements = s.n_elements
-    c.length = s.length
-    c.density = s.density
-    c.area = s.area
-    c.second_moment = s.second_moment
-    c.youngs_modulus = s.youngs_modulus
-    c.shear_modulus = s.shear_modulus
     c.gravity = s.gravity
-    c.r_ext = s.r_ext
     c.top_mass = td.mass
     c.top_inertia = td.rotary_inertia
     c.kp = td.kp
@@ -139,7 +132,6 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     c.bit_inertia = bit.rotary_inertia
     c.rock_stiffness = bit.rock_stiffness
     c.bit_pinned = 1 if bit.lateral == "pinned" else 0
-    c.clearance = hole.clearance
     c.wall_stiffness = hole.wall_stiffness
     c.wall_friction = hole.wall_friction
     c.friction_regularisation = hole.friction_regularisation
@@ -163,6 +155,31 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     return c
 
 
+def _core_layout(
+    params: DrillStringParams,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
+    """The core's string layout: elements (n, 6), nodes (n + 1, 2), stabiliser nodes (m,) and
+    stabilisers (m, 3), as documented in solver/src/bindings.cpp."""
+    s = params.string
+    el = s.element_properties()
+    elements = np.column_stack(
+        [el[k] for k in ("length", "area", "second_moment", "density")]
+        + [el["youngs_modulus"], el["shear_modulus"]]
+    )
+    nodes = np.column_stack(params.node_wall_contact())
+    stab_nodes = s.stabiliser_nodes.astype(np.int64)
+    stabilisers = np.array(
+        [[st.clearance, st.stiffness, params.hole_radius - st.clearance] for st in s.stabilisers],
+        dtype=float,
+    ).reshape(-1, 3)
+    return (
+        np.ascontiguousarray(elements, dtype=float),
+        np.ascontiguousarray(nodes, dtype=float),
+        np.ascontiguousarray(stab_nodes),
+        np.ascontiguousarray(stabilisers),
+    )
+
+
 def imperfection(params: DrillStringParams) -> NDArray[np.float64]:
     """Seeded lateral imperfection of the nodes, shape (n_elements + 1, 2), in metres.
 
@@ -176,7 +193,10 @@ def imperfection(params: DrillStringParams) -> NDArray[np.float64]:
     if amp == 0.0:
         return imp
     rng = np.random.default_rng(params.numerics.imperfection_seed)
-    s = np.linspace(0.0, 1.0, n + 1)
+    if params.string.sections:
+        s = params.string.node_depths / params.string.node_depths[-1]
+    else:
+        s = np.linspace(0.0, 1.0, n + 1)
     for k in range(1, 6):
         imp += np.outer(np.sin(k * np.pi * s), rng.normal(size=2)) / k
     peak = np.abs(imp).max()
@@ -185,9 +205,14 @@ def imperfection(params: DrillStringParams) -> NDArray[np.float64]:
 
 def _monitor_points(params: DrillStringParams) -> tuple[NDArray[np.int32], NDArray[np.float64]]:
     n = params.string.n_elements
-    pos = np.asarray(params.numerics.monitor_depths, dtype=float) / params.string.element_length
-    nodes = np.minimum(np.floor(pos).astype(np.int32), n - 1)
-    weights = pos - nodes
+    depths = np.asarray(params.numerics.monitor_depths, dtype=float)
+    if not params.string.sections:
+        pos = depths / params.string.element_length
+        nodes = np.minimum(np.floor(pos).astype(np.int32), n - 1)
+        return nodes.astype(np.int32), (pos - nodes).astype(float)
+    s = params.string.node_depths
+    nodes = np.clip(np.searchsorted(s, depths, side="right") - 1, 0, n - 1)
+    weights = np.clip((depths - s[nodes]) / (s[nodes + 1] - s[nodes]), 0.0, 1.0)
     return nodes.astype(np.int32), weights.astype(float)
 
 
@@ -221,13 +246,13 @@ class RodModel:
         for name, value in (core_overrides or {}).items():
             if name not in _core.CONFIG_FIELDS:
                 raise ValueError(f"unknown core configuration field {name!r}")
-            if name in ("n_elements", "length"):
+            if name == "n_elements":
                 raise ValueError(
                     f"core_overrides cannot change {name!r}: the buffers follow "
                     "params.string; change the parameters instead"
                 )
             setattr(config, name, value)
-        self._rod = _core.Rod(config)
+        self._rod = _core.Rod(config, *_core_layout(params))
         self._rod.init_static(np.ascontiguousarray(imperfection(params)))
         self.t = np.ascontiguousarray(params.numerics.output_times, dtype=float)
         self._nodes, self._weights = _monitor_points(params)
@@ -315,7 +340,7 @@ class RodModel:
         i = self._rod.failure_index
         if i < 0:
             return "no location (global step-size failure)"
-        depth = i * self.params.string.element_length
+        depth = self.params.string.node_depths[min(i, self.params.string.n_elements)]
         return f"node/element {i} (about {depth:.0f} m below the top drive)"
 
 

@@ -185,8 +185,14 @@ class CalibrationResult:
             return s
         return s[np.random.default_rng(rng).choice(s.shape[0], n, replace=False)]
 
-    def write(self, out_dir: str | os.PathLike[str], *, figures: bool = True) -> dict[str, str]:
-        """Write ``calibration.json``, ``posterior_samples.csv`` and the figures."""
+    def write(
+        self,
+        out_dir: str | os.PathLike[str],
+        *,
+        figures: bool = True,
+        extra: Mapping[str, Any] | None = None,
+    ) -> dict[str, str]:
+        """Write ``calibration.json`` (with ``extra`` added), ``posterior_samples.csv``, figures."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         files = {"summary": out / "calibration.json", "samples": out / "posterior_samples.csv"}
@@ -200,6 +206,7 @@ class CalibrationResult:
             files["prior_posterior"] = plot_prior_posterior(self, out / "prior_posterior.png")
             files["statistics"] = plot_statistics(self, out / "statistics.png")
         summary = self.summary()
+        summary.update(extra or {})
         summary["files"] = {k: str(v) for k, v in files.items()}
         with open(files["summary"], "w") as fh:
             json.dump(summary, fh, indent=2, allow_nan=False, default=_jsonable)

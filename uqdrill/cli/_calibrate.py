@@ -1,0 +1,288 @@
+"""``uqdrill calibrate``: posterior of a1 from a surface record, and its predicted bit speed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from uqdrill.cli._common import (
+    CommandFailure,
+    UsageError,
+    add_command,
+    check_input_file,
+    check_output_dir,
+    describe,
+    usage_errors,
+)
+
+_EPILOG = """examples:
+  uqdrill calibrate --db data/paper_sweep.h5 --record rig.csv --out cal/
+  uqdrill calibrate --db data/paper_sweep.h5 --record rig.csv --units top_torque="kN m" \\
+      --noise torque=3% --noise white_torque="100 N m" --prior lognormal:3.4e-3,7.9e-7 --out cal/
+  uqdrill calibrate --db data/paper_sweep.h5 --stats summary.json --stick-slip yes --out cal/
+"""
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    parser = add_command(
+        subparsers,
+        "calibrate",
+        help="infer a1 from a surface record (top-drive speed and torque), no new simulations",
+        description=(
+            "Calibrate the friction parameter a1 on a surface record: its summary statistics "
+            "(mean and standard deviation of the top-drive torque and speed) are compared with "
+            "those of every sample of a cached sweep, through a surrogate whose own error is "
+            "added to the measurement noise; emcee samples the posterior (also computed on a "
+            "grid). Writes calibration.json (summaries, diagnostics, posterior predictive of "
+            "the pooled bit speed), posterior_samples.csv and figures into --out. A record the "
+            "database does not cover is refused (--allow-outside to flag it instead)."
+        ),
+        epilog=_EPILOG,
+    )
+    parser.add_argument("--db", required=True, metavar="PATH.h5", help="sweep database (HDF5)")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument(
+        "--record",
+        metavar="R.csv",
+        help="surface record: CSV with columns 'time [s]', 'top_speed [rpm]', "
+        "'top_torque [kN m]' (any units pint reads), optional 'stick_slip' (0/1) "
+        "(default: none, give --record or --stats)",
+    )
+    source.add_argument(
+        "--stats",
+        metavar="S.json",
+        help='summary statistics as JSON: {"statistics": {"torque_mean": "5.2 kN m", ...}, '
+        '"stick_slip": true} (default: none, give --record or --stats)',
+    )
+    parser.add_argument(
+        "--units",
+        action="append",
+        default=[],
+        metavar="COLUMN=UNIT",
+        help="unit of a record column, for a header without units or to override it "
+        "(repeatable; default: the header's)",
+    )
+    parser.add_argument(
+        "--window",
+        metavar="T0,T1",
+        help="analysis window of the record in s (default: the whole record)",
+    )
+    parser.add_argument(
+        "--dt", type=float, metavar="S", help="resampling step in s (default: the median step)"
+    )
+    parser.add_argument(
+        "--max-gap",
+        type=float,
+        metavar="S",
+        help="longest gap bridged by interpolation, s (default: 10 resampling steps)",
+    )
+    parser.add_argument(
+        "--noise",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="measurement noise of a statistic or group (torque, speed, period) as a percentage "
+        "and/or a quantity (torque=5%%, torque_std=3%%+100 N m), or a sensor's white noise per "
+        "sample (white_torque=100 N m, white_speed=0.5 rpm); repeatable (default: torque 5%% "
+        "+ 50 N m, speed 1%% + 0.01 rad/s, no white noise)",
+    )
+    parser.add_argument(
+        "--prior",
+        metavar="LAW",
+        help="prior of a1: uniform, uniform:LO,HI, or lognormal|gamma|truncnormal:MEAN,VARIANCE "
+        "(m/s, m^2/s^2) (default: uniform over the database's range)",
+    )
+    parser.add_argument(
+        "--stick-slip",
+        choices=("yes", "no"),
+        help="a downhole tool saw stick-slip in the record, or not (default: unknown, or the "
+        "record's stick_slip column)",
+    )
+    parser.add_argument(
+        "--statistics",
+        metavar="LIST",
+        help="comma-separated statistics to use among torque_mean, torque_std, speed_mean, "
+        "speed_std, period (default: the first four)",
+    )
+    parser.add_argument(
+        "--params",
+        metavar="PARAMS.toml",
+        help="parameters the record was taken with; refused if they differ from the "
+        "database's (default: not checked)",
+    )
+    parser.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="flag a record outside the database in the output instead of refusing it",
+    )
+    parser.add_argument("--walkers", type=int, default=32, metavar="N", help="emcee walkers")
+    parser.add_argument("--steps", type=int, default=1500, metavar="N", help="emcee steps")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the sampler")
+    parser.add_argument(
+        "--no-predictive",
+        action="store_true",
+        help="skip the posterior predictive of the pooled bit speed",
+    )
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _pairs(items: list[str], option: str) -> dict[str, str]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise UsageError(
+                f"{option} {item!r}: expected NAME=VALUE", f"e.g. {option} top_torque=kN*m"
+            )
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _window(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        t0, t1 = (float(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(
+            f"--window {text!r}: expected T0,T1 in s", "e.g. --window 20,100"
+        ) from None
+    if not t1 > t0:
+        raise UsageError(f"--window {text!r}: T1 must exceed T0", "e.g. --window 20,100")
+    return t0, t1
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from uqdrill.calibrate import (
+        RecordError,
+        RecordOutsideDatabase,
+        calibrate,
+        fit_database_surrogate,
+        parse_noise,
+        parse_prior,
+        predictive,
+        read_record_csv,
+        read_statistics_json,
+        record_statistics,
+    )
+    from uqdrill.calibrate._stats import database_window
+
+    db_path = check_input_file(args.db, "--db", "sweep database")
+    source = check_input_file(args.record or args.stats, "--record" if args.record else "--stats")
+    window = _window(args.window)
+    units = _pairs(args.units, "--units")
+    with usage_errors("write each --noise as NAME=VALUE, e.g. torque=5% or white_torque=100 N m"):
+        noise = parse_noise(args.noise)
+    if args.walkers < 4 or args.steps < 100:
+        raise UsageError(
+            "--walkers must be >= 4 and --steps >= 100", "e.g. --walkers 32 --steps 1500"
+        )
+    names = None
+    if args.statistics:
+        names = [s.strip() for s in args.statistics.split(",") if s.strip()]
+    params = None
+    if args.params:
+        from uqdrill.params import load_toml
+
+        path = check_input_file(args.params, "--params", "parameter file")
+        with usage_errors("give a parameter TOML file (uqdrill simulate --help)"):
+            params = load_toml(path, plausible=False)
+    out = check_output_dir(args.out, "--out")
+    try:
+        if args.record:
+            record = read_record_csv(source, units=units, dt=args.dt, max_gap=args.max_gap)
+            if args.stick_slip is not None:
+                record = dataclasses.replace(record, stick_slip=args.stick_slip == "yes")
+            observed = record_statistics(record, window=window, white_sd=noise.white_sd)
+        else:
+            observed = read_statistics_json(source)
+            if args.stick_slip is not None:
+                observed = dataclasses.replace(observed, stick_slip=args.stick_slip == "yes")
+    except RecordError as exc:
+        raise UsageError(
+            str(exc), "fix the record, or describe it with --units / --window"
+        ) from exc
+    except OSError as exc:
+        raise UsageError(f"cannot read {source}: {describe(exc)}", "check the file") from exc
+
+    from uqdrill.sweep import SweepDatabase, SweepError
+
+    try:
+        db = SweepDatabase(db_path)
+    except (SweepError, OSError) as exc:
+        raise UsageError(
+            f"--db: {describe(exc)}", "give a database written by `uqdrill sweep`"
+        ) from exc
+    if "top_torque" not in db.channels or "top_speed" not in db.channels:
+        raise UsageError(
+            "--db: the database stores no top_torque/top_speed channels (a compact store)",
+            "calibrate on a database swept with store='full'",
+        )
+    with usage_errors(
+        "choose statistics among torque_mean, torque_std, speed_mean, speed_std, period",
+        errors=(ValueError,),
+    ):
+        surrogate = fit_database_surrogate(
+            db,
+            names or ("torque_mean", "torque_std", "speed_mean", "speed_std"),
+            window=database_window(db, observed.duration),
+        )
+    with usage_errors("e.g. --prior lognormal:3.429e-3,7.9474e-7 or --prior uniform:0.001,0.01"):
+        prior = parse_prior(args.prior, surrogate.bounds)
+    try:
+        result = calibrate(
+            db,
+            observed,
+            noise=noise,
+            prior=prior,
+            statistics=names,
+            surrogate=surrogate,
+            params=params,
+            allow_outside=args.allow_outside,
+            n_walkers=args.walkers,
+            n_steps=args.steps,
+            random_state=args.seed,
+        )
+    except RecordOutsideDatabase as exc:
+        raise CommandFailure(
+            str(exc), "rerun with --allow-outside to fit it anyway, flagged in the output"
+        ) from exc
+    except (RecordError, ValueError) as exc:
+        raise UsageError(describe(exc), "check the record, --noise and --statistics") from exc
+    extra: dict[str, Any] = {"command_input": {"db": str(db_path), "source": str(source)}}
+    if not args.no_predictive:
+        from uqdrill.uq import RPM_PER_RAD_S
+
+        law = predictive(db, result)
+        law.to_csv(Path(out) / "predictive_bit_speed.csv")
+        extra["posterior_predictive"] = {
+            "qoi": "pooled bit_speed",
+            "summary": law.summary(),
+            "rpm": law.scaled(RPM_PER_RAD_S, "rpm").summary(),
+            "file": str(Path(out) / "predictive_bit_speed.csv"),
+        }
+    try:
+        files = result.write(out, extra=extra)
+    except OSError as exc:
+        raise CommandFailure(f"cannot write: {describe(exc)}", "choose another --out") from exc
+    post = result.summary()["posterior"]["a1"]
+    diag = result.mcmc
+    print(json.dumps({"a1": post, "warnings": result.warnings}, indent=2))
+    print(
+        f"a1 = {post['mean']:.4g} ± {post['sd']:.2g} m/s (90 % interval "
+        f"[{post['ci90'][0]:.4g}, {post['ci90'][1]:.4g}]; acceptance {diag.acceptance:.2f}, "
+        f"R-hat {float(diag.rhat.max()):.3f}, ESS {float(diag.ess.min()):.0f}); wrote "
+        f"{files['summary']}"
+        + (
+            f" ({len(result.warnings)} warning(s): the record is flagged)"
+            if result.warnings
+            else ""
+        )
+    )
+    return 0

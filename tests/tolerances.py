@@ -44,3 +44,6 @@ STEPPED_TWIST_RTOL = 1e-3  # steady twist vs TOB sum L_i / (G_i Ip_i)
 STEPPED_TORSION_FREQ_RTOL = 5e-4  # vs transfer matrix, elements of 30-60 m (measured 3e-5)
 STEPPED_AXIAL_FREQ_RTOL = 5e-4  # vs transfer matrix, elements of 30-60 m (measured 3e-5)
 STABILISER_FORCE_RTOL = 1e-2  # stabiliser force vs Euler-Bernoulli, 48 elements (measured 3e-3)
+# calibration (tests/calibrate): posterior of a linear-Gaussian stand-in vs the analytic one
+CALIBRATE_GRID_RTOL = 1e-3  # grid posterior mean and sd (in units of the posterior sd)
+CALIBRATE_MCMC_SD_TOL = 0.1  # emcee mean and sd, in units of the analytic posterior sd

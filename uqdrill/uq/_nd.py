@@ -1,0 +1,468 @@
+"""Regime-aware surrogates over an N-D parameter space, and propagation of joint laws.
+
+Everything works in the space's unit cube (`uqdrill.space.ParameterSpace.to_unit`).
+
+- `RegimeClassifier`: a Gaussian process of the regime label (AK-MCS's Kriging of the limit
+  state, scikit-learn) with its probability ``p(x)`` of stick-slip and of being wrong: the
+  surrogate of the stick-slip flags and the switch of the others.
+- `ScalarSurrogate`: a scalar QoI (mean bit speed, SSI, mean stick duration, ROP) regressed by
+  a Gaussian process or a sparse PCE *separately in each regime*, so the stick-slip boundary is
+  not smeared; the prediction mixes the two by ``p(x)``.
+- `QuantileSurrogate`: a distribution-valued QoI (the pooled bit speed): each sample's law as
+  its quantile function on fixed levels, reduced by principal components, the component scores
+  regressed by Gaussian processes per regime; the output law is the mixture of the predicted
+  quantile functions over draws of the input law.
+
+Each surrogate reports its own error: K-fold cross-validation (RMSE, misclassification rate,
+per-sample KS) and the Gaussian-process predictive standard deviation.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "FLAG_QOIS",
+    "ND_METHODS",
+    "SCALAR_QOIS",
+    "QuantileSurrogate",
+    "RegimeClassifier",
+    "ScalarSurrogate",
+]
+
+ND_METHODS = ("gp", "pce")
+#: Scalar QoIs of a sample (name -> unit); flags are probabilities once propagated.
+SCALAR_QOIS = {
+    "mean_bit_speed": "rad/s",
+    "ssi": "1",
+    "stick_fraction": "1",
+    "mean_stick_duration": "s",
+    "rop": "m/s",
+    "stick_slip": "1",
+    "sustained_stick_slip": "1",
+}
+FLAG_QOIS = ("stick_slip", "sustained_stick_slip")
+#: Predicted quantiles this close to a point mass of the training laws (relative to the
+#: range of the values) are put on it: the regression of a quantile function blurs an atom.
+ATOM_SNAP = 5e-3
+_CV_FOLDS = 5
+
+
+def _gp_kernel(dim: int) -> Any:
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+    return ConstantKernel(1.0, (1e-3, 1e3)) * Matern(
+        length_scale=np.full(dim, 0.3), length_scale_bounds=(1e-2, 1e2), nu=2.5
+    ) + WhiteKernel(1e-6, (1e-10, 1e-1))
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence scikit-learn's optimiser notes (a kernel bound reached is not an error)."""
+    from sklearn.exceptions import ConvergenceWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        yield
+
+
+class RegimeClassifier:
+    """The stick-slip regime over the unit cube, as in AK-MCS: a Gaussian process of the
+    regime label (+1 stick-slip, -1 not) whose sign is the predicted regime.
+
+    The GP (Matern 5/2, anisotropic, scikit-learn) gives at each point a latent mean ``mu``
+    and standard deviation ``sigma``; ``p = Phi(mu / sigma)`` is the probability that the
+    regime is stick-slip, ``Phi(-|mu| / sigma)`` the probability that the predicted regime is
+    wrong (AK-MCS's learning function ``U = |mu| / sigma``). Regression on the labels (the
+    "least-squares classifier" of Rasmussen & Williams, sect. 6.5) costs a fraction of a
+    Laplace-approximated GP classifier and gives the predictive uncertainty refinement needs.
+
+    Parameters
+    ----------
+    random_state
+        Seed of the optimiser.
+
+    Attributes
+    ----------
+    constant_ : float or None
+        The probability when every training sample is in one regime (0 or 1), else None.
+    cv_error_ : float
+        K-fold misclassification rate.
+    cv_wrong_ : ndarray of bool, shape (n,)
+        Which training samples the K-fold fits misclassify.
+    """
+
+    def __init__(self, random_state: int = 0) -> None:
+        self.random_state = random_state
+
+    def _fit(self, u: NDArray, flag: NDArray) -> Any:
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
+        with _quiet():
+            return GaussianProcessRegressor(
+                _gp_kernel(u.shape[1]), normalize_y=False, random_state=self.random_state
+            ).fit(u, np.where(flag, 1.0, -1.0))
+
+    def fit(
+        self, u: ArrayLike, flag: ArrayLike, *, estimate_error: bool = True
+    ) -> RegimeClassifier:
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        flag = np.asarray(flag, dtype=bool).reshape(-1)
+        if u.shape[0] != flag.size:
+            raise ValueError(f"{u.shape[0]} points but {flag.size} regime flags")
+        self.constant_ = None
+        self.cv_wrong_ = np.zeros(flag.size, bool)
+        if flag.all() or not flag.any():
+            self.constant_ = float(flag.all())
+            self.model_ = None
+            self.cv_error_ = 0.0
+            return self
+        self.model_ = self._fit(u, flag)
+        self.cv_error_ = self._cv(u, flag) if estimate_error else float("nan")
+        return self
+
+    def _cv(self, u: NDArray, flag: NDArray) -> float:
+        from sklearn.model_selection import StratifiedKFold
+
+        folds = min(_CV_FOLDS, int(flag.sum()), int((~flag).sum()))
+        if folds < 2:
+            return float("nan")
+        wrong = np.zeros(flag.size, bool)
+        self.fold_models_ = []
+        for tr, te in StratifiedKFold(folds, shuffle=True, random_state=0).split(u, flag):
+            model = self._fit(u[tr], flag[tr])
+            wrong[te] = (model.predict(u[te]) > 0) != flag[te]
+            self.fold_models_.append(model)
+        self.cv_wrong_ = wrong
+        return float(wrong.mean())
+
+    def probability_error(self, u: ArrayLike) -> float:
+        """Standard error of ``mean(predict(u))`` (the probability of stick-slip over the
+        points ``u``, e.g. draws of an input law) owed to the training set.
+
+        The delete-d jackknife over the K folds of the cross-validation (each fit leaves out
+        ``n / K`` samples): ``sqrt((K - 1) / K * sum_k (P_k - P_mean)^2)``. It sees how far
+        the boundary moves when samples are left out. (The GP's own misclassified mass
+        ``mean(Phi(-|mu| / sigma))`` is no error estimate: it underrates a sharp boundary
+        resolved by few samples and overrates one resolved by clustered samples; it is the
+        fallback only when there are no folds.)
+        """
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        folds = getattr(self, "fold_models_", [])
+        if self.constant_ is not None:
+            return 0.0
+        if len(folds) < 2:
+            return float(np.mean(self.misclassification(u)))
+        p = np.array([np.mean(m.predict(u) > 0) for m in folds])
+        k = len(folds)
+        return float(np.sqrt((k - 1) / k * np.sum((p - p.mean()) ** 2)))
+
+    def latent(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(mu, sigma)`` of the latent GP at ``(m, d)`` unit points."""
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        if self.constant_ is not None:
+            sign = 1.0 if self.constant_ else -1.0
+            return np.full(u.shape[0], sign), np.full(u.shape[0], 1e-12)
+        mu, sigma = self.model_.predict(u, return_std=True)
+        return np.asarray(mu, float), np.maximum(np.asarray(sigma, float), 1e-12)
+
+    def predict(self, u: ArrayLike) -> NDArray[np.bool_]:
+        """``(m,)`` predicted regime (True: stick-slip)."""
+        return self.latent(u)[0] > 0
+
+    def predict_proba(self, u: ArrayLike) -> NDArray[np.float64]:
+        """``(m,)`` probability of stick-slip, ``Phi(mu / sigma)``."""
+        from scipy.special import ndtr
+
+        mu, sigma = self.latent(u)
+        return ndtr(mu / sigma)
+
+    def misclassification(self, u: ArrayLike) -> NDArray[np.float64]:
+        """``(m,)`` probability that `predict` is wrong, ``Phi(-|mu| / sigma)``."""
+        from scipy.special import ndtr
+
+        mu, sigma = self.latent(u)
+        return ndtr(-np.abs(mu) / sigma)
+
+
+class _Regressor:
+    """GP or sparse PCE of one regime's values; constant when too few samples."""
+
+    def __init__(self, method: str, pce_order: int, random_state: int) -> None:
+        self.method = method
+        self.pce_order = pce_order
+        self.random_state = random_state
+
+    def fit(self, u: NDArray, y: NDArray) -> _Regressor:
+        self.n_ = y.size
+        self.const_ = None
+        if y.size < max(8, 2 * u.shape[1] + 2) or np.ptp(y) == 0:
+            self.const_ = (float(np.mean(y)) if y.size else 0.0, float(np.std(y)))
+            return self
+        if self.method == "gp":
+            from sklearn.gaussian_process import GaussianProcessRegressor
+
+            with _quiet():
+                self.model_ = GaussianProcessRegressor(
+                    _gp_kernel(u.shape[1]),
+                    normalize_y=True,
+                    n_restarts_optimizer=0,
+                    random_state=self.random_state,
+                ).fit(u, y)
+        else:
+            from uqdrill.uq._sparse_pce import SparsePCE
+
+            self.model_ = SparsePCE(self.pce_order).fit(u, y)
+        return self
+
+    def predict(self, u: NDArray) -> tuple[NDArray, NDArray]:
+        if self.const_ is not None:
+            return np.full(u.shape[0], self.const_[0]), np.full(u.shape[0], self.const_[1])
+        if self.method == "gp":
+            mean, std = self.model_.predict(u, return_std=True)
+            return np.asarray(mean, float), np.asarray(std, float)
+        return self.model_.predict(u), np.full(u.shape[0], self.model_.cv_rmse_)
+
+
+class ScalarSurrogate:
+    """A scalar QoI over the unit cube, one regressor per regime.
+
+    Parameters
+    ----------
+    method
+        ``"gp"`` (Gaussian process, Matern 5/2, anisotropic) or ``"pce"`` (sparse Legendre
+        chaos, `uqdrill.uq._sparse_pce.SparsePCE`).
+    split
+        Fit the two regimes separately (default); False fits one regressor on all samples
+        (the smeared baseline).
+    pce_order
+        Total order of the PCE candidates.
+    random_state
+        Seed.
+
+    Attributes
+    ----------
+    classifier_ : RegimeClassifier
+    cv_rmse_ : float
+        K-fold root-mean-square prediction error of the regressors (the regime classifier
+        fitted on all samples; its own K-fold error is ``classifier_.cv_error_``), in the
+        QoI's unit.
+    """
+
+    def __init__(
+        self, method: str = "gp", *, split: bool = True, pce_order: int = 4, random_state: int = 0
+    ) -> None:
+        self.method = method
+        self.split = split
+        self.pce_order = pce_order
+        self.random_state = random_state
+
+    def fit(
+        self,
+        u: ArrayLike,
+        y: ArrayLike,
+        regime: ArrayLike,
+        *,
+        classifier: RegimeClassifier | None = None,
+        estimate_error: bool = True,
+    ) -> ScalarSurrogate:
+        """Fit on ``(n, d)`` unit points, ``(n,)`` values (NaN where the QoI is undefined, e.g.
+        a mean stick duration without stick phases) and ``(n,)`` regime flags."""
+        if self.method not in ND_METHODS:
+            raise ValueError(f"method={self.method!r} must be one of {ND_METHODS}")
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        y = np.asarray(y, dtype=float).reshape(-1)
+        regime = np.asarray(regime, dtype=bool).reshape(-1)
+        if not (u.shape[0] == y.size == regime.size):
+            raise ValueError(f"{u.shape[0]} points, {y.size} values, {regime.size} flags")
+        self.classifier_ = classifier or RegimeClassifier(self.random_state).fit(
+            u, regime, estimate_error=estimate_error
+        )
+        defined = np.isfinite(y)
+        self.parts_: dict[bool, _Regressor] = {}
+        groups = (True, False) if self.split else (None,)
+        for g in groups:
+            sel = defined & (regime == g) if g is not None else defined
+            self.parts_[g] = _Regressor(self.method, self.pce_order, self.random_state).fit(
+                u[sel], y[sel]
+            )
+        self.cv_rmse_ = self._cv(u, y, regime) if estimate_error else float("nan")
+        return self
+
+    def _cv(self, u: NDArray, y: NDArray, regime: NDArray) -> float:
+        from sklearn.model_selection import KFold
+
+        err = np.full(y.size, np.nan)
+        for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
+            # the classifier's own error is measured by its K-fold check; here the regressors
+            part = ScalarSurrogate(self.method, split=self.split, pce_order=self.pce_order).fit(
+                u[tr], y[tr], regime[tr], classifier=self.classifier_, estimate_error=False
+            )
+            err[te] = part.predict(u[te])[0] - y[te]
+        return float(np.sqrt(np.nanmean(err**2)))
+
+    def predict(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(mean, std)`` at ``(m, d)`` unit points; std combines each regressor's own
+        uncertainty and the regime uncertainty ``p (1 - p) (m1 - m0)^2``."""
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        if not self.split:
+            return self.parts_[None].predict(u)
+        p = self.classifier_.predict_proba(u)
+        m1, s1 = self.parts_[True].predict(u)
+        m0, s0 = self.parts_[False].predict(u)
+        if self.parts_[True].n_ == 0:
+            m1, s1 = m0, s0
+        if self.parts_[False].n_ == 0:
+            m0, s0 = m1, s1
+        mean = p * m1 + (1 - p) * m0
+        var = p * s1**2 + (1 - p) * s0**2 + p * (1 - p) * (m1 - m0) ** 2
+        return mean, np.sqrt(var)
+
+
+@dataclass(frozen=True)
+class _PCA:
+    mean: NDArray[np.float64]
+    components: NDArray[np.float64]  # (k, m)
+
+    @classmethod
+    def fit(cls, q: NDArray[np.float64], keep: float = 0.9999, most: int = 12) -> _PCA:
+        mean = q.mean(axis=0)
+        if q.shape[0] < 2:
+            return cls(mean, np.zeros((0, q.shape[1])))
+        _, s, vt = np.linalg.svd(q - mean, full_matrices=False)
+        energy = np.cumsum(s**2) / max(np.sum(s**2), 1e-300)
+        k = int(min(most, np.searchsorted(energy, keep) + 1, vt.shape[0]))
+        return cls(mean, vt[:k])
+
+    def scores(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return (q - self.mean) @ self.components.T
+
+    def rows(self, scores: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.mean + scores @ self.components
+
+
+class QuantileSurrogate:
+    """A per-sample law over the unit cube, as quantile functions regressed per regime.
+
+    Parameters
+    ----------
+    random_state
+        Seed.
+
+    Attributes
+    ----------
+    levels_ : ndarray, shape (m,)
+        Probability levels of the quantile functions.
+    cv_ks_ : float
+        K-fold mean KS distance between a held-out sample's law and its prediction (the error
+        of one conditional law; the output law of a mixture errs less).
+    """
+
+    def __init__(self, random_state: int = 0) -> None:
+        self.random_state = random_state
+
+    def fit(
+        self,
+        u: ArrayLike,
+        quantiles: ArrayLike,
+        regime: ArrayLike,
+        *,
+        classifier: RegimeClassifier | None = None,
+        estimate_error: bool = True,
+    ) -> QuantileSurrogate:
+        """Fit on ``(n, d)`` unit points, ``(n, m)`` quantile rows (ascending, at levels
+        ``(k + 0.5) / m``) and ``(n,)`` regime flags."""
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        q = np.asarray(quantiles, dtype=float)
+        regime = np.asarray(regime, dtype=bool).reshape(-1)
+        if q.ndim != 2 or q.shape[0] != u.shape[0] or regime.size != u.shape[0]:
+            raise ValueError(f"shapes do not match: points {u.shape}, quantiles {q.shape}")
+        self.levels_ = (np.arange(q.shape[1]) + 0.5) / q.shape[1]
+        self.classifier_ = classifier or RegimeClassifier(self.random_state).fit(
+            u, regime, estimate_error=estimate_error
+        )
+        self.parts_: dict[bool, tuple[_PCA, list[_Regressor]]] = {}
+        # values that repeat exactly in many quantiles (an exactly stuck bit): point masses,
+        # which predicted quantiles within `ATOM_SNAP` of the range are snapped back onto
+        values, counts = np.unique(q, return_counts=True)
+        self.atoms_ = values[counts >= 0.01 * q.size]
+        self.range_ = (float(q.min()), float(q.max()))
+        for g in (True, False):
+            sel = regime == g
+            if not sel.any():
+                continue
+            pca = _PCA.fit(q[sel])
+            scores = pca.scores(q[sel])
+            regs = [
+                _Regressor("gp", 0, self.random_state).fit(u[sel], scores[:, j])
+                for j in range(scores.shape[1])
+            ]
+            self.parts_[g] = (pca, regs)
+        self.cv_ks_ = self._cv(u, q, regime) if estimate_error else float("nan")
+        return self
+
+    def _rows(self, g: bool, u: NDArray) -> NDArray[np.float64]:
+        pca, regs = self.parts_[g]
+        scores = np.column_stack([r.predict(u)[0] for r in regs]) if regs else np.zeros((len(u), 0))
+        rows = np.clip(pca.rows(scores), *self.range_)  # never beyond the values observed
+        tol = ATOM_SNAP * (self.range_[1] - self.range_[0])
+        for v in self.atoms_:
+            rows[np.abs(rows - v) <= tol] = v
+        return np.sort(rows, axis=1)
+
+    def predict(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(rows, weights)``: ``(m_points * r, m)`` predicted quantile rows and the weight of
+        each row (``p`` for the stick-slip regime's row, ``1 - p`` for the other), so that
+        ``sum(weights) = m_points``."""
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        p = self.classifier_.predict_proba(u)
+        rows, weights = [], []
+        for g, w in ((True, p), (False, 1.0 - p)):
+            if g in self.parts_:
+                rows.append(self._rows(g, u))
+                weights.append(w if len(self.parts_) == 2 else np.ones_like(w))
+        return np.vstack(rows), np.concatenate(weights)
+
+    def _cv(self, u: NDArray, q: NDArray, regime: NDArray) -> float:
+        from sklearn.model_selection import KFold
+
+        ks = []
+        for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
+            part = QuantileSurrogate(self.random_state).fit(
+                u[tr], q[tr], regime[tr], classifier=self.classifier_, estimate_error=False
+            )
+            g_pred = self.classifier_.predict_proba(u[te]) >= 0.5
+            for k, i in enumerate(te):
+                g = bool(g_pred[k]) if bool(g_pred[k]) in part.parts_ else next(iter(part.parts_))
+                pred = part._rows(g, u[i : i + 1])[0]
+                ks.append(_ks_quantiles(pred, q[i]))
+        return float(np.mean(ks))
+
+
+def _ks_quantiles(a: NDArray, b: NDArray) -> float:
+    """KS distance between the empirical laws of two equal-size sorted quantile rows."""
+    grid = np.union1d(a, b)
+    fa = np.searchsorted(a, grid, side="right") / a.size
+    fb = np.searchsorted(b, grid, side="right") / b.size
+    return float(np.max(np.abs(fa - fb)))
+
+
+def quantile_rows(values: NDArray[np.float64], n_levels: int) -> NDArray[np.float64]:
+    """``(n, n_levels)`` quantiles at levels ``(k + 0.5) / n_levels`` of each row of
+    ``values`` ``(n, k)`` (empirical, inverted CDF)."""
+    levels = (np.arange(n_levels) + 0.5) / n_levels
+    return np.quantile(values, levels, axis=1, method="inverted_cdf").T
+
+
+def sampling_error(values: NDArray[np.float64]) -> float:
+    """Standard error of the mean of ``values`` (the finite-draw part of an error band)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.std(values, ddof=1) / math.sqrt(values.size)) if values.size > 1 else 0.0

@@ -1,0 +1,347 @@
+"""Propagate a joint input law through an N-D sweep database: *sweep once, propagate any law*.
+
+`propagate_nd` draws the input law (design axes fixed at ``design_point``), evaluates a
+regime-aware surrogate of the database (`uqdrill.uq._nd`) at the draws and returns the output
+law as a `PropagatedDistribution`, with the surrogate's own error and the finite-draw error in
+``info``. `sobol` gives the Sobol indices of a scalar QoI on the same surrogate. Fitted
+surrogates are cached per database file and QoI, so a second law costs only the draws.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.uq._joint import JointLaw
+from uqdrill.uq._nd import (
+    FLAG_QOIS,
+    ND_METHODS,
+    SCALAR_QOIS,
+    QuantileSurrogate,
+    RegimeClassifier,
+    ScalarSurrogate,
+    quantile_rows,
+    sampling_error,
+)
+from uqdrill.uq._propagated import PropagatedDistribution
+
+__all__ = ["fit_nd_surrogate", "propagate_nd", "sobol"]
+
+#: Quantile levels per sample of a pooled channel.
+N_LEVELS = 200
+#: Draws of the input law by default.
+N_DRAWS = 4000
+_CACHE: dict[tuple, Any] = {}
+
+
+def _key(db: Any) -> tuple:
+    path = getattr(db, "path", None)
+    if path is not None and os.path.exists(path):
+        st = os.stat(path)
+        return (str(path), st.st_mtime_ns, st.st_size, len(db))
+    return (id(db), len(db))
+
+
+def _qoi_name(qoi: Any) -> str:
+    if isinstance(qoi, str):
+        return qoi
+    name = getattr(qoi, "name", None)
+    if name is None:
+        raise TypeError(f"qoi must be a name or a PooledChannel, got {qoi!r}")
+    return f"pooled:{name}"
+
+
+def _window(db: Any) -> tuple[float, float]:
+    w = np.asarray(db.derived("window"), dtype=float)
+    return float(np.median(w[:, 0])), float(np.median(w[:, 1]))
+
+
+def _window_mean(db: Any, channel: str) -> NDArray[np.float64]:
+    """Per-sample mean of a channel over the analysis window (from quantiles when compact)."""
+    if channel in getattr(db, "channels", ()):
+        t = np.asarray(db.t)
+        t0, t1 = _window(db)
+        sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+        return np.asarray(db.channel(channel), dtype=float)[:, sel].mean(axis=1)
+    q = np.asarray(db.quantiles(channel), dtype=float)
+    levels = np.asarray(db.quantile_levels)
+    return np.trapezoid(q, levels, axis=1)
+
+
+def _scalar_values(db: Any, name: str) -> NDArray[np.float64]:
+    if name == "mean_bit_speed":
+        return _window_mean(db, "bit_speed")
+    if name == "rop":
+        return _window_mean(db, "rop")
+    return np.asarray(db.derived(name), dtype=float)
+
+
+def _pooled_rows(db: Any, qoi: Any) -> NDArray[np.float64]:
+    """``(n, N_LEVELS)`` quantile rows of a pooled channel per sample."""
+    name = qoi.name
+    if name in getattr(db, "channels", ()):
+        t = np.asarray(db.t)
+        t_end = t[-1] if qoi.t_end is None else qoi.t_end
+        sel = (t >= qoi.t_start - 1e-9) & (t <= t_end + 1e-9)
+        return quantile_rows(np.asarray(db.channel(name), dtype=float)[:, sel], N_LEVELS)
+    q = np.asarray(db.quantiles(name), dtype=float)  # compact: the analysis window
+    levels = np.asarray(db.quantile_levels)
+    target = (np.arange(N_LEVELS) + 0.5) / N_LEVELS
+    return np.array([np.interp(target, levels, row) for row in q])
+
+
+def fit_nd_surrogate(
+    db: Any, qoi: Any, *, method: str = "gp", regime: str = "stick_slip", random_state: int = 0
+) -> Any:
+    """Fit (or take from the cache) the surrogate of ``qoi`` over the database's space.
+
+    Returns a `RegimeClassifier` for a flag QoI, a `ScalarSurrogate` for another scalar QoI,
+    a `QuantileSurrogate` for a pooled channel (`uqdrill.uq.PooledChannel`).
+    """
+    if method not in ND_METHODS:
+        raise ValueError(f"method={method!r} must be one of {ND_METHODS}")
+    name = _qoi_name(qoi)
+    if not name.startswith("pooled:") and name not in SCALAR_QOIS:
+        raise ValueError(
+            f"unknown QoI {name!r}; scalar QoIs: {', '.join(SCALAR_QOIS)}, or a PooledChannel"
+        )
+    if len(db) < 10:
+        raise ValueError(f"the database has {len(db)} samples; an N-D surrogate needs >= 10")
+    key = (_key(db), name, method, regime, random_state)
+    if key in _CACHE:
+        return _CACHE[key]
+    u = db.space.to_unit(db.points)
+    flags = np.asarray(db.derived(regime), dtype=bool)
+    clf_key = (_key(db), "classifier", regime, random_state)
+    clf = _CACHE.get(clf_key)
+    if clf is None:
+        clf = _CACHE[clf_key] = RegimeClassifier(random_state).fit(u, flags)
+    if name in FLAG_QOIS:
+        model = (
+            clf
+            if name == regime
+            else RegimeClassifier(random_state).fit(u, np.asarray(db.derived(name), bool))
+        )
+    elif name.startswith("pooled:"):
+        model = QuantileSurrogate(random_state).fit(u, _pooled_rows(db, qoi), flags, classifier=clf)
+    else:
+        model = ScalarSurrogate(method, random_state=random_state).fit(
+            u, _scalar_values(db, name), flags, classifier=clf
+        )
+    _CACHE[key] = model
+    return model
+
+
+def _draws(
+    db: Any,
+    law: JointLaw,
+    design_point: Mapping[str, float] | None,
+    n_draws: int,
+    random_state: Any,
+    mass_tol: float,
+    truncate: bool,
+) -> tuple[NDArray[np.float64], float]:
+    """``(n_draws, d)`` points of the space: law draws inside the box, fixed axes filled."""
+    space = db.space
+    fixed = dict(design_point or {})
+    for name in fixed:
+        space.axis(name)  # raises for an unknown axis
+    for name in law.names:
+        if name not in space.names:
+            raise ValueError(
+                f"the law's parameter {name!r} is not an axis of the database "
+                f"(axes: {', '.join(space.names)})"
+            )
+        if name in fixed:
+            raise ValueError(f"{name!r} is both drawn from the law and fixed in design_point")
+        if space.axis(name).role == "design":
+            raise ValueError(
+                f"{name!r} is a design axis: it is conditioned on, never integrated; fix it "
+                f"with design_point={{'{name}': value}}"
+            )
+    missing = [n for n in space.names if n not in law.names and n not in fixed]
+    if missing:
+        raise ValueError(
+            f"axes {', '.join(missing)} are neither in the law nor fixed: give them a law or "
+            "a value in design_point"
+        )
+    if not (isinstance(mass_tol, float | int) and math.isfinite(mass_tol) and 0 <= mass_tol < 1):
+        raise ValueError(f"mass_tol must be a number in [0, 1), got {mass_tol!r}")
+    lo = np.array([space.axis(n).lo for n in law.names])
+    hi = np.array([space.axis(n).hi for n in law.names])
+    outside = 1.0 - law.box_mass(lo, hi)
+    if outside > mass_tol and not truncate:
+        box = ", ".join(f"{n} in [{a:g}, {b:g}]" for n, a, b in zip(law.names, lo, hi, strict=True))
+        raise ValueError(
+            f"the input law puts probability {outside:.3g} outside the database's box ({box}),"
+            f" more than mass_tol={mass_tol:g}; extend the sweep, or pass truncate=True to "
+            "condition the law on the box (the amount is reported as mass_outside)"
+        )
+    if outside >= 1.0:
+        raise ValueError("the input law puts no probability inside the database's box")
+    rng = np.random.default_rng(random_state)
+    kept: list[NDArray] = []
+    n_kept = 0
+    while n_kept < n_draws:
+        x = law.rvs(int(1.2 * (n_draws - n_kept) / max(1 - outside, 1e-3)) + 16, rng)
+        x = x[np.all((x >= lo) & (x <= hi), axis=1)]
+        kept.append(x)
+        n_kept += x.shape[0]
+    x = np.vstack(kept)[:n_draws]
+    points = np.empty((n_draws, space.dim))
+    for j, name in enumerate(space.names):
+        if name in fixed:
+            points[:, j] = float(fixed[name])
+        else:
+            points[:, j] = x[:, law.names.index(name)]
+    space.check_points(points)
+    return points, float(max(outside, 0.0))
+
+
+def propagate_nd(
+    db: Any,
+    law: JointLaw,
+    qoi: Any,
+    *,
+    method: str = "gp",
+    design_point: Mapping[str, float] | None = None,
+    n_draws: int = N_DRAWS,
+    random_state: Any = 0,
+    mass_tol: float = 1e-3,
+    truncate: bool = False,
+) -> PropagatedDistribution:
+    """Output law of ``qoi`` under the joint input ``law`` through the N-D database ``db``.
+
+    Parameters
+    ----------
+    db
+        A sweep database (`uqdrill.sweep.SweepDatabase`) or any reader with ``space``,
+        ``points``, ``derived``, ``t``/``channel`` (or ``quantiles``).
+    law
+        `JointLaw` over uncertain axes of the database (by axis name).
+    qoi
+        A scalar QoI name (`uqdrill.uq._nd.SCALAR_QOIS`) or a `uqdrill.uq.PooledChannel`.
+    method
+        ``"gp"`` or ``"pce"``: the regressor of scalar QoIs (pooled channels use GPs of their
+        principal-component scores; flags use the regime classifier).
+    design_point
+        ``axis name -> value`` (SI) for every axis not drawn from the law.
+    n_draws
+        Draws of the input law.
+    random_state
+        Seed of the draws.
+    mass_tol, truncate
+        Probability outside the database's box above which the law is refused, unless
+        ``truncate`` conditions it on the box (reported as ``mass_outside``).
+
+    Returns
+    -------
+    PropagatedDistribution
+        ``info`` holds ``mean``, ``mean_error`` (surrogate + finite draws, one standard error
+        each, added in quadrature), ``surrogate_error`` and ``sampling_error``; for a flag,
+        ``probability`` with the same errors; for a pooled channel ``cv_ks`` (K-fold KS of one
+        conditional law).
+    """
+    if isinstance(n_draws, bool) or not isinstance(n_draws, int) or n_draws < 10:
+        raise ValueError(f"n_draws must be an integer >= 10, got {n_draws!r}")
+    name = _qoi_name(qoi)
+    model = fit_nd_surrogate(db, qoi, method=method)
+    points, outside = _draws(db, law, design_point, n_draws, random_state, mass_tol, truncate)
+    u = db.space.to_unit(points)
+    common: dict[str, Any] = {
+        "mass_outside": outside,
+        "method": f"nd-{method}" if not name.startswith("pooled:") else "nd-quantile-gp",
+        "qoi": name,
+    }
+    if name in FLAG_QOIS:
+        flag = model.predict(u)
+        prob = float(np.mean(flag))
+        sur = model.probability_error(u)
+        samp = sampling_error(flag.astype(float))
+        info = {
+            "probability": prob,
+            "probability_error": math.hypot(sur, samp),
+            "surrogate_error": sur,
+            "sampling_error": samp,
+            "cv_misclassification": model.cv_error_,
+            "mean": prob,
+        }
+        return PropagatedDistribution.from_mixture(
+            [], [], [0.0, 1.0], [1 - prob, prob], unit="1", info=info, **common
+        )
+    if name.startswith("pooled:"):
+        rows, weights = model.predict(u)
+        values = rows.ravel()
+        w = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
+        info = {"cv_ks": model.cv_ks_, "n_draws": n_draws, "n_levels": rows.shape[1]}
+        unit = "rad/s" if qoi.name.endswith("speed") else ""
+        out = PropagatedDistribution.from_mixture(values, w, unit=unit, info=info, **common)
+        out.info["mean"] = float(out.mean)
+        return out
+    mean, std = model.predict(u)
+    sur = float(np.sqrt(np.mean(std**2)) / math.sqrt(max(1.0, _n_eff(u, db))))
+    sur = max(sur, float(model.cv_rmse_) / math.sqrt(max(1.0, _n_eff(u, db))))
+    samp = sampling_error(mean)
+    info = {
+        "mean": float(np.mean(mean)),
+        "mean_error": math.hypot(sur, samp),
+        "surrogate_error": sur,
+        "sampling_error": samp,
+        "cv_rmse": model.cv_rmse_,
+    }
+    return PropagatedDistribution.from_samples(mean, unit=SCALAR_QOIS[name], info=info, **common)
+
+
+def _n_eff(u: NDArray, db: Any) -> float:
+    """Independent surrogate errors over the law's draws: about one per training sample in the
+    region the draws cover (errors at draws nearer each other than the samples are shared)."""
+    train = db.space.to_unit(db.points)
+    lo, hi = u.min(axis=0), u.max(axis=0)
+    inside = np.all((train >= lo) & (train <= hi), axis=1)
+    return float(max(1, int(inside.sum())))
+
+
+def sobol(
+    db: Any,
+    law: JointLaw,
+    qoi: str,
+    *,
+    method: str = "saltelli",
+    surrogate: str = "gp",
+    design_point: Mapping[str, float] | None = None,
+    n: int = 4096,
+    random_state: int = 0,
+) -> Any:
+    """Sobol indices of a scalar ``qoi`` with respect to the law's axes, on the surrogate.
+
+    ``method``: ``"saltelli"`` (SALib's estimators with bootstrap intervals) or ``"pce"`` (from
+    a sparse PCE of the surrogate). Flags (P(stick-slip)) use the classifier's probability.
+    Returns `uqdrill.uq._sensitivity.SobolIndices` (``law.names`` order).
+    """
+    from uqdrill.uq._sensitivity import sobol_indices
+
+    if _qoi_name(qoi).startswith("pooled:"):
+        raise ValueError("Sobol indices need a scalar QoI; use e.g. 'mean_bit_speed'")
+    model = fit_nd_surrogate(db, qoi, method=surrogate)
+    space = db.space
+    fixed = dict(design_point or {})
+    _draws(db, law, fixed, 10, random_state, 1.0 - 1e-12, True)  # validates names and roles
+    lo = np.array([space.axis(n).lo for n in law.names])
+    hi = np.array([space.axis(n).hi for n in law.names])
+
+    def f(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        x = np.clip(x, lo, hi)  # the surrogate is not extrapolated beyond the sweep
+        pts = np.empty((x.shape[0], space.dim))
+        for j, nm in enumerate(space.names):
+            pts[:, j] = fixed[nm] if nm in fixed else x[:, law.names.index(nm)]
+        u = space.to_unit(pts)
+        if qoi in FLAG_QOIS:
+            return model.predict(u).astype(float)
+        return model.predict(u)[0]
+
+    return sobol_indices(f, law, n=n, method=method, random_state=random_state)

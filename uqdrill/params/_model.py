@@ -463,7 +463,7 @@ class StringParams:
     def node_depths(self) -> NDArray[np.float64]:
         """Undeformed arc length of the nodes from the top (m), shape (n_elements + 1,)."""
         if not self.sections:
-            return np.arange(self.n_elements + 1) * self.element_length
+            return np.arange(self.n_elements + 1, dtype=np.float64) * self.element_length
         return np.concatenate([[0.0], np.cumsum(self.element_properties()["length"])])
 
     @property

@@ -21,9 +21,11 @@ from uqdrill.params._model import (
 __all__ = ["field_string_parameters", "paper_parameters"]
 
 _INCH = 0.0254  # m
-#: Steel as in Bourgoyne et al., Applied Drilling Engineering: 65.5 lbm/gal = 7849 kg/m^3,
-#: E = 30e6 psi = 207 GPa; G = E / (2 (1 + 0.3)) = 79.6 GPa (the paper's value).
-_STEEL = {"density": 7850.0, "youngs_modulus": 2.07e11, "shear_modulus": 7.96e10}
+# Steel as in Bourgoyne et al., Applied Drilling Engineering: 65.5 lbm/gal = 7849 kg/m^3,
+# E = 30e6 psi = 207 GPa; G = E / (2 (1 + 0.3)) = 79.6 GPa (the paper's value).
+_STEEL_DENSITY = 7850.0
+_STEEL_E = 2.07e11
+_STEEL_G = 7.96e10
 
 
 def paper_parameters() -> DrillStringParams:
@@ -143,7 +145,9 @@ def field_string_parameters() -> DrillStringParams:
             r_ext=0.5 * 5.000 * _INCH,
             r_int=0.5 * 4.276 * _INCH,
             element_length=20.0,
-            **_STEEL,
+            density=_STEEL_DENSITY,
+            youngs_modulus=_STEEL_E,
+            shear_modulus=_STEEL_G,
         ),
         StringSection(
             name="6 1/2 in x 2 13/16 in drill collars",
@@ -151,7 +155,9 @@ def field_string_parameters() -> DrillStringParams:
             r_ext=0.5 * 6.5 * _INCH,
             r_int=0.5 * (2.0 + 13.0 / 16.0) * _INCH,
             element_length=10.0,
-            **_STEEL,
+            density=_STEEL_DENSITY,
+            youngs_modulus=_STEEL_E,
+            shear_modulus=_STEEL_G,
         ),
     )
     hole_radius = 0.5 * 8.5 * _INCH

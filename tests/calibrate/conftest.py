@@ -1,0 +1,15 @@
+from __future__ import annotations
+
+import pytest
+
+from uqdrill.report import default_database_path
+
+
+@pytest.fixture(scope="session")
+def shipped_db():
+    path = default_database_path()
+    if not path.exists():
+        pytest.skip(f"no {path}")
+    from uqdrill.sweep import SweepDatabase
+
+    return SweepDatabase(path)

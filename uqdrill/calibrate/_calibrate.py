@@ -62,7 +62,9 @@ def check_params(db_params: Any, stated: Any) -> None:
     """
     import tomli_w
 
-    from uqdrill.params import DrillStringParams, from_toml_string
+    import tomllib
+
+    from uqdrill.params import DrillStringParams, from_toml_string, to_toml_string
 
     if isinstance(stated, DrillStringParams):
         record = stated
@@ -72,8 +74,13 @@ def check_params(db_params: Any, stated: Any) -> None:
             for g in dataclasses.fields(getattr(record, f.name))
         ]
     else:
+        document = tomllib.loads(to_toml_string(db_params))  # unstated fields: the database's
+        for section, table in stated.items():
+            if not isinstance(table, dict):
+                raise RecordError(f"the record's parameters: [{section}] must be a table")
+            document.setdefault(section, {}).update(table)
         try:
-            record = from_toml_string(tomli_w.dumps(stated), plausible=False)
+            record = from_toml_string(tomli_w.dumps(document), plausible=False)
         except (ValueError, TypeError) as exc:
             raise RecordError(f"the record's parameters cannot be read: {exc}") from None
         keys = [(s, k) for s, table in stated.items() for k in table]

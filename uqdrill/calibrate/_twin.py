@@ -161,6 +161,7 @@ def coverage_experiment(
                     statistics=statistics,
                     n_steps=n_steps,
                     random_state=int(rng.integers(2**31)),
+                    allow_outside=True,  # a refusal would be a miss; it is counted as flagged
                 )
                 post = res.summary()["posterior"]["a1"]
                 row = {
@@ -176,6 +177,7 @@ def coverage_experiment(
                     "rhat": res.mcmc.rhat.tolist(),
                     "acceptance": res.mcmc.acceptance,
                     "fit_p_value": res.fit_p_value,
+                    "flagged": bool(res.warnings),
                 }
                 case_rows.append(row)
             widths = [r["ci90"][1] - r["ci90"][0] for r in case_rows]
@@ -187,6 +189,7 @@ def coverage_experiment(
                     "coverage_90": float(np.mean([r["covered"] for r in case_rows])),
                     "median_ci90_width": float(np.median(widths)),
                     "mean_posterior_sd": float(np.mean([r["sd"] for r in case_rows])),
+                    "n_flagged": int(sum(r["flagged"] for r in case_rows)),
                 }
             )
             rows += case_rows

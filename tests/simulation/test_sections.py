@@ -8,7 +8,8 @@ stabilisers, against analytic references.
   against a transfer-matrix solution of the wave equation per section (written here);
 - the contact force of a stabiliser on a beam bent by a lateral support displacement,
   against Euler-Bernoulli beam theory;
-- the paper's uniform pipe written as one section gives the same run bit for bit.
+- energy balance with stabilisers in contact and wall friction;
+- the paper's uniform pipe written as one section gives the same run.
 
 Small meshes and short horizons; tolerances in ``tests/tolerances.py``.
 """
@@ -341,3 +342,32 @@ def test_field_string_runs_and_its_collars_lie_in_the_wall_contact_geometry():
     assert radius[-1] == pytest.approx(0.08255)
     r = simulate(p, t_end=2.0)
     assert r.success and np.isfinite(r["bit_speed"]).all()
+
+
+def test_energy_balance_with_stabilisers_in_contact_and_wall_friction():
+    """The stabilisers' contact and friction forces are consistent with their potential
+    energy and dissipation: kinetic + potential - external work + dissipated stays constant."""
+    base = _stepped(element_length=100.0)
+    string = StringParams.from_sections(
+        base.sections,
+        stabilisers=[Stabiliser(depth=d, clearance=2e-4, stiffness=1e7) for d in (1500.0, 2900.0)],
+    )
+    p = _params(
+        string,
+        t_end=20.0,
+        dt_max=5e-3,
+        borehole={"clearance": 0.05, "wall_friction": 0.3},
+        numerics={"rho_inf": 1.0, "imperfection_amplitude": 1e-3},
+    )
+    r = simulate(p)
+    ch = r.channels
+    assert r.max_penetration > 1e-4  # the stabilisers are pressed against the wall
+    balance = (
+        ch["kinetic_energy"]
+        + ch["potential_energy"]
+        - ch["external_work"]
+        + ch["dissipated_energy"]
+    )
+    work = np.max(np.abs(ch["external_work"])) + np.max(ch["dissipated_energy"])
+    assert work > 1e4
+    assert np.ptp(balance) < tol.ENERGY_BALANCE_RTOL * work

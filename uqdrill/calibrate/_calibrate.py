@@ -60,9 +60,9 @@ def check_params(db_params: Any, stated: Any) -> None:
     ``stated`` is a ``DrillStringParams`` (every field compared) or a nested dict like a
     parameter TOML file (only the fields it states compared; units allowed as in TOML).
     """
-    import tomli_w
-
     import tomllib
+
+    import tomli_w
 
     from uqdrill.params import DrillStringParams, from_toml_string, to_toml_string
 

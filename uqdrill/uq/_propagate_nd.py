@@ -4,14 +4,19 @@
 regime-aware surrogate of the database (`uqdrill.uq._nd`) at the draws and returns the output
 law as a `PropagatedDistribution`, with the surrogate's own error and the finite-draw error in
 ``info``. `sobol` gives the Sobol indices of a scalar QoI on the same surrogate. Fitted
-surrogates are cached per database file and QoI, so a second law costs only the draws.
+surrogates are cached per database file (path, size, modification time) and QoI, in memory and
+in ``$UQDRILL_CACHE`` (default ``~/.cache/uqdrill``; ``off`` to switch off), so a second law,
+in this session or the next, costs only the draws.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
+import pickle
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -45,6 +50,50 @@ def _key(db: Any) -> tuple:
         st = os.stat(path)
         return (str(path), st.st_mtime_ns, st.st_size, len(db))
     return (id(db), len(db))
+
+
+def _cache_dir() -> Path | None:
+    """Where fitted surrogates of database files are kept between sessions:
+    ``$UQDRILL_CACHE`` (``off`` switches it off), else ``~/.cache/uqdrill``."""
+    where = os.environ.get("UQDRILL_CACHE", "")
+    if where.lower() == "off":
+        return None
+    return Path(where) if where else Path.home() / ".cache" / "uqdrill"
+
+
+def _disk_name(key: tuple) -> Path | None:
+    from uqdrill._version import __version__
+
+    root = _cache_dir()
+    if root is None or not isinstance(key[0][0], str):  # in-memory readers: no file identity
+        return None
+    digest = hashlib.sha256(repr((__version__, key)).encode()).hexdigest()[:32]
+    return root / f"surrogate-{digest}.pkl"
+
+
+def _disk_load(key: tuple) -> Any:
+    path = _disk_name(key)
+    if path is None or not path.exists():
+        return None
+    try:
+        with open(path, "rb") as fh:
+            return pickle.load(fh)
+    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+        return None  # a stale or damaged cache entry is refitted
+
+
+def _disk_store(key: tuple, model: Any) -> None:
+    path = _disk_name(key)
+    if path is None:
+        return
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        with open(tmp, "wb") as fh:
+            pickle.dump(model, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only home: the cache is an optimisation, never a requirement
 
 
 def _qoi_name(qoi: Any) -> str:
@@ -112,15 +161,21 @@ def fit_nd_surrogate(
         )
     if len(db) < 10:
         raise ValueError(f"the database has {len(db)} samples; an N-D surrogate needs >= 10")
-    key = (_key(db), name, method, regime, random_state)
+    key = (_key(db), name if isinstance(qoi, str) else repr(qoi), method, regime, random_state)
     if key in _CACHE:
         return _CACHE[key]
+    cached = _disk_load(key)
+    if cached is not None:
+        _CACHE[key] = cached
+        return cached
     u = db.space.to_unit(db.points)
     flags = np.asarray(db.derived(regime), dtype=bool)
     clf_key = (_key(db), "classifier", regime, random_state)
-    clf = _CACHE.get(clf_key)
+    clf = _CACHE.get(clf_key) or _disk_load(clf_key)
     if clf is None:
-        clf = _CACHE[clf_key] = RegimeClassifier(random_state).fit(u, flags)
+        clf = RegimeClassifier(random_state).fit(u, flags)
+        _disk_store(clf_key, clf)
+    _CACHE[clf_key] = clf
     if name in FLAG_QOIS:
         model = (
             clf
@@ -134,6 +189,7 @@ def fit_nd_surrogate(
             u, _scalar_values(db, name), flags, classifier=clf
         )
     _CACHE[key] = model
+    _disk_store(key, model)
     return model
 
 

@@ -73,6 +73,7 @@ def start(path: Path, log: Path, n: int, executor: str, every: float) -> subproc
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        cwd=path.parent,  # ``-m`` puts the working directory first on sys.path: a clean one
         start_new_session=True,  # its workers share its session id: stragglers can be found
     )
 

@@ -324,12 +324,11 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         const double hi = k == n_ - 1 ? elem_len_[k] : 0.5 * elem_len_[k];
         joint_len_[k] = k == 0 ? 0.5 * elem_len_[0] : 0.5 * (elem_len_[k - 1] + elem_len_[k]);
         if (k == n_ - 1) joint_len_[k] += 0.5 * elem_len_[k];
-        for (auto [out, per] : {std::pair<double*, const std::vector<double>*>{&bend_stiff_[k], &ei},
-                                {&twist_stiff_[k], &gip}}) {
-            const std::vector<double>& v = *per;
-            if (v[first] == v[k]) *out = v[k];
-            else *out = joint_len_[k] / (lo / v[first] + hi / v[k]);
-        }
+        const auto in_series = [&](const std::vector<double>& v) {
+            return v[first] == v[k] ? v[k] : joint_len_[k] / (lo / v[first] + hi / v[k]);
+        };
+        bend_stiff_[k] = in_series(ei);
+        twist_stiff_[k] = in_series(gip);
     }
     link_inertia_.assign(3 * nl_, 0.0);
     link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway

@@ -47,7 +47,7 @@ def paper_parameters() -> DrillStringParams:
     - numerics: generalized-alpha with ``rho_inf = 0.6`` and the tolerances and step limits
       of :class:`NumericsParams`, output every 0.1 s up to 100 s, monitor depths
       500/1500/2500/2900 m, seeded imperfection of 1 mm;
-    - analysis: stick threshold 1 rad/s, analysis window from 20 s.
+    - analysis: stick threshold 3.5 rad/s (33 rpm), analysis window from 20 s.
 
     Returns
     -------

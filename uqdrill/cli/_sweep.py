@@ -1,4 +1,8 @@
-"""``uqdrill sweep``: run (or resume) an ``a1`` sweep into an HDF5 database."""
+"""``uqdrill sweep``: run (or resume) a sweep into an HDF5 database.
+
+Two forms: ``--a1 START:STOP:N`` (the 1-D sweep of the Tucker-Wang ``a1``) and
+``--axis NAME=LO:HI ... --design KIND:N`` (the points of a parameter space of any dimension).
+"""
 
 from __future__ import annotations
 
@@ -17,13 +21,23 @@ from uqdrill.cli._common import (
     describe,
     usage_errors,
 )
+from uqdrill.cli._laws import AXIS_ALIASES, AxisSpec, parse_axis
+
+#: What a bare ``--refine`` means (the 1-D refinement of `uqdrill.sweep.refine_sweep`).
+_REFINE_1D = "threshold"
 
 _EPILOG = """\
 Rerunning the same command resumes: only samples missing from the file are computed.
 Examples:
   uqdrill sweep --a1 0:0.02:201 --refine --out data/sweep_paper.h5
   uqdrill sweep --params my.toml --a1 0.001:0.008:50 --out s.h5 --dask tcp://head:8786
+  uqdrill sweep --axis a1=1e-3:8e-3 --axis a2=... --axis wob=90kN:110kN --design sobol:128 \
+      --refine boundary:64 --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7 --out nd.h5
+  uqdrill sweep --axis a1=1e-3:8e-3 --axis rpm=60rpm:160rpm:design --design grid:20,6 \
+      --store compact --out map.h5
 """
+#: ``--design`` kinds.
+DESIGNS = ("sobol", "halton", "lhs", "grid", "sparse")
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -31,10 +45,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser = add_command(
         subparsers,
         "sweep",
-        help="run or resume an a1 sweep into an HDF5 database",
-        description="Simulate the drill-string over a grid of the Tucker-Wang parameter a1 and "
-        "cache every sample in an HDF5 database (resumable, parallel, optional refinement "
-        "at the stick-slip threshold).",
+        help="run or resume a sweep (of a1, or of a parameter space) into an HDF5 database",
+        description="Simulate the drill-string over a grid of the Tucker-Wang parameter a1 "
+        "(--a1), or over a design of a parameter space of any dimension (--axis ... --design), "
+        "and cache every sample in an HDF5 database (resumable, parallel, optional refinement "
+        "at the stick-slip boundary).",
         epilog=_EPILOG,
     )
     parser.add_argument(
@@ -42,18 +57,65 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         metavar="FILE.toml",
         help="parameter file (default: the paper's set, paper_parameters())",
     )
-    parser.add_argument(
+    form = parser.add_mutually_exclusive_group(required=True)
+    form.add_argument(
         "--a1",
-        required=True,
         metavar="START:STOP:N",
-        help="N evenly spaced a1 values from START to STOP inclusive, m/s (START <= STOP)",
+        help="1-D sweep: N evenly spaced a1 values from START to STOP inclusive, m/s "
+        "(START <= STOP) (default: none, give --a1 or --axis)",
+    )
+    form.add_argument(
+        "--axis",
+        action="append",
+        default=[],
+        metavar="NAME=LO:HI[:log][:design]",
+        help="N-D sweep: one axis of the parameter space, repeated for each; NAME is a short "
+        f"name ({', '.join(AXIS_ALIASES)}) or a dotted parameter path (bit_torque.a2); bounds "
+        "in SI or with units (wob=80kN:120kN, rpm=60rpm:160rpm); ':log' for a log scale, "
+        "':design' for a design axis (chosen by the user, never integrated) (default: none)",
+    )
+    parser.add_argument(
+        "--design",
+        metavar="KIND:N",
+        help="N-D sweep: the points, sobol:N (N a power of two), halton:N, lhs:N (seeded "
+        "quasi-random), grid:N or grid:N1,N2,... (full grid, one count per axis), "
+        "sparse:LEVEL (Smolyak sparse grid for a PCE) (default: none, required with --axis)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="S",
+        help="N-D sweep: seed of the quasi-random design and of the refinement",
     )
     parser.add_argument("--out", required=True, metavar="PATH.h5", help="database file")
     parser.add_argument(
         "--refine",
-        action="store_true",
-        help="then bisect where stick-slip starts/stops and densify where "
-        "derived quantities are steep",
+        nargs="?",
+        const=_REFINE_1D,
+        default=None,
+        metavar="CRITERION:N",
+        help="1-D sweep (no value): then bisect where stick-slip starts/stops and densify "
+        "where derived quantities are steep. N-D sweep: then add up to N samples where the "
+        "input law (--law) needs them: boundary:N at the stick-slip boundary, or "
+        "variance:QOI:N where the surrogate of a scalar QoI is least sure (e.g. "
+        "variance:ssi:32) (default: no refinement)",
+    )
+    parser.add_argument(
+        "--law",
+        action="append",
+        default=[],
+        metavar="NAME=FAMILY:mean=M,variance=V",
+        help="N-D refinement: input law of an uncertain axis, as in `uqdrill propagate` "
+        "(default: uniform over the bounds of each uncertain axis without one)",
+    )
+    parser.add_argument(
+        "--store",
+        choices=("full", "compact"),
+        default=None,
+        help="what a new database keeps: full (every channel's time series) or compact "
+        "(derived quantities, stick phases and quantiles of each channel: small N-D files) "
+        "(default: full, or the existing file's mode)",
     )
     parser.add_argument(
         "--a1-tol",
@@ -145,9 +207,29 @@ def command_line(args: argparse.Namespace) -> str:
     words = ["uqdrill", "sweep"]
     if args.params:
         words += ["--params", args.params]
-    words += ["--a1", args.a1, "--out", args.out]
-    if args.refine:
-        words += ["--refine", "--a1-tol", repr(args.a1_tol), "--max-refine", str(args.max_refine)]
+    if args.a1 is not None:
+        words += ["--a1", args.a1, "--out", args.out]
+        if args.refine:
+            words += [
+                "--refine",
+                "--a1-tol",
+                repr(args.a1_tol),
+                "--max-refine",
+                str(args.max_refine),
+            ]
+    else:
+        for text in args.axis:
+            words += ["--axis", text]
+        words += ["--design", args.design]
+        if args.design.split(":")[0] in ("sobol", "halton", "lhs"):
+            words += ["--seed", str(args.seed)]
+        words += ["--out", args.out]
+        if args.refine:
+            words += ["--refine", args.refine]
+            for text in args.law:
+                words += ["--law", text]
+    if args.store is not None:
+        words += ["--store", args.store]
     if args.t_end is not None:
         words += ["--t-end", repr(args.t_end)]
     if args.analysis_start is not None:
@@ -159,8 +241,8 @@ def command_line(args: argparse.Namespace) -> str:
     return shlex.join(words)
 
 
-def _sweep_params(args: argparse.Namespace, a1: np.ndarray) -> Any:
-    """The sweep's parameters (file or paper's set, overrides applied), every ``a1`` checked."""
+def _base_params(args: argparse.Namespace) -> Any:
+    """The parameter file (or the paper's set) with ``--t-end`` / ``--analysis-start`` applied."""
     from uqdrill.params import load_toml, paper_parameters
 
     if args.params:
@@ -176,6 +258,12 @@ def _sweep_params(args: argparse.Namespace, a1: np.ndarray) -> Any:
             updates["analysis"] = {"analysis_start": args.analysis_start}
         if updates:
             params = params.replace(**updates)
+    return params
+
+
+def _sweep_params(args: argparse.Namespace, a1: np.ndarray) -> Any:
+    """The sweep's parameters (file or paper's set, overrides applied), every ``a1`` checked."""
+    params = _base_params(args)
     with usage_errors("change the --a1 range"):
         for value in a1:
             params.with_a1(float(value))
@@ -193,8 +281,133 @@ def _hint(exc: Exception) -> str:
     return "choose another --out"
 
 
+def _executor(args: argparse.Namespace) -> tuple[str, Any]:
+    if args.dask:
+        return "dask", None if args.dask == "local" else args.dask
+    return args.executor, None
+
+
+def _check_form(args: argparse.Namespace) -> None:
+    """Exactly one of the two forms, with only the options of that form."""
+    if args.a1 is not None:
+        for option, value in (("--design", args.design), ("--law", args.law)):
+            if value:
+                raise UsageError(
+                    f"{option} belongs to an N-D sweep (--axis), not to --a1",
+                    f"drop {option}, or describe the space with --axis",
+                )
+        if args.refine not in (None, _REFINE_1D):
+            raise UsageError(
+                f"--refine {args.refine}: a 1-D sweep takes a bare --refine",
+                "write --refine (with --a1-tol and --max-refine), or sweep with --axis",
+            )
+        return
+    if args.refine == _REFINE_1D:
+        raise UsageError(
+            "--refine of an N-D sweep needs a criterion and a budget",
+            "write --refine boundary:N or --refine variance:QOI:N (e.g. variance:ssi:32)",
+        )
+    if args.design is None:
+        raise UsageError("--axis needs --design", "e.g. --design sobol:64 or --design grid:10,5")
+    if args.law and not args.refine:
+        raise UsageError(
+            "--law is only used by the N-D refinement", "add --refine boundary:N, or drop --law"
+        )
+
+
+def parse_design(text: str, space: Any, seed: int = 0) -> np.ndarray:
+    """``KIND:N`` of ``--design`` -> ``(n, d)`` points of ``space`` (SI); ``seed`` seeds the
+    quasi-random kinds."""
+    from uqdrill.space import SpaceError, grid, qmc, sparse_grid
+
+    hint = (
+        "write --design sobol:N (N a power of two), halton:N, lhs:N, grid:N[,N2,...] or "
+        "sparse:LEVEL"
+    )
+    kind, sep, value = text.partition(":")
+    if kind not in DESIGNS or not sep or not value:
+        raise UsageError(f"--design {text!r}: expected KIND:N with KIND one of {DESIGNS}", hint)
+    try:
+        counts = [int(v) for v in value.split(",")]
+    except ValueError:
+        raise UsageError(f"--design {text}: {value!r} is not a count", hint) from None
+    if kind != "grid" and len(counts) != 1:
+        raise UsageError(f"--design {text}: {kind} takes one count", hint)
+    if kind == "grid" and len(counts) not in (1, space.dim):
+        raise UsageError(
+            f"--design {text}: {len(counts)} counts for {space.dim} axes "
+            f"({', '.join(space.names)})",
+            "give one count for every axis, or one for all",
+        )
+    try:
+        if kind == "grid":
+            return grid(space, counts[0] if len(counts) == 1 else counts)
+        if kind == "sparse":
+            return sparse_grid(space, counts[0])
+        return qmc(space, counts[0], kind=kind, seed=seed)
+    except SpaceError as exc:
+        raise UsageError(f"--design {text}: {describe(exc)}", hint) from None
+
+
+def _parse_refine(text: str) -> tuple[str, int]:
+    """``boundary:N`` or ``variance:QOI:N`` -> (criterion of `refine_nd`, budget)."""
+    from uqdrill.uq._nd import SCALAR_QOIS
+
+    hint = "write --refine boundary:N or --refine variance:QOI:N (e.g. variance:ssi:32)"
+    criterion, _, count = text.rpartition(":")
+    try:
+        budget = int(count)
+    except ValueError:
+        raise UsageError(f"--refine {text!r}: expected CRITERION:N", hint) from None
+    if budget < 1:
+        raise UsageError(f"--refine {text}: N must be at least 1", hint)
+    if criterion == "boundary":
+        return criterion, budget
+    kind, _, qoi = criterion.partition(":")
+    if kind == "variance" and qoi in SCALAR_QOIS:
+        return criterion, budget
+    if kind == "variance":
+        raise UsageError(
+            f"--refine {text}: unknown QoI {qoi!r}", f"choose one of {', '.join(SCALAR_QOIS)}"
+        )
+    raise UsageError(f"--refine {text}: unknown criterion {criterion!r}", hint)
+
+
+def _refine_law(args: argparse.Namespace, space: Any) -> Any:
+    """The law that weighs the N-D refinement: ``--law`` specs, uniform for the other
+    uncertain axes."""
+    from scipy import stats
+
+    from uqdrill.cli._laws import parse_law
+    from uqdrill.uq._joint import JointLaw
+
+    marginals: dict[str, Any] = {}
+    for text in args.law:
+        name, law = parse_law(text, space)
+        if space.axis(name).role == "design":
+            raise UsageError(
+                f"--law {text}: {name} is a design axis (sampled over its whole range)",
+                "give laws only to uncertain axes",
+            )
+        if name in marginals:
+            raise UsageError(f"--law {text}: {name} has two laws", "give each axis one --law")
+        marginals[name] = law
+    for axis in space.axes:
+        if axis.role == "uncertain" and axis.name not in marginals:
+            marginals[axis.name] = stats.uniform(axis.lo, axis.hi - axis.lo)
+    if not marginals:
+        raise UsageError(
+            "--refine: the space has no uncertain axis to refine over",
+            "make at least one axis uncertain (drop its ':design')",
+        )
+    return JointLaw(marginals)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; exit code 0 when no sample failed, 1 otherwise, 2 on errors."""
+    _check_form(args)
+    if args.a1 is None:
+        return _run_nd(args)
     from uqdrill.sweep import SweepError, refine_sweep, run_sweep
 
     try:
@@ -203,11 +416,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--a1: {exc}", "give --a1 as START:STOP:N, e.g. 0:0.02:201") from None
     params = _sweep_params(args, a1)
     check_output_file(args.out, "--out")
-    executor, address = (
-        ("dask", None if args.dask == "local" else args.dask)
-        if args.dask
-        else (args.executor, None)
-    )
+    executor, address = _executor(args)
     options = dict(
         workers=args.workers,
         executor=executor,
@@ -215,6 +424,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         command=command_line(args),
     )
+    extra = {} if args.store is None else {"store": args.store}
     try:
         summary = run_sweep(
             params,
@@ -222,6 +432,7 @@ def run(args: argparse.Namespace) -> int:
             args.out,
             retry_failed=args.retry_failed,
             dtype="float32" if args.float32 else "float64",
+            **extra,
             **options,
         )
         if args.refine:
@@ -233,7 +444,11 @@ def run(args: argparse.Namespace) -> int:
     except SweepError as exc:
         raise UsageError(describe(exc), _hint(exc)) from exc
     print(summary)
-    if summary.failures:
+    return _failures(len(summary.failures))
+
+
+def _failures(n_failed: int) -> int:
+    if n_failed:
         print(
             "some samples failed (recorded in the file, not stored as data); rerun with "
             "--retry-failed to try them again",
@@ -241,3 +456,77 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     return 0
+
+
+def _space(args: argparse.Namespace, params: Any) -> Any:
+    """The `uqdrill.space.ParameterSpace` of the ``--axis`` specs, checked against ``params``."""
+    from uqdrill.space import ParameterSpace, SpaceError
+
+    specs: list[AxisSpec] = [parse_axis(text) for text in args.axis]
+    try:
+        return ParameterSpace([spec.axis for spec in specs], params=params)
+    except SpaceError as exc:
+        raise UsageError(
+            f"--axis: {describe(exc)}",
+            "narrow the axis bounds so that every corner of the box is a valid model, or "
+            "name each parameter once",
+        ) from None
+
+
+def _run_nd(args: argparse.Namespace) -> int:
+    from uqdrill.sweep import SweepDatabase, SweepError, run_sweep
+    from uqdrill.uq._adaptive import refine_nd
+
+    params = _base_params(args)
+    space = _space(args, params)
+    points = parse_design(args.design, space, args.seed)
+    refine = _parse_refine(args.refine) if args.refine else None
+    law = _refine_law(args, space) if refine else None
+    check_output_file(args.out, "--out")
+    executor, address = _executor(args)
+    options = dict(
+        workers=args.workers,
+        executor=executor,
+        dask_address=address,
+        progress=not args.no_progress,
+        command=command_line(args),
+    )
+    extra = {} if args.store is None else {"store": args.store}
+    try:
+        summary = run_sweep(
+            params,
+            space,
+            points,
+            args.out,
+            retry_failed=args.retry_failed,
+            dtype="float32" if args.float32 else "float64",
+            **extra,
+            **options,
+        )
+        print(summary)
+        n_failed = len(summary.failures)
+        if refine is not None:
+            try:
+                report = refine_nd(
+                    params,
+                    args.out,
+                    law,
+                    budget=refine[1],
+                    criterion=refine[0],
+                    random_state=args.seed,
+                    **options,
+                )
+            except ValueError as exc:
+                raise UsageError(
+                    f"--refine: {describe(exc)}",
+                    "start from a larger --design (the surrogate needs both regimes and at "
+                    "least 10 samples)",
+                ) from exc
+            print(
+                f"refinement ({refine[0]}) added {report.n_added} samples in "
+                f"{len(report.rounds)} rounds; stopped on {report.stopped}"
+            )
+            n_failed = len(SweepDatabase(args.out).failed)
+    except SweepError as exc:
+        raise UsageError(describe(exc), _hint(exc)) from exc
+    return _failures(n_failed)

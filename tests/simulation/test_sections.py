@@ -371,3 +371,48 @@ def test_energy_balance_with_stabilisers_in_contact_and_wall_friction():
     work = np.max(np.abs(ch["external_work"])) + np.max(ch["dissipated_energy"])
     assert work > 1e4
     assert np.ptp(balance) < tol.ENERGY_BALANCE_RTOL * work
+
+
+# --- the core refuses a bad layout at its boundary --------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("spoil", "match"),
+    [
+        (lambda el, nd, sn, st: (el[:-1].copy(), nd, sn, st), r"elements: expected .* \(8, 6\)"),
+        (lambda el, nd, sn, st: (el.astype(np.float32), nd, sn, st), "elements: .*float32"),
+        (lambda el, nd, sn, st: (el, nd[:, :1].copy(), sn, st), r"nodes: expected .* \(9, 2\)"),
+        (lambda el, nd, sn, st: (el, nd, sn.astype(float), st), "int32 or int64"),
+        (lambda el, nd, sn, st: (el, nd, sn + 20, st), "stabiliser node index 27 out of range"),
+        (lambda el, nd, sn, st: (el, nd, sn, st[:, :2].copy()), r"stabilisers: expected"),
+    ],
+)
+def test_the_core_refuses_layout_arrays_of_the_wrong_shape_or_type(spoil, match):
+    from uqdrill.simulation import _core
+    from uqdrill.simulation._simulate import _core_config, _core_layout
+
+    string = StringParams(
+        n_elements=8, stabilisers=(Stabiliser(depth=2625.0, clearance=1e-3, stiffness=1e7),)
+    )
+    p = _params(string)
+    with pytest.raises(ValueError, match=match):
+        _core.Rod(_core_config(p), *spoil(*_core_layout(p)))
+
+
+@pytest.mark.parametrize(
+    ("column", "value", "match"),
+    [
+        (1, -1.0, r"StringLayout.area\[3\] = -1 must be finite and > 0"),
+        (5, np.nan, r"StringLayout.shear_modulus\[3\] = nan must be finite"),
+        (0, 0.0, r"StringLayout.element_length\[3\] = 0 must be finite and > 0"),
+    ],
+)
+def test_the_core_refuses_non_physical_element_properties(column, value, match):
+    from uqdrill.simulation import _core
+    from uqdrill.simulation._simulate import _core_config, _core_layout
+
+    p = _params(StringParams(n_elements=8))
+    elements, nodes, stab_nodes, stabilisers = _core_layout(p)
+    elements[3, column] = value
+    with pytest.raises(ValueError, match=match):
+        _core.Rod(_core_config(p), elements, nodes, stab_nodes, stabilisers)

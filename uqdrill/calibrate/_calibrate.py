@@ -333,17 +333,17 @@ def calibrate(
             warnings.append(str(exc))
     if surrogate is None:
         names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
-        surrogate = fit_database_surrogate(
+        sur: SummarySurrogate = fit_database_surrogate(
             db, names_all, window=database_window(db, observed.duration)
         )
+    else:
+        sur = surrogate
     if statistics is None:
-        statistics = [
-            n for n in DEFAULT_STATISTICS if n in observed.values and n in surrogate.names
-        ]
+        statistics = [n for n in DEFAULT_STATISTICS if n in observed.values and n in sur.names]
     names = tuple(statistics)
-    like = GaussianSummaryLikelihood(surrogate, observed, noise, names=names)
+    like = GaussianSummaryLikelihood(sur, observed, noise, names=names)
     sd = np.sqrt(like.fixed_var + like.white**2)
-    problems = _outside_ranges(surrogate, names, like.y, sd)
+    problems = _outside_ranges(sur, names, like.y, sd)
     if problems:
         message = (
             "the record lies outside what the database covers: "
@@ -355,9 +355,9 @@ def calibrate(
             raise RecordOutsideDatabase(message)
         warnings.append(message)
     if prior is None:
-        prior = Prior(surrogate.bounds)
+        prior = Prior(sur.bounds)
     elif not isinstance(prior, Prior):
-        prior = Prior(surrogate.bounds, prior)
+        prior = Prior(sur.bounds, prior)
 
     def log_post(theta: NDArray[np.float64]) -> NDArray[np.float64]:
         lp = prior.logpdf(theta)
@@ -369,8 +369,8 @@ def calibrate(
 
     rng = np.random.default_rng(random_state)
     gp = None
-    if grid and len(surrogate.bounds) == 1:
-        gp = grid_posterior(log_post, *surrogate.bounds[0])
+    if grid and len(sur.bounds) == 1:
+        gp = grid_posterior(log_post, *sur.bounds[0])
     mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
     if gp is not None:
         best = np.array([gp.x[np.argmax(gp.density)]])
@@ -382,7 +382,7 @@ def calibrate(
     p_value = float(sps.chi2.sf(chi2, dof))
     if p_value < FIT_P_MIN:
         message = (
-            f"no {', '.join(surrogate.param_names)} in the database's range reproduces the "
+            f"no {', '.join(sur.param_names)} in the database's range reproduces the "
             f"record: at the best fit the statistics are off by chi^2 = {chi2:.3g} over "
             f"{dof} degree(s) of freedom (p = {p_value:.2g} < {FIT_P_MIN:g}); check the units "
             "and the noise model, or the record comes from a case the database does not cover"

@@ -266,7 +266,7 @@ class GridPosterior:
     cdf: NDArray[np.float64]
 
     def quantile(self, p: ArrayLike) -> NDArray[np.float64]:
-        return np.interp(p, self.cdf, self.x)
+        return np.interp(np.asarray(p, dtype=float), self.cdf, self.x)
 
     def summary(self) -> dict[str, Any]:
         w = np.gradient(self.cdf)

@@ -87,8 +87,8 @@ class RegimeInterpolant:
             raise ValueError("a surrogate needs at least 2 samples")
         order = np.argsort(x)
         x, values, regimes = x[order], values[order], regimes[order]
-        self.names = tuple(names)
-        self.param_names = (self.param_name,)
+        self.names: tuple[str, ...] = tuple(names)
+        self.param_names: tuple[str, ...] = (self.param_name,)
         self.bounds = np.array([[x[0], x[-1]]])
         with np.errstate(all="ignore"):
             self.range_ = np.column_stack([np.nanmin(values, 0), np.nanmax(values, 0)])

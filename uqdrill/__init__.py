@@ -29,19 +29,32 @@ _EXPORTS = {
     "SimulationError": "uqdrill.simulation",
     "SimulationResult": "uqdrill.simulation",
     "simulate": "uqdrill.simulation",
+    "Axis": "uqdrill.space",
+    "ParameterSpace": "uqdrill.space",
     "SweepDatabase": "uqdrill.sweep",
     "refine_sweep": "uqdrill.sweep",
     "run_sweep": "uqdrill.sweep",
+    "JointLaw": "uqdrill.uq",
     "PropagatedDistribution": "uqdrill.uq",
     "propagate": "uqdrill.uq",
+    "propagate_nd": "uqdrill.uq",
+    "sobol": "uqdrill.uq",
     "validate": "uqdrill.uq",
 }
 
 if TYPE_CHECKING:
     from uqdrill.params import DrillStringParams, load_toml, paper_parameters, save_toml
     from uqdrill.simulation import SimulationError, SimulationResult, simulate
+    from uqdrill.space import Axis, ParameterSpace
     from uqdrill.sweep import SweepDatabase, refine_sweep, run_sweep
-    from uqdrill.uq import PropagatedDistribution, propagate, validate
+    from uqdrill.uq import (
+        JointLaw,
+        PropagatedDistribution,
+        propagate,
+        propagate_nd,
+        sobol,
+        validate,
+    )
 
 
 def __getattr__(name: str) -> Any:
@@ -58,7 +71,10 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "Axis",
     "DrillStringParams",
+    "JointLaw",
+    "ParameterSpace",
     "PropagatedDistribution",
     "SimulationError",
     "SimulationResult",
@@ -67,9 +83,11 @@ __all__ = [
     "load_toml",
     "paper_parameters",
     "propagate",
+    "propagate_nd",
     "refine_sweep",
     "run_sweep",
     "save_toml",
     "simulate",
+    "sobol",
     "validate",
 ]

@@ -6,12 +6,16 @@ only through the reader interface of ``uqdrill.sweep.SweepDatabase`` (``DESIGN.m
 :class:`SyntheticSweep` is an analytic stand-in with exactly known output laws.
 """
 
+from uqdrill.uq._adaptive import RefinementReport, refine_nd
 from uqdrill.uq._gp import GPPropagator
 from uqdrill.uq._input import RestrictedLaw, restrict
 from uqdrill.uq._interpolate import InterpolationPropagator
+from uqdrill.uq._joint import EmpiricalLaw, JointLaw, law_from_samples
 from uqdrill.uq._pce import PCEPropagator
+from uqdrill.uq._propagate_nd import propagate_nd, sobol
 from uqdrill.uq._propagated import PropagatedDistribution
 from uqdrill.uq._reweight import ReweightPropagator
+from uqdrill.uq._sensitivity import SobolIndices, sobol_indices
 from uqdrill.uq._synthetic import SyntheticResult, SyntheticStick, SyntheticSweep
 from uqdrill.uq._threshold import detect_thresholds
 from uqdrill.uq.distributions import (
@@ -55,15 +59,19 @@ __all__ = [
     "PAPER_VARIANCE",
     "RPM_PER_RAD_S",
     "ConditionalLaws",
+    "EmpiricalLaw",
     "GPPropagator",
     "InterpolationPropagator",
+    "JointLaw",
     "MonteCarloResult",
     "PCEPropagator",
     "PooledChannel",
     "PropagatedDistribution",
+    "RefinementReport",
     "RestrictedLaw",
     "ReweightPropagator",
     "ScalarDerived",
+    "SobolIndices",
     "StickDurations",
     "SyntheticResult",
     "SyntheticStick",
@@ -77,12 +85,17 @@ __all__ = [
     "gamma_from_moments",
     "gamma_maxent",
     "ks_distance",
+    "law_from_samples",
     "lognormal_from_moments",
     "lognormal_maxent",
     "make_propagator",
     "paper_distributions",
     "propagate",
+    "propagate_nd",
+    "refine_nd",
     "restrict",
+    "sobol",
+    "sobol_indices",
     "to_rpm",
     "truncnorm_maxent",
     "uniform_from_moments",

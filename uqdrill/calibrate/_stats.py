@@ -144,13 +144,29 @@ def record_statistics(
 
     ``white_sd`` states the std of the sensors' white noise per sample (``{"top_torque":
     100.0}`` in N m), which the record's standard deviations include; the likelihood adds it
-    to the predicted ones.
+    to the predicted ones, and the record-length errors are at least what that noise alone
+    leaves in a record of this many samples.
     """
     rec = record.window(*window) if window is not None else record
     stats = _moments(rec.top_torque, rec.top_speed, n_batches)
     period, period_sd = _crossing_period(rec.top_speed, rec.dt)
     values = {k: v for k, (v, _) in stats.items()}
     sds = {k: s for k, (_, s) in stats.items()}
+    white = dict(white_sd or {})
+    n = rec.t.size
+    for prefix, channel in (("torque", "top_torque"), ("speed", "top_speed")):
+        sigma = white.get(channel, 0.0)
+        if sigma <= 0.0:
+            continue
+        # floors from the white noise alone (batch means estimate the total from 8 blocks,
+        # which is itself uncertain): sd of the mean sigma/sqrt(n); of the variance
+        # sqrt(2 sigma^4 + 4 s^2 sigma^2)/sqrt(n) with s^2 the signal's share of it
+        std = values[f"{prefix}_std"]
+        signal_var = max(std**2 - sigma**2, 0.0)
+        sd_var = math.sqrt((2.0 * sigma**4 + 4.0 * signal_var * sigma**2) / n)
+        sds[f"{prefix}_mean"] = max(sds[f"{prefix}_mean"], sigma / math.sqrt(n))
+        if std > 0.0:
+            sds[f"{prefix}_std"] = max(sds[f"{prefix}_std"], sd_var / (2.0 * std))
     if math.isfinite(period):
         values["period"] = period
         sds["period"] = period_sd

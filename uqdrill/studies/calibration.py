@@ -46,7 +46,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         }
         write_json(result, out / "calibration_coverage.json")
         return result
-    n_main, n_side, n_steps = (6, 4, 400) if small else (24, 6, 600)
+    n_main, n_side, n_steps = (6, 4, 400) if small else (24, 12, 1000)
     main_case = coverage_experiment(db, n_twins=n_main, n_steps=n_steps, random_state=1)
     longer = coverage_experiment(
         db,

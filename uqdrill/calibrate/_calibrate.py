@@ -226,11 +226,12 @@ def _jsonable(obj: Any) -> Any:
     raise TypeError(f"cannot write {type(obj).__name__} as JSON")
 
 
-def posterior_law(result: CalibrationResult, *, n: int = 2000) -> Any:
+def posterior_law(result: CalibrationResult, *, n: int = 500) -> Any:
     """A chaospy law of ``a1`` from the posterior: a Gaussian KDE of (at most ``n``) samples.
 
-    For 1-D results with a grid posterior, the kernel bandwidth is that of chaospy's default
-    (Scott's rule). Its tails may reach beyond the database's range; pass the law to
+    The kernel bandwidth is chaospy's default (Scott's rule), which widens the law by a few per
+    cent of its sd; more samples make the propagation slower (each CDF evaluation sums over
+    them) without changing the predictive visibly. Its tails may reach beyond the database's range; pass the law to
     ``uqdrill.propagate`` with ``truncate=True`` (the amount is reported as ``mass_outside``).
     """
     import chaospy

@@ -75,9 +75,14 @@ def plot_statistics(result: Any, path: Path) -> Path:
 
 
 def plot_coverage(rows: list[dict[str, Any]], path: Path, title: str = "") -> Path:
-    """True against inferred ``a1`` with 90 % credible intervals, one point per twin."""
+    """True against inferred ``a1`` with 90 % credible intervals, one point per twin.
+
+    Left: posterior mean and interval against the truth; right: the interval minus the truth
+    (the truth is covered where the bar crosses zero), which shows intervals too narrow to see
+    on the left.
+    """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5.0, 4.4))
+    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(9.5, 4.2))
     true = np.array([r["true"] for r in rows])
     mean = np.array([r["mean"] for r in rows])
     lo = np.array([r["ci90"][0] for r in rows])
@@ -85,22 +90,35 @@ def plot_coverage(rows: list[dict[str, Any]], path: Path, title: str = "") -> Pa
     inside = np.array([r["covered"] for r in rows])
     for ok, colour, label in ((True, "C0", "truth inside"), (False, "C3", "truth outside")):
         sel = inside == ok
-        if sel.any():
-            ax.errorbar(
-                true[sel] * 1e3,
-                mean[sel] * 1e3,
-                yerr=[(mean[sel] - lo[sel]) * 1e3, (hi[sel] - mean[sel]) * 1e3],
-                fmt="o",
-                ms=3,
-                color=colour,
-                capsize=2,
-                label=f"{label} ({int(sel.sum())})",
-            )
+        if not sel.any():
+            continue
+        ax.errorbar(
+            true[sel] * 1e3,
+            mean[sel] * 1e3,
+            yerr=[(mean[sel] - lo[sel]) * 1e3, (hi[sel] - mean[sel]) * 1e3],
+            fmt="o",
+            ms=3,
+            color=colour,
+            capsize=2,
+            label=f"{label} ({int(sel.sum())})",
+        )
+        ax_err.errorbar(
+            true[sel] * 1e3,
+            (mean[sel] - true[sel]) * 1e6,
+            yerr=[(mean[sel] - lo[sel]) * 1e6, (hi[sel] - mean[sel]) * 1e6],
+            fmt="o",
+            ms=3,
+            color=colour,
+            capsize=2,
+        )
     edge = [min(true.min(), lo.min()) * 1e3, max(true.max(), hi.max()) * 1e3]
     ax.plot(edge, edge, "k:", lw=1)
+    ax_err.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("true a1 (mm/s)")
     ax.set_ylabel("posterior mean and 90 % interval (mm/s)")
-    ax.set_title(title, fontsize=8)
+    ax_err.set_xlabel("true a1 (mm/s)")
+    ax_err.set_ylabel("posterior mean − truth, 90 % interval (µm/s)")
+    fig.suptitle(title, fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -231,8 +231,9 @@ def posterior_law(result: CalibrationResult, *, n: int = 500) -> Any:
 
     The kernel bandwidth is chaospy's default (Scott's rule), which widens the law by a few per
     cent of its sd; more samples make the propagation slower (each CDF evaluation sums over
-    them) without changing the predictive visibly. Its tails may reach beyond the database's range; pass the law to
-    ``uqdrill.propagate`` with ``truncate=True`` (the amount is reported as ``mass_outside``).
+    them) without changing the predictive visibly. Its tails may reach beyond the database's
+    range; pass the law to ``uqdrill.propagate`` with ``truncate=True`` (the amount is
+    reported as ``mass_outside``).
     """
     import chaospy
 

@@ -268,7 +268,8 @@ def _nd_form(args: argparse.Namespace) -> bool:
     ]
     if given:
         raise UsageError(
-            f"{', '.join(given)} belong to the 1-D form, not to --law/--at",
+            f"{', '.join(given)}: option{'s' if len(given) > 1 else ''} of the 1-D form, "
+            "not of the --law form",
             "describe the input law with --law NAME=FAMILY:mean=M,variance=V only, and give --db",
         )
     return True

@@ -152,3 +152,37 @@ def test_cli_refuses_bad_records_with_a_sentence(
     err = capsys.readouterr().err
     assert got == code
     assert message in err and "hint:" in err and "Traceback" not in err
+
+
+def test_cli_calibrates_summary_statistics(shipped_db, tmp_path, capsys):
+    stats = tmp_path / "s.json"
+    stats.write_text(
+        json.dumps(
+            {
+                "statistics": {
+                    "torque_mean": "3.84 kN m",
+                    "torque_std": "0.40 kN m",
+                    "speed_mean": "99 rpm",
+                    "speed_std": "9 rpm",
+                },
+                "stick_slip": False,
+            }
+        )
+    )
+    out = tmp_path / "cal"
+    args = ["calibrate", "--db", str(shipped_db.path), "--stats", str(stats), "--out", str(out)]
+    code = main([*args, "--steps", "200", "--no-predictive", "--prior", "uniform:0.002,0.008"])
+    assert code == 0, capsys.readouterr().err
+    summary = json.loads((out / "calibration.json").read_text())
+    lo, hi = summary["posterior"]["a1"]["ci90"]
+    assert 3.5e-3 < lo < hi < 5e-3  # the sample with these statistics has a1 = 4.3e-3
+    assert summary["record"]["stick_slip_flag"] is False
+    assert main([*args, "--prior", "lognormal:-1,2"]) == 2
+    assert "mean and the variance must be > 0" in capsys.readouterr().err
+
+
+def test_cli_help_names_the_record_layout(capsys):
+    with pytest.raises(SystemExit):
+        main(["calibrate", "--help"])
+    text = capsys.readouterr().out
+    assert "top_torque [kN m]" in text and "--noise" in text

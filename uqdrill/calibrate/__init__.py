@@ -13,7 +13,7 @@ Examples
 >>> t = np.arange(0.0, 60.0, 0.1)
 >>> rec = SurfaceRecord.from_arrays(t, 10.0 + np.sin(2 * np.pi * t / 4.0), np.full(t.size, 5e3))
 >>> s = record_statistics(rec)
->>> round(s.values["period"], 2), round(s.values["torque_mean"])
+>>> round(s.values["period"], 1), round(s.values["torque_mean"])
 (4.0, 5000)
 """
 

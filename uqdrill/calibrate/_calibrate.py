@@ -216,8 +216,19 @@ class CalibrationResult:
         summary.update(extra or {})
         summary["files"] = {k: str(v) for k, v in files.items()}
         with open(files["summary"], "w") as fh:
-            json.dump(summary, fh, indent=2, allow_nan=False, default=_jsonable)
+            json.dump(_finite(summary), fh, indent=2, allow_nan=False, default=_jsonable)
         return {k: str(v) for k, v in files.items()}
+
+
+def _finite(obj: Any) -> Any:
+    """``obj`` with every non-finite float replaced by ``None`` (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float | np.floating) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def _jsonable(obj: Any) -> Any:

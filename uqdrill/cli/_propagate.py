@@ -121,6 +121,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--qoi",
         default="bit_speed",
         choices=tuple(dict.fromkeys(_QOIS + ND_QOIS)),
+        metavar="QOI",
         help="quantity of interest; 1-D form: "
         + ", ".join(_QOIS)
         + "; --law form: "

@@ -31,9 +31,9 @@ Rerunning the same command resumes: only samples missing from the file are compu
 Examples:
   uqdrill sweep --a1 0:0.02:201 --refine --out data/sweep_paper.h5
   uqdrill sweep --params my.toml --a1 0.001:0.008:50 --out s.h5 --dask tcp://head:8786
-  uqdrill sweep --axis a1=1e-3:8e-3 --axis a2=... --axis wob=90kN:110kN --design sobol:128 \
+  uqdrill sweep --axis a1=1e-3:8e-3 --axis a5=1300:1650 --axis wob=90kN:110kN --design sobol:128 \\
       --refine boundary:64 --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7 --out nd.h5
-  uqdrill sweep --axis a1=1e-3:8e-3 --axis rpm=60rpm:160rpm:design --design grid:20,6 \
+  uqdrill sweep --axis a1=1e-3:8e-3 --axis rpm=60rpm:160rpm:design --design grid:20,6 \\
       --store compact --out map.h5
 """
 #: ``--design`` kinds.
@@ -122,14 +122,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=float,
         default=1e-6,
         metavar="DA1",
-        help="refinement: threshold bracket width to reach, m/s",
+        help="1-D refinement: threshold bracket width to reach, m/s",
     )
     parser.add_argument(
         "--max-refine",
         type=int,
         default=64,
         metavar="N",
-        help="refinement: at most N added samples",
+        help="1-D refinement: at most N added samples",
     )
     parser.add_argument(
         "--workers", type=int, metavar="N", help="parallel workers (default: all cores)"

@@ -125,6 +125,10 @@ class CalibrationResult:
         per parameter when possible); tiny values mean no parameter reproduces the record.
     warnings : list of str
         Flags raised instead of refusals (``allow_outside=True``).
+    database_window : (t0, t1) or None
+        Part of the database's runs (s) whose statistics the record was compared with, when
+        the surrogate was fitted here; a record longer than the analysis window is compared
+        with all of it.
     """
 
     names: tuple[str, ...]
@@ -136,6 +140,7 @@ class CalibrationResult:
     best: NDArray[np.float64]
     fit_p_value: float
     warnings: list[str] = field(default_factory=list)
+    database_window: tuple[float, float] | None = None
 
     @property
     def param_names(self) -> tuple[str, ...]:
@@ -177,6 +182,7 @@ class CalibrationResult:
                 "duration_s": self.observed.duration,
                 "stick_slip_flag": self.observed.stick_slip,
             },
+            "database_window_s": list(self.database_window) if self.database_window else None,
             "best_fit": self.best.tolist(),
             "fit_p_value": self.fit_p_value,
             "warnings": list(self.warnings),
@@ -344,11 +350,11 @@ def calibrate(
             if not allow_outside:
                 raise
             warnings.append(str(exc))
+    db_window = None
     if surrogate is None:
         names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
-        sur: SummarySurrogate = fit_database_surrogate(
-            db, names_all, window=database_window(db, observed.duration)
-        )
+        db_window = database_window(db, observed.duration)
+        sur: SummarySurrogate = fit_database_surrogate(db, names_all, window=db_window)
     else:
         sur = surrogate
     if statistics is None:
@@ -403,7 +409,9 @@ def calibrate(
         if not allow_outside:
             raise RecordOutsideDatabase(message)
         warnings.append(message)
-    return CalibrationResult(names, observed, like, prior, mcmc, gp, best, p_value, warnings)
+    return CalibrationResult(
+        names, observed, like, prior, mcmc, gp, best, p_value, warnings, db_window
+    )
 
 
 def statistics_from_mapping(values: Mapping[str, float], **kwargs: Any) -> SummaryStatistics:

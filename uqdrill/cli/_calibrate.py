@@ -228,10 +228,9 @@ def run(args: argparse.Namespace) -> int:
         "choose statistics among torque_mean, torque_std, speed_mean, speed_std, period",
         errors=(ValueError,),
     ):
+        db_window = database_window(db, observed.duration)
         surrogate = fit_database_surrogate(
-            db,
-            names or ("torque_mean", "torque_std", "speed_mean", "speed_std"),
-            window=database_window(db, observed.duration),
+            db, names or ("torque_mean", "torque_std", "speed_mean", "speed_std"), window=db_window
         )
     with usage_errors("e.g. --prior lognormal:3.429e-3,7.9474e-7 or --prior uniform:0.001,0.01"):
         prior = parse_prior(args.prior, surrogate.bounds)
@@ -255,7 +254,10 @@ def run(args: argparse.Namespace) -> int:
         ) from exc
     except (RecordError, ValueError) as exc:
         raise UsageError(describe(exc), "check the record, --noise and --statistics") from exc
-    extra: dict[str, Any] = {"command_input": {"db": str(db_path), "source": str(source)}}
+    extra: dict[str, Any] = {
+        "command_input": {"db": str(db_path), "source": str(source)},
+        "database_window_s": list(db_window),
+    }
     if not args.no_predictive:
         from uqdrill.uq import RPM_PER_RAD_S
 

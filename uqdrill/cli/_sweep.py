@@ -480,8 +480,7 @@ def _run_nd(args: argparse.Namespace) -> int:
     params = _base_params(args)
     space = _space(args, params)
     points = parse_design(args.design, space, args.seed)
-    refine = _parse_refine(args.refine) if args.refine else None
-    law = _refine_law(args, space) if refine else None
+    refine = (*_parse_refine(args.refine), _refine_law(args, space)) if args.refine else None
     check_output_file(args.out, "--out")
     executor, address = _executor(args)
     options = dict(
@@ -506,13 +505,14 @@ def _run_nd(args: argparse.Namespace) -> int:
         print(summary)
         n_failed = len(summary.failures)
         if refine is not None:
+            criterion, budget, law = refine
             try:
                 report = refine_nd(
                     params,
                     args.out,
                     law,
-                    budget=refine[1],
-                    criterion=refine[0],
+                    budget=budget,
+                    criterion=criterion,
                     random_state=args.seed,
                     **options,
                 )
@@ -523,7 +523,7 @@ def _run_nd(args: argparse.Namespace) -> int:
                     "least 10 samples)",
                 ) from exc
             print(
-                f"refinement ({refine[0]}) added {report.n_added} samples in "
+                f"refinement ({criterion}) added {report.n_added} samples in "
                 f"{len(report.rounds)} rounds; stopped on {report.stopped}"
             )
             n_failed = len(SweepDatabase(args.out).failed)

@@ -9,7 +9,9 @@ the posterior narrowing as the record gets longer or the noise smaller. Writes
 ``calibration_coverage.json``, ``calibration_coverage.png`` (true against inferred ``a1``) and
 ``calibration_narrowing.csv``.
 
-Run as ``python -m uqdrill.studies.calibration --out DIR [--db PATH] [--small]``.
+Run as ``python -m uqdrill.studies.calibration --out DIR [--db PATH] [--small] [--json PATH]``
+(the shipped ``data/calibration_coverage.json`` is ``--out <folder> --json
+data/calibration_coverage.json``).
 """
 
 from __future__ import annotations
@@ -104,8 +106,22 @@ def _cli(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--db", default=None, help="sweep database (default: the shipped one)")
     parser.add_argument("--small", action="store_true", help="fewer twins, shorter chains")
+    parser.add_argument("--json", help="also write the JSON summary to this path")
     args = parser.parse_args(argv)
     result = main(args.out, args.db, small=args.small)
+    if args.json:
+        write_json(
+            {
+                **result,
+                "command": " ".join(
+                    [
+                        "python -m uqdrill.studies.calibration",
+                        *(argv if argv is not None else sys.argv[1:]),
+                    ]
+                ),
+            },
+            args.json,
+        )
     print(
         f"coverage of the 90 % interval: {result.get('coverage_90')} over "
         f"{result.get('n_twins')} twins; wrote {args.out}"

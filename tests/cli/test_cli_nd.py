@@ -213,6 +213,16 @@ def test_parse_axis_units_scales_and_paths():
     assert damping.path == "damping.translational"
 
 
+def test_fixed_values_resolve_short_names_and_units():
+    from uqdrill.cli._laws import parse_at, parse_axis
+    from uqdrill.space import ParameterSpace
+
+    space = ParameterSpace([parse_axis(t).axis for t in ("a1=1e-3:8e-3", "rpm=60rpm:160rpm")])
+    at = parse_at(["rpm=120rpm", "bit_torque.a1=2e-3"], space)
+    assert at == {"omega_target": pytest.approx(4 * np.pi), "a1": 2e-3}
+    assert parse_at(["omega_target=10"], space) == {"omega_target": 10.0}
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [

@@ -213,6 +213,23 @@ def test_parse_axis_units_scales_and_paths():
     assert damping.path == "damping.translational"
 
 
+def test_laws_are_moment_matched_in_si():
+    from uqdrill.cli._laws import parse_law
+    from uqdrill.space import ParameterSpace
+
+    space = ParameterSpace(nd_space().axes)
+    for spec in ("normal:mean=100kN,std=5kN", "gamma:mean=1e5,variance=2.5e7"):
+        name, law = parse_law(f"wob={spec}", space)
+        assert name == "wob"
+        mean = float(law.mean()) if callable(getattr(law, "mean", None)) else float(law.mom(1))
+        assert mean == pytest.approx(1e5, rel=1e-9)
+    for family in ("truncnorm", "truncnormal", "uniform", "lognormal"):
+        _, law = parse_law(f"a1={family}:mean=3.429e-3,variance=7.9474e-7", space)
+        assert float(law.mom(1)) == pytest.approx(3.429e-3, rel=1e-6)
+        variance = float(law.mom(2) - law.mom(1) ** 2)
+        assert variance == pytest.approx(7.9474e-7, rel=1e-4)
+
+
 def test_fixed_values_resolve_short_names_and_units():
     from uqdrill.cli._laws import parse_at, parse_axis
     from uqdrill.space import ParameterSpace

@@ -283,6 +283,7 @@ def parse_law(text: str, space: Any, samples_method: str = "kde") -> tuple[str, 
             raise UsageError(
                 f"{option} {text}: {describe(exc)}", "check the values in the file"
             ) from None
+    family = "truncnorm" if family == "truncnormal" else family  # the 1-D form's spelling
     if family not in LAW_FAMILIES:
         raise UsageError(
             f"{option} {text}: unknown family {family!r}",

@@ -390,10 +390,10 @@ def calibrate(
     gp = None
     if grid and len(sur.bounds) == 1:
         gp = grid_posterior(log_post, *sur.bounds[0])
-    mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
-    if gp is not None:
-        best = np.array([gp.x[np.argmax(gp.density)]])
-    else:
+        best = np.array([gp.x[np.argmax(gp.density)]])  # checked before sampling
+    mcmc = None
+    if gp is None:
+        mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
         lp = log_post(mcmc.samples)
         best = mcmc.samples[int(np.argmax(lp))]
     chi2 = float(like.chi2(best[None, :])[0])
@@ -409,6 +409,8 @@ def calibrate(
         if not allow_outside:
             raise RecordOutsideDatabase(message)
         warnings.append(message)
+    if mcmc is None:
+        mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
     return CalibrationResult(
         names, observed, like, prior, mcmc, gp, best, p_value, warnings, db_window
     )

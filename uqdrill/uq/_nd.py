@@ -64,6 +64,17 @@ def _gp_kernel(dim: int) -> Any:
     ) + WhiteKernel(1e-6, (1e-10, 1e-1))
 
 
+def _label_kernel(dim: int) -> Any:
+    """Kernel of the regime-label GP: length scales above 0.05 of the cube (left free, a label
+    GP interpolates label noise with vanishing length scales and says nothing between the
+    samples) and a white-noise term up to the labels' own variance."""
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+    return ConstantKernel(1.0, (1e-2, 1e2)) * Matern(
+        length_scale=np.full(dim, 0.3), length_scale_bounds=(0.05, 1e2), nu=2.5
+    ) + WhiteKernel(1e-2, (1e-8, 1.0))
+
+
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
     """Silence scikit-learn's optimiser notes (a kernel bound reached is not an error)."""
@@ -76,19 +87,26 @@ def _quiet() -> Iterator[None]:
 
 class RegimeClassifier:
     """The stick-slip regime over the unit cube, as in AK-MCS: a Gaussian process of the
-    regime label (+1 stick-slip, -1 not) whose sign is the predicted regime.
+    regime label (+1 stick-slip, -1 not), the "least-squares classifier" of Rasmussen &
+    Williams (sect. 6.5).
 
-    The GP (Matern 5/2, anisotropic, scikit-learn) gives at each point a latent mean ``mu``
-    and standard deviation ``sigma``; ``p = Phi(mu / sigma)`` is the probability that the
-    regime is stick-slip, ``Phi(-|mu| / sigma)`` the probability that the predicted regime is
-    wrong (AK-MCS's learning function ``U = |mu| / sigma``). Regression on the labels (the
-    "least-squares classifier" of Rasmussen & Williams, sect. 6.5) costs a fraction of a
-    Laplace-approximated GP classifier and gives the predictive uncertainty refinement needs.
+    The GP (Matern 5/2, anisotropic, with a white-noise term: near the threshold the label of
+    a real drill-string flips between neighbouring samples) estimates the regression function
+    ``mu(x) = E[label | x] = 2 p(x) - 1``, so ``p(x) = (mu + 1) / 2`` (clipped to [0, 1]) is the
+    probability of stick-slip at ``x``: 0 or 1 away from the boundary, in between where the
+    regime is mixed. Its noise-free standard deviation ``sigma`` gives AK-MCS's learning
+    function ``U = |mu| / sigma`` and ``Phi(-U)``, the probability that the sign of ``mu`` is
+    wrong. It costs a fraction of a Laplace-approximated GP classifier.
 
     Parameters
     ----------
     random_state
         Seed of the optimiser.
+    kernel
+        A fitted scikit-learn kernel (e.g. ``model_.kernel_`` of an earlier fit) used as it is:
+        the GP is conditioned on the data without optimising its hyperparameters (the K-fold
+        models too), which costs a Cholesky factorisation instead of an optimisation. Default
+        None: hyperparameters fitted by maximum likelihood.
 
     Attributes
     ----------
@@ -100,15 +118,20 @@ class RegimeClassifier:
         Which training samples the K-fold fits misclassify.
     """
 
-    def __init__(self, random_state: int = 0) -> None:
+    def __init__(self, random_state: int = 0, *, kernel: Any = None) -> None:
         self.random_state = random_state
+        self.kernel = kernel
 
     def _fit(self, u: NDArray, flag: NDArray) -> Any:
         from sklearn.gaussian_process import GaussianProcessRegressor
 
+        fixed = self.kernel is not None
         with _quiet():
             return GaussianProcessRegressor(
-                _gp_kernel(u.shape[1]), normalize_y=False, random_state=self.random_state
+                self.kernel if fixed else _label_kernel(u.shape[1]),
+                normalize_y=False,
+                optimizer=None if fixed else "fmin_l_bfgs_b",
+                random_state=self.random_state,
             ).fit(u, np.where(flag, 1.0, -1.0))
 
     def fit(
@@ -145,8 +168,8 @@ class RegimeClassifier:
         return float(wrong.mean())
 
     def probability_error(self, u: ArrayLike) -> float:
-        """Standard error of ``mean(predict(u))`` (the probability of stick-slip over the
-        points ``u``, e.g. draws of an input law) owed to the training set.
+        """Standard error of ``mean(predict_proba(u))`` (the probability of stick-slip over
+        the points ``u``, e.g. draws of an input law) owed to the training set.
 
         The delete-d jackknife over the K folds of the cross-validation (each fit leaves out
         ``n / K`` samples): ``sqrt((K - 1) / K * sum_k (P_k - P_mean)^2)``. It sees how far
@@ -161,29 +184,26 @@ class RegimeClassifier:
             return 0.0
         if len(folds) < 2:
             return float(np.mean(self.misclassification(u)))
-        p = np.array([np.mean(m.predict(u) > 0) for m in folds])
+        p = np.array([np.mean(np.clip(0.5 * (_latent(m, u)[0] + 1), 0, 1)) for m in folds])
         k = len(folds)
         return float(np.sqrt((k - 1) / k * np.sum((p - p.mean()) ** 2)))
 
     def latent(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(mu, sigma)`` of the latent GP at ``(m, d)`` unit points."""
+        """``(mu, sigma)`` of the GP at ``(m, d)`` unit points, ``sigma`` without the label
+        noise (the uncertainty of ``mu`` itself)."""
         u = np.atleast_2d(np.asarray(u, dtype=float))
         if self.constant_ is not None:
             sign = 1.0 if self.constant_ else -1.0
             return np.full(u.shape[0], sign), np.full(u.shape[0], 1e-12)
-        mu, sigma = self.model_.predict(u, return_std=True)
-        return np.asarray(mu, float), np.maximum(np.asarray(sigma, float), 1e-12)
+        return _latent(self.model_, u)
 
     def predict(self, u: ArrayLike) -> NDArray[np.bool_]:
         """``(m,)`` predicted regime (True: stick-slip)."""
         return self.latent(u)[0] > 0
 
     def predict_proba(self, u: ArrayLike) -> NDArray[np.float64]:
-        """``(m,)`` probability of stick-slip, ``Phi(mu / sigma)``."""
-        from scipy.special import ndtr
-
-        mu, sigma = self.latent(u)
-        return ndtr(mu / sigma)
+        """``(m,)`` probability of stick-slip, ``(mu + 1) / 2`` clipped to [0, 1]."""
+        return np.clip(0.5 * (self.latent(u)[0] + 1.0), 0.0, 1.0)
 
     def misclassification(self, u: ArrayLike) -> NDArray[np.float64]:
         """``(m,)`` probability that `predict` is wrong, ``Phi(-|mu| / sigma)``."""
@@ -193,13 +213,22 @@ class RegimeClassifier:
         return ndtr(-np.abs(mu) / sigma)
 
 
+def _latent(model: Any, u: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mean and noise-free standard deviation of a label GP (its white-noise level removed)."""
+    mu, sigma = model.predict(u, return_std=True)
+    noise = float(model.kernel_.k2.noise_level)
+    var = np.maximum(np.asarray(sigma, float) ** 2 - noise, 1e-24)
+    return np.asarray(mu, float), np.sqrt(var)
+
+
 class _Regressor:
     """GP or sparse PCE of one regime's values; constant when too few samples."""
 
-    def __init__(self, method: str, pce_order: int, random_state: int) -> None:
+    def __init__(self, method: str, pce_order: int, random_state: int, kernel: Any = None) -> None:
         self.method = method
         self.pce_order = pce_order
         self.random_state = random_state
+        self.kernel = kernel  # a fitted kernel: conditioned on, not optimised (GP only)
 
     def fit(self, u: NDArray, y: NDArray) -> _Regressor:
         self.n_ = y.size
@@ -210,10 +239,12 @@ class _Regressor:
         if self.method == "gp":
             from sklearn.gaussian_process import GaussianProcessRegressor
 
+            fixed = self.kernel is not None
             with _quiet():
                 self.model_ = GaussianProcessRegressor(
-                    _gp_kernel(u.shape[1]),
+                    self.kernel if fixed else _gp_kernel(u.shape[1]),
                     normalize_y=True,
+                    optimizer=None if fixed else "fmin_l_bfgs_b",
                     n_restarts_optimizer=0,
                     random_state=self.random_state,
                 ).fit(u, y)
@@ -247,6 +278,10 @@ class ScalarSurrogate:
         Total order of the PCE candidates.
     random_state
         Seed.
+    kernels
+        ``{True: kernel, False: kernel}``: fitted scikit-learn kernels of the two regimes'
+        GPs (``parts_[g].model_.kernel_`` of an earlier fit), used without optimisation (as
+        `RegimeClassifier`'s ``kernel``); default None.
 
     Attributes
     ----------
@@ -258,12 +293,19 @@ class ScalarSurrogate:
     """
 
     def __init__(
-        self, method: str = "gp", *, split: bool = True, pce_order: int = 4, random_state: int = 0
+        self,
+        method: str = "gp",
+        *,
+        split: bool = True,
+        pce_order: int = 4,
+        random_state: int = 0,
+        kernels: dict[Any, Any] | None = None,
     ) -> None:
         self.method = method
         self.split = split
         self.pce_order = pce_order
         self.random_state = random_state
+        self.kernels = kernels
 
     def fit(
         self,
@@ -291,7 +333,8 @@ class ScalarSurrogate:
         groups = (True, False) if self.split else (None,)
         for g in groups:
             sel = defined & (regime == g) if g is not None else defined
-            self.parts_[g] = _Regressor(self.method, self.pce_order, self.random_state).fit(
+            kernel = (self.kernels or {}).get(g)
+            self.parts_[g] = _Regressor(self.method, self.pce_order, self.random_state, kernel).fit(
                 u[sel], y[sel]
             )
         self.cv_rmse_ = self._cv(u, y, regime) if estimate_error else float("nan")
@@ -303,9 +346,9 @@ class ScalarSurrogate:
         err = np.full(y.size, np.nan)
         for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
             # the classifier's own error is measured by its K-fold check; here the regressors
-            part = ScalarSurrogate(self.method, split=self.split, pce_order=self.pce_order).fit(
-                u[tr], y[tr], regime[tr], classifier=self.classifier_, estimate_error=False
-            )
+            part = ScalarSurrogate(
+                self.method, split=self.split, pce_order=self.pce_order, kernels=self.kernels
+            ).fit(u[tr], y[tr], regime[tr], classifier=self.classifier_, estimate_error=False)
             err[te] = part.predict(u[te])[0] - y[te]
         return float(np.sqrt(np.nanmean(err**2)))
 

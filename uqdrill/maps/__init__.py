@@ -1,0 +1,35 @@
+"""Stochastic stability maps: the risk of stick-slip over the operating envelope.
+
+`stability_map` turns an N-D sweep database over (uncertain friction, design axes such as
+WOB and top-drive speed) and an input law into maps of P(sustained stick-slip), P(any stick
+phase), E[SSI], a low bit-speed quantile and P(bit speed near the target), each with an error
+band; the deterministic boundary at the nominal law (the classic stability map) and the
+recommended operating window come with it. `plot_map` draws it. This stage sits on
+`uqdrill.uq` (its surrogates) and below `uqdrill.report`.
+"""
+
+from uqdrill.maps._map import (
+    MAP_FIELDS,
+    MapError,
+    RecommendedWindow,
+    StabilityMap,
+    largest_rectangle,
+    stability_map,
+)
+from uqdrill.maps._models import MapModels, fit_map_models, sample_speed_stats
+from uqdrill.maps._plot import display_units, plot_map, plot_variance_sensitivity
+
+__all__ = [
+    "MAP_FIELDS",
+    "MapError",
+    "MapModels",
+    "RecommendedWindow",
+    "StabilityMap",
+    "display_units",
+    "fit_map_models",
+    "largest_rectangle",
+    "plot_map",
+    "plot_variance_sensitivity",
+    "sample_speed_stats",
+    "stability_map",
+]

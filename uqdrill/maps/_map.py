@@ -1,0 +1,703 @@
+"""`stability_map`: the risk of stick-slip over a grid of operating points, with error bands.
+
+For every cell of a design grid (default 60 x 60 over the two design axes of the database,
+e.g. WOB x top-drive speed) the input law of the uncertain axes (e.g. the friction coefficient
+``a1``) is integrated by a fixed quadrature: ``n_nodes`` equal-probability nodes for one
+uncertain axis (the midpoints ``(k + 1/2) / K`` of its quantile function, truncated to the
+database's box), a scrambled Sobol set mapped through the law for several. Every surrogate is
+evaluated once on (coarse design grid) x (nodes) in one vectorised call, and its outputs are
+interpolated by cubic splines along the design axes onto the requested grid (the surrogates
+are smooth Gaussian-process means; the interpolated quantity is the classifier's *latent* mean,
+so the regime boundary stays sharp).
+
+Fields (arrays ``(n_x, n_y)``; ``x`` the first grid axis):
+
+``p_sustained``
+    P(sustained stick-slip): the law's mass where the classifier of sustained stick-slip says
+    so. With one uncertain axis the latent mean is linear between nodes in probability, so the
+    zero crossing is located between nodes instead of counted in steps of ``1/K``.
+``p_stick``
+    P(any stick phase after start-up), the same way.
+``mean_ssi``
+    E[SSI].
+``low_bit_speed``
+    E over the law of the sample's ``low_level`` (5 %) quantile of the bit speed over the
+    analysis window, rad/s: the speed the bit stays above 95 % of the time, averaged.
+``p_in_band``
+    P(bit speed within +-``band`` (10 %) of the target): the expected time fraction.
+
+Each field ``f`` has ``f + "_error"``, a two-standard-error band (about 95 %) combining in
+quadrature the surrogate error and the finite-node (quadrature) error:
+
+- surrogate error of a probability: the delete-d jackknife over the classifier's K-fold models
+  (`uqdrill.uq._nd.RegimeClassifier.probability_error`, here per cell);
+  of an expectation: the root-mean-square over the nodes of the GP predictive standard
+  deviation (errors along the law's nodes taken as fully correlated: conservative);
+- finite-node error: the difference between the K-node and the every-other-node quadrature.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.maps._models import (
+    classifier_latents,
+    classifier_proba,
+    fit_map_models,
+    scalar_predict,
+)
+from uqdrill.uq._joint import JointLaw
+
+__all__ = ["MAP_FIELDS", "MapError", "RecommendedWindow", "StabilityMap", "stability_map"]
+
+MAP_FIELDS = ("p_sustained", "p_stick", "mean_ssi", "low_bit_speed", "p_in_band")
+FIELD_UNITS = {
+    "p_sustained": "1",
+    "p_stick": "1",
+    "mean_ssi": "1",
+    "low_bit_speed": "rad/s",
+    "p_in_band": "1",
+}
+FIELD_LABELS = {
+    "p_sustained": "P(sustained stick-slip)",
+    "p_stick": "P(any stick phase after start-up)",
+    "mean_ssi": "E[SSI]",
+    "low_bit_speed": "E[5 % quantile of the bit speed]",
+    "p_in_band": "P(bit speed within 10 % of target)",
+}
+#: Default grid points per design axis.
+GRID_N = 60
+#: Design points per axis at which the surrogates are evaluated before interpolation.
+COARSE_N = 20
+#: Default quadrature nodes of the input law.
+N_NODES = 32
+#: Standard errors in a band.
+BAND_SIGMAS = 2.0
+ERROR_METHOD = (
+    "2 x sqrt(surrogate^2 + finite-node^2): surrogate = jackknife over the classifier's K-fold "
+    "models (probabilities) or RMS of the GP predictive std over the law's nodes "
+    "(expectations); finite-node = |K-node - every-other-node quadrature|"
+)
+
+
+class MapError(ValueError):
+    """A grid, law or option of `stability_map` is invalid (the message says what to change)."""
+
+
+@dataclass(frozen=True)
+class RecommendedWindow:
+    """The largest axis-aligned rectangle of grid cells where the risk is at most ``risk``.
+
+    Attributes
+    ----------
+    risk : float
+    conservative : bool
+        True: the upper edge of the band (risk + error) was held to ``risk``.
+    x_range, y_range : (float, float)
+        Extent in SI (grid values of its first and last cells), or None when no cell is safe.
+    n_cells : int
+    fraction : float
+        Its share of the map's cells.
+    """
+
+    risk: float
+    conservative: bool
+    x_range: tuple[float, float] | None
+    y_range: tuple[float, float] | None
+    n_cells: int
+    fraction: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "risk": self.risk,
+            "conservative": self.conservative,
+            "x_range": None if self.x_range is None else list(self.x_range),
+            "y_range": None if self.y_range is None else list(self.y_range),
+            "n_cells": self.n_cells,
+            "fraction": self.fraction,
+        }
+
+
+@dataclass
+class StabilityMap:
+    """A stochastic stability map (see the module docstring for the fields and their bands).
+
+    Attributes
+    ----------
+    x_axis, y_axis : str
+        Names of the grid's axes (``x`` the first index of every field).
+    x, y : ndarray
+        Grid values, SI.
+    x_units, y_units : str
+    fields : dict of str -> ndarray, shape (n_x, n_y)
+        The fields and their ``*_error`` bands.
+    nominal_latent : ndarray, shape (n_x, n_y)
+        Latent mean of the sustained stick-slip classifier at the nominal point of the law
+        (each uncertain axis at its law's mean, or ``nominal``): positive where the
+        deterministic model at nominal friction predicts sustained stick-slip; its zero
+        contour is the classic stability map's boundary.
+    nominal : dict of str -> float
+    design_point : dict of str -> float
+        Values of the other axes.
+    info : dict
+        ``n_nodes``, ``mass_outside``, ``error_method``, ``law``, surrogate CV figures.
+    """
+
+    x_axis: str
+    y_axis: str
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    x_units: str
+    y_units: str
+    fields: dict[str, NDArray[np.float64]]
+    nominal_latent: NDArray[np.float64]
+    nominal: dict[str, float]
+    design_point: dict[str, float]
+    info: dict[str, Any] = field(default_factory=dict)
+    _boundary_fn: Any = field(default=None, repr=False)
+
+    def __getattr__(self, name: str) -> Any:
+        fields = self.__dict__.get("fields", {})
+        if name in fields:
+            return fields[name]
+        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r}")
+
+    @property
+    def grid(self) -> dict[str, NDArray[np.float64]]:
+        return {self.x_axis: self.x, self.y_axis: self.y}
+
+    def window(
+        self, risk: float = 0.05, *, conservative: bool = True, field: str = "p_sustained"
+    ) -> RecommendedWindow:
+        """The recommended window: the largest rectangle of cells where ``field`` (plus its
+        band when ``conservative``) is at most ``risk``."""
+        if not (isinstance(risk, int | float) and 0.0 <= risk <= 1.0):
+            raise MapError(f"risk must be a probability in [0, 1], got {risk!r}")
+        if field not in self.fields or not field.startswith("p_"):
+            raise MapError(f"field must be a probability field of the map, got {field!r}")
+        value = self.fields[field] + (self.fields[field + "_error"] if conservative else 0.0)
+        mask = value <= risk
+        (i0, i1, j0, j1), n = largest_rectangle(mask)
+        if n == 0:
+            return RecommendedWindow(float(risk), conservative, None, None, 0, 0.0)
+        return RecommendedWindow(
+            float(risk),
+            conservative,
+            (float(self.x[i0]), float(self.x[i1])),
+            (float(self.y[j0]), float(self.y[j1])),
+            int(n),
+            float(n / mask.size),
+        )
+
+    def deterministic_boundary_at(self, axis: str, value: float, n: int = 801) -> float | None:
+        """The other grid axis's value where the deterministic boundary (nominal law) crosses
+        the line ``axis = value``: the first zero of the latent mean along it, located on
+        ``n`` points (linear between them); None when the line does not cross it."""
+        if axis not in (self.x_axis, self.y_axis):
+            raise MapError(f"axis must be {self.x_axis!r} or {self.y_axis!r}, got {axis!r}")
+        if self._boundary_fn is None:
+            raise MapError("this map was read from a file: the boundary function is not kept")
+        other = self.y if axis == self.x_axis else self.x
+        line = np.linspace(other[0], other[-1], n)
+        mu = self._boundary_fn(axis, float(value), line)
+        return _first_crossing(line, mu)
+
+    def to_dict(self, risk: float = 0.05) -> dict[str, Any]:
+        """JSON-ready summary: axes, extrema of each field, the window, info."""
+        return {
+            "x_axis": self.x_axis,
+            "y_axis": self.y_axis,
+            "x": [float(self.x[0]), float(self.x[-1]), int(self.x.size)],
+            "y": [float(self.y[0]), float(self.y[-1]), int(self.y.size)],
+            "units": {self.x_axis: self.x_units, self.y_axis: self.y_units},
+            "nominal": self.nominal,
+            "design_point": self.design_point,
+            "fields": {
+                k: {"min": float(np.nanmin(v)), "max": float(np.nanmax(v)), "unit": FIELD_UNITS[k]}
+                for k, v in self.fields.items()
+                if k in FIELD_UNITS
+            },
+            "max_band": {
+                k: float(np.nanmax(self.fields[k + "_error"]))
+                for k in self.fields
+                if k in FIELD_UNITS
+            },
+            "window": self.window(risk).to_dict(),
+            "info": self.info,
+        }
+
+    def save(self, folder: str | Path, risk: float = 0.05) -> dict[str, Path]:
+        """Write ``map.npz`` (grid, fields, bands, nominal latent) and ``map.json``."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        npz = folder / "map.npz"
+        np.savez_compressed(
+            npz,
+            **{self.x_axis: self.x, self.y_axis: self.y, "nominal_latent": self.nominal_latent},
+            **self.fields,
+        )
+        js = folder / "map.json"
+        js.write_text(json.dumps(self.to_dict(risk), indent=1))
+        return {"npz": npz, "json": js}
+
+
+def largest_rectangle(mask: NDArray[np.bool_]) -> tuple[tuple[int, int, int, int], int]:
+    """Largest all-True axis-aligned rectangle of a 2-D mask: ``((i0, i1, j0, j1), cells)``
+    with inclusive bounds (histogram-stack algorithm, ``O(n_x n_y)``)."""
+    mask = np.asarray(mask, dtype=bool)
+    nx, ny = mask.shape
+    heights = np.zeros(ny, dtype=int)
+    best, box = 0, (0, -1, 0, -1)
+    for i in range(nx):
+        heights = np.where(mask[i], heights + 1, 0)
+        stack: list[int] = []
+        for j in range(ny + 1):
+            h = heights[j] if j < ny else 0
+            while stack and heights[stack[-1]] >= h:
+                top = stack.pop()
+                left = stack[-1] + 1 if stack else 0
+                area = int(heights[top]) * (j - left)
+                if area > best:
+                    best = area
+                    box = (i - int(heights[top]) + 1, i, left, j - 1)
+            stack.append(j)
+    return box, best
+
+
+def _first_crossing(x: NDArray, mu: NDArray) -> float | None:
+    s = mu > 0
+    idx = np.flatnonzero(s[1:] != s[:-1])
+    if idx.size == 0:
+        return None
+    k = int(idx[0])
+    a, b = mu[k], mu[k + 1]
+    return float(x[k] + (x[k + 1] - x[k]) * a / (a - b))
+
+
+# ------------------------------------------------------------------ inputs
+
+
+def _as_law(law: Any, space: Any) -> JointLaw:
+    if isinstance(law, JointLaw):
+        return law
+    if isinstance(law, Mapping):
+        try:
+            return JointLaw(law)
+        except (TypeError, ValueError) as exc:
+            raise MapError(f"law: {exc}") from None
+    unc = space.uncertain
+    if hasattr(law, "cdf") and len(unc) == 1:
+        try:
+            return JointLaw({unc[0]: law})
+        except (TypeError, ValueError) as exc:
+            raise MapError(f"law: {exc}") from None
+    raise MapError(
+        f"law must be a JointLaw, a mapping axis name -> law, or (for a database with one "
+        f"uncertain axis) a univariate chaospy/scipy.stats law; got {type(law).__name__}"
+    )
+
+
+def _grid_values(space: Any, name: str, spec: Any) -> NDArray[np.float64]:
+    axis = space.axis(name)
+    if isinstance(spec, bool):
+        raise MapError(f"grid[{name!r}] must be a count, (lo, hi, n) or values, got {spec!r}")
+    if isinstance(spec, int | np.integer):
+        if spec < 2:
+            raise MapError(f"grid[{name!r}]={spec!r}: a grid axis needs at least 2 points")
+        spec = (axis.lo, axis.hi, int(spec))
+    if (
+        isinstance(spec, tuple)
+        and len(spec) == 3
+        and isinstance(spec[2], int | np.integer)
+        and not isinstance(spec[2], bool)
+    ):
+        lo, hi, n = spec
+        if n < 2:
+            raise MapError(f"grid[{name!r}]: n={n!r} must be at least 2")
+        values = np.linspace(float(lo), float(hi), int(n))
+    else:
+        try:
+            values = np.asarray(spec, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise MapError(
+                f"grid[{name!r}] must be a count, (lo, hi, n) or an array of values, got {spec!r}"
+            ) from None
+    if values.size < 1 or not np.all(np.isfinite(values)):
+        raise MapError(f"grid[{name!r}] must hold finite values, got {values!r}")
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        raise MapError(f"grid[{name!r}] must be strictly increasing")
+    tol = 1e-9 * (axis.hi - axis.lo)
+    if values[0] < axis.lo - tol or values[-1] > axis.hi + tol:
+        raise MapError(
+            f"grid[{name!r}] spans [{values[0]:g}, {values[-1]:g}] {axis.units} but the database "
+            f"covers [{axis.lo:g}, {axis.hi:g}]: a map is not extrapolated; narrow the grid or "
+            "extend the sweep"
+        )
+    return np.clip(values, axis.lo, axis.hi)
+
+
+def _resolve(
+    space: Any,
+    law: JointLaw,
+    grid: Any,
+    design_point: Mapping[str, float] | None,
+) -> tuple[list[str], list[NDArray], dict[str, float]]:
+    for name in law.names:
+        if name not in space.names:
+            raise MapError(
+                f"the law's parameter {name!r} is not an axis of the database "
+                f"(axes: {', '.join(space.names)})"
+            )
+        if space.axis(name).role == "design":
+            raise MapError(
+                f"{name!r} is a design axis: a map is drawn over design axes, not integrated "
+                "over them; put it on the grid or in design_point"
+            )
+    if grid is None:
+        design = list(space.design)
+        if len(design) != 2:
+            raise MapError(
+                f"the database has {len(design)} design axes ({', '.join(design) or 'none'}); "
+                "give grid={axis: n or values, ...} with exactly two axes"
+            )
+        grid = {n: GRID_N for n in design}
+    if not isinstance(grid, Mapping) or len(grid) != 2:
+        raise MapError(
+            "grid must be a mapping of exactly two axis names to a count, (lo, hi, n) or "
+            f"values, e.g. {{'wob': 60, 'omega_target': 60}}; got {grid!r}"
+        )
+    names = list(grid)
+    for name in names:
+        if name not in space.names:
+            raise MapError(
+                f"grid axis {name!r} is not an axis of the database "
+                f"(axes: {', '.join(space.names)})"
+            )
+        if name in law.names:
+            raise MapError(f"{name!r} is both on the grid and drawn from the law")
+    values = [_grid_values(space, n, grid[n]) for n in names]
+    fixed = {}
+    for name, value in dict(design_point or {}).items():
+        if name not in space.names:
+            raise MapError(f"design_point: {name!r} is not an axis of the database")
+        if name in names or name in law.names:
+            raise MapError(f"design_point: {name!r} is already on the grid or in the law")
+        axis = space.axis(name)
+        if not (axis.lo <= float(value) <= axis.hi):
+            raise MapError(
+                f"design_point[{name!r}]={value!r} lies outside the database's "
+                f"[{axis.lo:g}, {axis.hi:g}] {axis.units}"
+            )
+        fixed[name] = float(value)
+    missing = [n for n in space.names if n not in names and n not in law.names and n not in fixed]
+    if missing:
+        raise MapError(
+            f"axes {', '.join(missing)} are neither on the grid, in the law nor fixed: give "
+            "them a value with design_point={...} or a law"
+        )
+    return names, values, fixed
+
+
+def _nodes(
+    space: Any, law: JointLaw, n_nodes: int, mass_tol: float, truncate: bool, seed: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, float]:
+    """``(nodes (K, n_law), weights (K,), levels (K,) or None, mass outside)``."""
+    lo = np.array([space.axis(n).lo for n in law.names])
+    hi = np.array([space.axis(n).hi for n in law.names])
+    inside = law.box_mass(lo, hi)
+    outside = float(max(0.0, 1.0 - inside))
+    if outside > mass_tol and not truncate:
+        raise MapError(
+            f"the law puts {outside:.3g} of its probability outside the database's box "
+            f"({_box_text(law.names, lo, hi)}; more than mass_tol={mass_tol:g}): narrow the "
+            "law, extend the sweep, or pass truncate=True to condition the law on the box"
+        )
+    if law.dim == 1:
+        levels = (np.arange(n_nodes) + 0.5) / n_nodes
+        c_lo = law.box_mass([-np.inf], lo)
+        c_hi = law.box_mass([-np.inf], hi)
+        x = law.ppf((c_lo + (c_hi - c_lo) * levels)[:, None])
+        return np.clip(x, lo, hi), np.full(n_nodes, 1.0 / n_nodes), levels, outside
+    from scipy.stats import qmc
+
+    m = int(math.ceil(math.log2(max(n_nodes, 2))))
+    u = qmc.Sobol(law.dim, scramble=True, seed=seed).random_base2(m)[:n_nodes]
+    x = law.ppf(u)
+    keep = np.all((x >= lo) & (x <= hi), axis=1)
+    if not keep.any():
+        raise MapError("no quadrature node of the law falls inside the database's box")
+    x = x[keep]
+    return x, np.full(x.shape[0], 1.0 / x.shape[0]), None, outside
+
+
+def _box_text(names: Sequence[str], lo: NDArray, hi: NDArray) -> str:
+    return ", ".join(f"{n} in [{a:g}, {b:g}]" for n, a, b in zip(names, lo, hi, strict=True))
+
+
+def _positive_mass(mu: NDArray, levels: NDArray | None, w: NDArray) -> NDArray:
+    """Law mass where ``mu > 0``: ``mu`` ``(..., K)`` at nodes. With probability ``levels``
+    (one uncertain axis), ``mu`` is taken linear in probability between nodes and constant
+    beyond the outer ones; otherwise the weighted count."""
+    if levels is None:
+        return (mu > 0).astype(float) @ w
+    a, b = mu[..., :-1], mu[..., 1:]
+    span = np.diff(levels)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = np.where(
+            (a > 0) == (b > 0), (a > 0).astype(float), np.maximum(a, b) / np.abs(a - b)
+        )
+    inner = cross @ span
+    ends = (mu[..., 0] > 0) * levels[0] + (mu[..., -1] > 0) * (1.0 - levels[-1])
+    return np.clip(inner + ends, 0.0, 1.0)
+
+
+def _half(levels: NDArray | None, w: NDArray) -> tuple[slice, NDArray | None, NDArray]:
+    """Every other node: the coarser quadrature of the finite-node error."""
+    sl = slice(0, None, 2)
+    wh = w[sl] / w[sl].sum()
+    return sl, None if levels is None else levels[sl], wh
+
+
+def _spline_to(values: NDArray, coarse: list[NDArray], fine: list[NDArray]) -> NDArray:
+    """Interpolate ``values`` ``(n_cx, n_cy, ...)`` from the coarse grid to the fine one."""
+    from scipy.interpolate import make_interp_spline
+
+    out = values
+    for ax in (0, 1):
+        c, f = coarse[ax], fine[ax]
+        if c.size == f.size and np.array_equal(c, f):
+            continue
+        k = min(3, c.size - 1)
+        out = make_interp_spline(c, out, k=k, axis=ax)(f)
+    return out
+
+
+def _coarse(values: NDArray, n: int) -> NDArray:
+    if values.size <= n:
+        return values
+    return np.linspace(values[0], values[-1], n)
+
+
+# ------------------------------------------------------------------ the map
+
+
+def stability_map(
+    db: Any,
+    law: Any,
+    qoi: str | Sequence[str] | None = None,
+    *,
+    grid: Mapping[str, Any] | None = None,
+    design_point: Mapping[str, float] | None = None,
+    nominal: Mapping[str, float] | None = None,
+    n_nodes: int = N_NODES,
+    coarse: int = COARSE_N,
+    low_level: float = 0.05,
+    band: float = 0.1,
+    mass_tol: float = 1e-3,
+    truncate: bool = False,
+    hyperparameters: Any = True,
+    random_state: int = 0,
+) -> StabilityMap:
+    """The stochastic stability map of an N-D sweep database under an input law.
+
+    Parameters
+    ----------
+    db
+        An N-D sweep database (`uqdrill.sweep.SweepDatabase`) with at least two axes to map
+        over, e.g. ``a1`` (uncertain), ``wob`` and ``omega_target`` (design).
+    law
+        `uqdrill.uq.JointLaw` over uncertain axes (or a mapping name -> law, or one univariate
+        law when the database has one uncertain axis).
+    qoi
+        Fields to compute (`MAP_FIELDS`), default all; ``"p_sustained"`` is always computed.
+    grid
+        ``{axis: n | (lo, hi, n) | values}`` for exactly two axes not in the law; default
+        60 x 60 over the database's two design axes, on their bounds.
+    design_point
+        Values (SI) of any other axis.
+    nominal
+        The uncertain axes' values of the deterministic boundary; default the law's means.
+    n_nodes
+        Quadrature nodes of the law (>= 4).
+    coarse
+        Design points per axis where the surrogates are evaluated before cubic-spline
+        interpolation onto the grid (>= 4; a grid axis with fewer points is evaluated as is).
+    low_level, band
+        Level of the low bit-speed quantile; relative half-width of the band about the target.
+    mass_tol, truncate
+        The law's probability outside the database's box above which it is refused, unless
+        ``truncate`` conditions it on the box (reported as ``info["mass_outside"]``).
+    hyperparameters
+        Where the surrogates' fitted kernels are kept (`uqdrill.maps.fit_map_models`).
+    random_state
+        Seed of the surrogates (and of the Sobol nodes of a multivariate law).
+
+    Returns
+    -------
+    StabilityMap
+
+    Examples
+    --------
+    >>> import uqdrill                                          # doctest: +SKIP
+    >>> m = uqdrill.stability_map(db, {"a1": law})              # doctest: +SKIP
+    >>> m.window(0.05).x_range                                  # doctest: +SKIP
+    """
+    space = getattr(db, "space", None)
+    if space is None:
+        raise MapError("db must be a sweep database (uqdrill.sweep.SweepDatabase) with a space")
+    for name, value, least in (("n_nodes", n_nodes, 4), ("coarse", coarse, 4)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < least:
+            raise MapError(f"{name} must be an integer >= {least}, got {value!r}")
+    if not (0.0 < low_level < 1.0):
+        raise MapError(f"low_level must lie in (0, 1), got {low_level!r}")
+    if not (0.0 < band < 1.0):
+        raise MapError(f"band must lie in (0, 1), got {band!r}")
+    wanted = _fields(qoi)
+    law = _as_law(law, space)
+    names, fine, fixed = _resolve(space, law, grid, design_point)
+    nodes, w, levels, outside = _nodes(space, law, int(n_nodes), mass_tol, truncate, random_state)
+    nominal_point = _nominal(space, law, nominal)
+    models = fit_map_models(
+        db,
+        low_level=low_level,
+        band=band,
+        hyperparameters=hyperparameters,
+        random_state=random_state,
+    )
+    crs = [_coarse(v, int(coarse)) for v in fine]
+    k = nodes.shape[0]
+
+    def points(cx: NDArray, cy: NDArray, law_nodes: NDArray) -> NDArray:
+        gx, gy = np.meshgrid(cx, cy, indexing="ij")
+        pts = np.empty((cx.size, cy.size, law_nodes.shape[0], space.dim))
+        for j, nm in enumerate(space.names):
+            if nm == names[0]:
+                pts[..., j] = gx[..., None]
+            elif nm == names[1]:
+                pts[..., j] = gy[..., None]
+            elif nm in law.names:
+                pts[..., j] = law_nodes[:, law.names.index(nm)]
+            else:
+                pts[..., j] = fixed[nm] if nm in fixed else nominal_point[nm]
+        return pts
+
+    pts = points(crs[0], crs[1], nodes)
+    shape = pts.shape[:3]
+    u = space.to_unit(pts.reshape(-1, space.dim))
+    half_sl, half_levels, half_w = _half(levels, w)
+    fields: dict[str, NDArray] = {}
+
+    def prob(clf: Any, name: str) -> None:
+        lat = [_spline_to(m.reshape(shape), crs, fine) for m in classifier_latents(clf, u)]
+        p = _positive_mass(lat[0], levels, w)
+        p_half = _positive_mass(lat[0][..., half_sl], half_levels, half_w)
+        if len(lat) > 2:
+            pf = np.stack([_positive_mass(m, levels, w) for m in lat[1:]])
+            f = pf.shape[0]
+            sur = np.sqrt((f - 1) / f * np.sum((pf - pf.mean(axis=0)) ** 2, axis=0))
+        else:
+            sur = np.zeros_like(p)
+        fields[name] = p
+        fields[name + "_error"] = BAND_SIGMAS * np.hypot(sur, np.abs(p - p_half))
+
+    prob(models.sustained, "p_sustained")
+    if "p_stick" in wanted:
+        prob(models.stick, "p_stick")
+    scalars = {"mean_ssi": "ssi", "low_bit_speed": "low_bit_speed", "p_in_band": "time_in_band"}
+    todo = [f for f in scalars if f in wanted]
+    if todo:
+        p_regime = classifier_proba(models.stick, u)
+        for name in todo:
+            mean, std = scalar_predict(models.scalars[scalars[name]], u, p_regime)
+            mean = _spline_to(mean.reshape(shape), crs, fine)
+            var = _spline_to((std**2).reshape(shape), crs, fine)
+            if name == "p_in_band":
+                mean = np.clip(mean, 0.0, 1.0)
+            e = mean @ w
+            e_half = mean[..., half_sl] @ half_w
+            sur = np.sqrt(np.maximum(var, 0.0) @ w)
+            fields[name] = e
+            fields[name + "_error"] = BAND_SIGMAS * np.hypot(sur, np.abs(e - e_half))
+    nom_nodes = np.array([[nominal_point[n] for n in law.names]])
+    nu = space.to_unit(points(crs[0], crs[1], nom_nodes).reshape(-1, space.dim))
+    nom = classifier_latents(models.sustained, nu)[0].reshape(crs[0].size, crs[1].size, 1)
+    nominal_latent = _spline_to(nom, crs, fine)[..., 0]
+
+    def boundary_fn(axis: str, value: float, line: NDArray) -> NDArray:
+        cx = np.array([value]) if axis == names[0] else line
+        cy = line if axis == names[0] else np.array([value])
+        uu = space.to_unit(points(cx, cy, nom_nodes).reshape(-1, space.dim))
+        return classifier_latents(models.sustained, uu)[0]
+
+    ax0, ax1 = space.axis(names[0]), space.axis(names[1])
+    info = {
+        "law": repr(law),
+        "law_means": {n: float(v) for n, v in _law_means(law).items()},
+        "n_nodes": int(k),
+        "coarse_grid": [int(crs[0].size), int(crs[1].size)],
+        "mass_outside": outside,
+        "truncated": bool(truncate and outside > 0),
+        "error_method": ERROR_METHOD,
+        "band_sigmas": BAND_SIGMAS,
+        "low_level": low_level,
+        "band": band,
+        "n_samples": len(db),
+        "kernels_from": models.kernels_from,
+        "surrogate_cv": models.cv,
+    }
+    return StabilityMap(
+        names[0],
+        names[1],
+        fine[0],
+        fine[1],
+        ax0.units,
+        ax1.units,
+        fields,
+        nominal_latent,
+        {n: float(nominal_point[n]) for n in law.names},
+        fixed,
+        info,
+        boundary_fn,
+    )
+
+
+def _fields(qoi: Any) -> tuple[str, ...]:
+    if qoi is None:
+        return MAP_FIELDS
+    names = (qoi,) if isinstance(qoi, str) else tuple(qoi)
+    bad = [n for n in names if n not in MAP_FIELDS]
+    if bad:
+        raise MapError(f"unknown map field(s) {', '.join(map(repr, bad))}; fields: {MAP_FIELDS}")
+    return tuple(dict.fromkeys(("p_sustained", *names)))
+
+
+def _law_means(law: JointLaw) -> dict[str, float]:
+    """Marginal means (midpoint rule on the quantile functions; draws under a copula)."""
+    if law.independent:
+        x = law.ppf(((np.arange(4001) + 0.5) / 4001)[:, None].repeat(law.dim, axis=1))
+    else:
+        x = law.rvs(20000, random_state=0)
+    return {n: float(np.mean(x[:, j])) for j, n in enumerate(law.names)}
+
+
+def _nominal(space: Any, law: JointLaw, nominal: Mapping[str, float] | None) -> dict[str, float]:
+    out = _law_means(law)
+    for name, value in dict(nominal or {}).items():
+        if name not in law.names:
+            raise MapError(f"nominal: {name!r} is not an axis of the law ({', '.join(law.names)})")
+        out[name] = float(value)
+    for name, value in out.items():
+        axis = space.axis(name)
+        if not (axis.lo <= value <= axis.hi):
+            raise MapError(
+                f"nominal {name}={value:g} lies outside the database's [{axis.lo:g}, {axis.hi:g}]"
+            )
+    return out

@@ -1,0 +1,295 @@
+"""The surrogates behind a stability map, fitted once per database, their kernels kept on disk.
+
+A map needs two regime classifiers (sustained stick-slip, any stick phase after start-up:
+`uqdrill.uq._nd.RegimeClassifier`) and three regime-split scalar surrogates
+(`uqdrill.uq._nd.ScalarSurrogate`, split by the any-stick regime): the SSI, the sample's low
+quantile of the bit speed and the sample's time fraction within a band about the target speed.
+
+Fitting the Gaussian processes' hyperparameters by maximum likelihood is most of the cost (a
+minute or more for ~600 samples); conditioning on given hyperparameters is a Cholesky
+factorisation. `fit_map_models` therefore stores the fitted kernels (their log-hyperparameters
+``theta``) in a small JSON file next to the database, ``<database>.map.json``, tied to the
+database by a hash of its points and flags; a later call conditions on them. The K-fold models
+of the classifiers (the jackknife error of a probability) are conditioned on the full fit's
+kernel too.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uqdrill.uq._nd import RegimeClassifier, ScalarSurrogate, _gp_kernel
+
+__all__ = ["MapModels", "fit_map_models", "sample_speed_stats"]
+
+#: Scalar surrogates of a map: name -> unit.
+MAP_SCALARS = {"ssi": "1", "low_bit_speed": "rad/s", "time_in_band": "1"}
+_FORMAT = "uqdrill-map-hyperparameters"
+_CACHE: dict[tuple, MapModels] = {}
+
+
+@dataclass
+class MapModels:
+    """Fitted surrogates of one database (unit-cube inputs of its space).
+
+    Attributes
+    ----------
+    sustained, stick : RegimeClassifier
+        Regime of sustained stick-slip / of any stick phase after start-up.
+    scalars : dict of str -> ScalarSurrogate
+        ``"ssi"``, ``"low_bit_speed"`` (the sample's ``low_level`` quantile of the bit speed
+        over the analysis window, rad/s), ``"time_in_band"`` (the sample's time fraction with
+        ``|omega - omega_target| <= band * omega_target``).
+    low_level, band : float
+    kernels_from : str
+        ``"file"`` (hyperparameters read from ``<database>.map.json``) or ``"fit"``.
+    """
+
+    sustained: RegimeClassifier
+    stick: RegimeClassifier
+    scalars: dict[str, ScalarSurrogate]
+    low_level: float
+    band: float
+    kernels_from: str = "fit"
+    cv: dict[str, float] = field(default_factory=dict)
+
+
+def _db_key(db: Any) -> tuple:
+    path = getattr(db, "path", None)
+    if path is not None and os.path.exists(path):
+        st = os.stat(path)
+        return (str(path), st.st_mtime_ns, st.st_size, len(db))
+    return (id(db), len(db))
+
+
+def _fingerprint(db: Any, low_level: float, band: float) -> str:
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(np.asarray(db.points, dtype=float)).tobytes())
+    for name in ("sustained_stick_slip", "stick_slip"):
+        h.update(np.asarray(db.derived(name), dtype=bool).tobytes())
+    h.update(f"{low_level!r} {band!r}".encode())
+    return h.hexdigest()
+
+
+def _target_speed(db: Any) -> NDArray[np.float64]:
+    """``(n,)`` top-drive target speed of each sample, rad/s (an axis, or the parameter set's)."""
+    space = db.space
+    for axis in space.axes:
+        if axis.path == "top_drive.omega_target":
+            return np.asarray(db.points, dtype=float)[:, space.names.index(axis.name)]
+    params = getattr(db, "params", None)
+    if params is None:
+        raise ValueError(
+            "the database has no top_drive.omega_target axis and no parameter set to read the "
+            "target speed from"
+        )
+    return np.full(len(db), float(params.top_drive.omega_target))
+
+
+def sample_speed_stats(
+    db: Any, low_level: float = 0.05, band: float = 0.1
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per sample: the ``low_level`` quantile of the bit speed over the analysis window (rad/s)
+    and the time fraction with ``|omega - omega_target| <= band omega_target``.
+
+    Compact databases give them from their stored quantile functions (linear between levels);
+    full ones from the bit-speed channel over each sample's window.
+    """
+    target = _target_speed(db)
+    lo, hi = (1.0 - band) * target, (1.0 + band) * target
+    if "bit_speed" in getattr(db, "channels", ()):
+        t = np.asarray(db.t)
+        w = np.asarray(db.derived("window"), dtype=float)
+        speed = np.asarray(db.channel("bit_speed"), dtype=float)
+        q_low = np.empty(len(db))
+        frac = np.empty(len(db))
+        for i in range(len(db)):
+            sel = (t >= w[i, 0] - 1e-9) & (t <= w[i, 1] + 1e-9)
+            x = speed[i, sel]
+            q_low[i] = np.quantile(x, low_level)
+            frac[i] = np.mean((x >= lo[i]) & (x <= hi[i]))
+        return q_low, frac
+    q = np.asarray(db.quantiles("bit_speed"), dtype=float)
+    levels = np.asarray(db.quantile_levels, dtype=float)
+    q_low = np.array([np.interp(low_level, levels, row) for row in q])
+    frac = np.array(
+        [
+            np.interp(hi[i], q[i], levels, left=0.0, right=1.0)
+            - np.interp(lo[i], q[i], levels, left=0.0, right=1.0)
+            for i in range(len(db))
+        ]
+    )
+    return q_low, np.clip(frac, 0.0, 1.0)
+
+
+def _hyper_path(db: Any) -> Path | None:
+    path = getattr(db, "path", None)
+    return None if path is None else Path(str(path) + ".map.json")
+
+
+def _theta(gp: Any) -> list[float] | None:
+    return None if gp is None else [float(v) for v in gp.kernel_.theta]
+
+
+def _kernel(theta: list[float] | None, dim: int) -> Any:
+    if theta is None:
+        return None
+    return _gp_kernel(dim).clone_with_theta(np.asarray(theta, dtype=float))
+
+
+def _scalar_thetas(sur: ScalarSurrogate) -> dict[str, list[float] | None]:
+    return {str(g): _theta(getattr(part, "model_", None)) for g, part in sur.parts_.items()}
+
+
+def fit_map_models(
+    db: Any,
+    *,
+    low_level: float = 0.05,
+    band: float = 0.1,
+    hyperparameters: str | os.PathLike[str] | None | bool = True,
+    random_state: int = 0,
+) -> MapModels:
+    """Fit (or take from the in-process cache) the surrogates of a map over ``db``.
+
+    Parameters
+    ----------
+    db
+        A sweep database (`uqdrill.sweep.SweepDatabase`) or a reader with ``space``,
+        ``points``, ``derived`` and ``quantiles``/``channel``.
+    low_level, band
+        Level of the low quantile of the bit speed; half-width of the band about the target
+        speed, relative.
+    hyperparameters
+        True (default): read the kernels from ``<database>.map.json`` when it matches the
+        database, else fit them and write that file (when the folder is writable); a path:
+        the same with that file; False/None: always fit, write nothing.
+    """
+    key = (_db_key(db), low_level, band, random_state)
+    if key in _CACHE:
+        return _CACHE[key]
+    dim = db.space.dim
+    u = db.space.to_unit(db.points)
+    sus = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
+    stk = np.asarray(db.derived("stick_slip"), dtype=bool)
+    q_low, frac = sample_speed_stats(db, low_level, band)
+    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float), "low_bit_speed": q_low}
+    values["time_in_band"] = frac
+    path: Path | None
+    if hyperparameters is True:
+        path = _hyper_path(db)
+    elif hyperparameters in (False, None):
+        path = None
+    else:
+        path = Path(hyperparameters)  # type: ignore[arg-type]
+    fingerprint = _fingerprint(db, low_level, band)
+    stored = _read_hyper(path, fingerprint)
+    if stored is None:
+        clf_s = RegimeClassifier(random_state).fit(u, sus, estimate_error=False)
+        clf_k = RegimeClassifier(random_state).fit(u, stk, estimate_error=False)
+        thetas: dict[str, Any] = {
+            "sustained": _theta(clf_s.model_),
+            "stick": _theta(clf_k.model_),
+        }
+        for name, y in values.items():
+            sur = ScalarSurrogate("gp", random_state=random_state).fit(
+                u, y, stk, classifier=clf_k, estimate_error=False
+            )
+            thetas[name] = _scalar_thetas(sur)
+        source = "fit"
+    else:
+        thetas, source = stored, "file"
+    sustained = RegimeClassifier(random_state, kernel=_kernel(thetas["sustained"], dim)).fit(u, sus)
+    stick = RegimeClassifier(random_state, kernel=_kernel(thetas["stick"], dim)).fit(u, stk)
+    scalars = {}
+    for name, y in values.items():
+        kernels = {g: _kernel(thetas[name].get(str(g)), dim) for g in (True, False)}
+        scalars[name] = ScalarSurrogate("gp", random_state=random_state, kernels=kernels).fit(
+            u, y, stk, classifier=stick
+        )
+    cv = {
+        "sustained_misclassification": float(sustained.cv_error_),
+        "stick_misclassification": float(stick.cv_error_),
+        **{f"{n}_rmse": float(s.cv_rmse_) for n, s in scalars.items()},
+    }
+    models = MapModels(sustained, stick, scalars, low_level, band, source, cv)
+    if stored is None and path is not None:
+        _write_hyper(path, fingerprint, thetas, len(db))
+    _CACHE[key] = models
+    return models
+
+
+def _read_hyper(path: Path | None, fingerprint: str) -> dict[str, Any] | None:
+    if path is None or not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if data.get("format") != _FORMAT or data.get("fingerprint") != fingerprint:
+        return None
+    return dict(data["kernels"])
+
+
+def _write_hyper(path: Path, fingerprint: str, thetas: dict[str, Any], n: int) -> None:
+    data = {
+        "format": _FORMAT,
+        "description": "log-hyperparameters (scikit-learn kernel theta) of the stability-map "
+        "surrogates of the database next to this file; refitted when the database changes",
+        "n_samples": n,
+        "fingerprint": fingerprint,
+        "kernels": thetas,
+    }
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        tmp.write_text(json.dumps(data, indent=1))
+        os.replace(tmp, path)
+    except OSError:  # a read-only folder: the kernels are refitted next time
+        tmp.unlink(missing_ok=True)
+
+
+def scalar_predict(
+    sur: ScalarSurrogate, u: NDArray, p: NDArray
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """`ScalarSurrogate.predict` with the regime probability ``p`` given (computed once for
+    all scalar surrogates that share the classifier): the regime mixture of the two GPs."""
+    from uqdrill.maps._fastgp import gp_mean_std
+
+    def part(g: bool) -> tuple[NDArray, NDArray]:
+        reg = sur.parts_[g]
+        if reg.const_ is not None:
+            return np.full(u.shape[0], reg.const_[0]), np.full(u.shape[0], reg.const_[1])
+        return gp_mean_std(reg.model_, u)
+
+    m1, s1 = part(True)
+    m0, s0 = part(False)
+    if sur.parts_[True].n_ == 0:
+        m1, s1 = m0, s0
+    if sur.parts_[False].n_ == 0:
+        m0, s0 = m1, s1
+    mean = p * m1 + (1 - p) * m0
+    var = p * s1**2 + (1 - p) * s0**2 + p * (1 - p) * (m1 - m0) ** 2
+    return mean, np.sqrt(var)
+
+
+def classifier_latents(clf: RegimeClassifier, u: NDArray) -> list[NDArray[np.float64]]:
+    """Latent means of the classifier and of its K-fold models at ``(m, d)`` points (the
+    first is the full fit's)."""
+    from uqdrill.maps._fastgp import gp_means
+
+    if clf.constant_ is not None:
+        sign = 1.0 if clf.constant_ else -1.0
+        return [np.full(u.shape[0], sign)]
+    return gp_means([clf.model_, *getattr(clf, "fold_models_", [])], u)
+
+
+def classifier_proba(clf: RegimeClassifier, u: NDArray) -> NDArray[np.float64]:
+    """``Phi(mu / sigma)`` at ``(m, d)`` points (`RegimeClassifier.predict_proba`)."""
+    return np.asarray(clf.predict_proba(u), dtype=float)

@@ -346,11 +346,18 @@ class ScalarSurrogate:
         err = np.full(y.size, np.nan)
         for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
             # the classifier's own error is measured by its K-fold check; here the regressors
+            # (the folds condition on the full fit's kernels: a Cholesky each, no optimisation)
             part = ScalarSurrogate(
-                self.method, split=self.split, pce_order=self.pce_order, kernels=self.kernels
+                self.method, split=self.split, pce_order=self.pce_order, kernels=self._kernels()
             ).fit(u[tr], y[tr], regime[tr], classifier=self.classifier_, estimate_error=False)
             err[te] = part.predict(u[te])[0] - y[te]
         return float(np.sqrt(np.nanmean(err**2)))
+
+    def _kernels(self) -> dict[Any, Any] | None:
+        """The fitted kernels of the regimes' GPs (None for PCE regressors)."""
+        if self.kernels is not None or self.method != "gp":
+            return self.kernels
+        return {g: part.model_.kernel_ for g, part in self.parts_.items() if part.const_ is None}
 
     def predict(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(mean, std)`` at ``(m, d)`` unit points; std combines each regressor's own
@@ -409,8 +416,12 @@ class QuantileSurrogate:
         of one conditional law; the output law of a mixture errs less).
     """
 
-    def __init__(self, random_state: int = 0) -> None:
+    def __init__(self, random_state: int = 0, *, kernels: dict | None = None) -> None:
         self.random_state = random_state
+        self.kernels = kernels  # {(regime, component): fitted kernel}, used as they are
+
+    def _kernel(self, g: bool, j: int) -> Any:
+        return (self.kernels or {}).get((g, j))
 
     def fit(
         self,
@@ -445,7 +456,7 @@ class QuantileSurrogate:
             pca = _PCA.fit(q[sel])
             scores = pca.scores(q[sel])
             regs = [
-                _Regressor("gp", 0, self.random_state).fit(u[sel], scores[:, j])
+                _Regressor("gp", 0, self.random_state, self._kernel(g, j)).fit(u[sel], scores[:, j])
                 for j in range(scores.shape[1])
             ]
             self.parts_[g] = (pca, regs)
@@ -477,9 +488,16 @@ class QuantileSurrogate:
     def _cv(self, u: NDArray, q: NDArray, regime: NDArray) -> float:
         from sklearn.model_selection import KFold
 
+        # the folds condition on the full fit's kernels (a Cholesky each, no optimisation)
+        kernels = {
+            (g, j): r.model_.kernel_
+            for g, (_, regs) in self.parts_.items()
+            for j, r in enumerate(regs)
+            if r.const_ is None
+        }
         ks = []
         for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
-            part = QuantileSurrogate(self.random_state).fit(
+            part = QuantileSurrogate(self.random_state, kernels=kernels).fit(
                 u[tr], q[tr], regime[tr], classifier=self.classifier_, estimate_error=False
             )
             g_pred = self.classifier_.predict_proba(u[te]) >= 0.5

@@ -315,10 +315,10 @@ def propagate_nd(
         "qoi": name,
     }
     if name in FLAG_QOIS:
-        flag = model.predict(u)
-        prob = float(np.mean(flag))
+        p = model.predict_proba(u)
+        prob = float(np.mean(p))
         sur = model.probability_error(u)
-        samp = sampling_error(flag.astype(float))
+        samp = sampling_error(p)
         info = {
             "probability": prob,
             "probability_error": math.hypot(sur, samp),
@@ -397,7 +397,7 @@ def sobol(
             pts[:, j] = fixed[nm] if nm in fixed else x[:, law.names.index(nm)]
         u = space.to_unit(pts)
         if qoi in FLAG_QOIS:
-            return model.predict(u).astype(float)
+            return model.predict_proba(u)
         return model.predict(u)[0]
 
     return sobol_indices(f, law, n=n, method=method, random_state=random_state)

@@ -179,6 +179,14 @@ def test_cli_calibrates_summary_statistics(shipped_db, tmp_path, capsys):
     assert summary["record"]["stick_slip_flag"] is False
     assert main([*args, "--prior", "lognormal:-1,2"]) == 2
     assert "mean and the variance must be > 0" in capsys.readouterr().err
+    # the law syntax of `uqdrill propagate --law` (a scipy normal here); a tight prior pulls
+    prior = "a1=normal:mean=3.6e-3,std=5e-5"
+    code = main([*args, "--steps", "200", "--no-predictive", "--prior", prior])
+    assert code == 0, capsys.readouterr().err
+    pulled = json.loads((out / "calibration.json").read_text())
+    assert "norm" in pulled["prior"]["law"]
+    grid, pulled_grid = summary["grid_posterior"]["a1"], pulled["grid_posterior"]["a1"]
+    assert pulled_grid["mean"] < grid["mean"] - 0.5 * grid["sd"]
 
 
 def test_cli_help_names_the_record_layout(capsys):

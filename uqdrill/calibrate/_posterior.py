@@ -29,11 +29,11 @@ class Prior:
     ----------
     bounds : array (d, 2)
         The box (the sweep's range); the posterior lives in it.
-    dist : chaospy.Distribution, optional
-        The law before restriction; default: uniform over ``bounds``.
+    dist : chaospy.Distribution or frozen scipy.stats law, optional
+        The law before restriction; default: uniform over ``bounds``. A scipy law is 1-D.
     """
 
-    def __init__(self, bounds: ArrayLike, dist: chaospy.Distribution | None = None) -> None:
+    def __init__(self, bounds: ArrayLike, dist: Any = None) -> None:
         self.bounds = np.asarray(bounds, dtype=float).reshape(-1, 2)
         if np.any(self.bounds[:, 1] <= self.bounds[:, 0]):
             raise ValueError(f"empty prior box {self.bounds.tolist()}")
@@ -41,7 +41,12 @@ class Prior:
             dist = chaospy.J(*(chaospy.Uniform(lo, hi) for lo, hi in self.bounds))
             if len(self.bounds) == 1:
                 dist = chaospy.Uniform(*self.bounds[0])
-        if len(dist) != len(self.bounds):
+        self._scipy = not isinstance(dist, chaospy.Distribution)
+        if self._scipy and not all(hasattr(dist, a) for a in ("logpdf", "cdf", "rvs")):
+            raise TypeError(
+                f"the prior must be a chaospy or a frozen scipy.stats law, not {dist!r}"
+            )
+        if (1 if self._scipy else len(dist)) != len(self.bounds):
             raise ValueError(
                 f"the prior has {len(dist)} dimensions, the surrogate {len(self.bounds)}"
             )
@@ -56,6 +61,9 @@ class Prior:
         self.mass_outside = 1.0 - inside
 
     def _mass_inside(self) -> float:
+        if self._scipy:
+            lo, hi = self.dist.cdf(self.bounds[0])
+            return float(hi - lo)
         if len(self.bounds) == 1:
             lo, hi = np.ravel(self.dist.cdf(self.bounds[0]))
             return float(hi - lo)
@@ -71,7 +79,9 @@ class Prior:
         t = np.atleast_2d(np.asarray(theta, dtype=float))
         inside = self.contains(t)
         out = np.full(t.shape[0], -np.inf)
-        if inside.any():
+        if inside.any() and self._scipy:
+            out[inside] = np.asarray(self.dist.logpdf(t[inside, 0]), dtype=float)
+        elif inside.any():
             pdf = np.asarray(self.dist.pdf(t[inside].T), dtype=float).reshape(-1)
             with np.errstate(divide="ignore"):
                 out[inside] = np.log(pdf)
@@ -82,12 +92,19 @@ class Prior:
         out = np.empty((0, len(self.bounds)))
         while out.shape[0] < n:
             seed = int(rng.integers(2**31))
-            draws = np.asarray(self.dist.sample(4 * n, seed=seed), dtype=float)
+            if self._scipy:
+                draws = np.asarray(self.dist.rvs(size=4 * n, random_state=seed), dtype=float)
+            else:
+                draws = np.asarray(self.dist.sample(4 * n, seed=seed), dtype=float)
             draws = draws.reshape(len(self.bounds), -1).T
             out = np.vstack([out, draws[self.contains(draws)]])
         return out[:n]
 
     def describe(self) -> str:
+        if self._scipy:
+            frozen = self.dist
+            name = getattr(getattr(frozen, "dist", None), "name", type(frozen).__name__)
+            return f"scipy.stats.{name}(args={frozen.args}, kwds={frozen.kwds})"
         return str(self.dist)
 
 

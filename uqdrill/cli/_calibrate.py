@@ -20,7 +20,8 @@ from uqdrill.cli._common import (
 _EPILOG = """examples:
   uqdrill calibrate --db data/paper_sweep.h5 --record rig.csv --out cal/
   uqdrill calibrate --db data/paper_sweep.h5 --record rig.csv --units top_torque="kN m" \\
-      --noise torque=3% --noise white_torque="100 N m" --prior lognormal:3.4e-3,7.9e-7 --out cal/
+      --noise torque=3% --noise white_torque="100 N m" \\
+      --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 --out cal/
   uqdrill calibrate --db data/paper_sweep.h5 --stats summary.json --stick-slip yes --out cal/
 """
 
@@ -91,8 +92,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--prior",
         metavar="LAW",
-        help="prior of a1: uniform, uniform:LO,HI, or lognormal|gamma|truncnormal:MEAN,VARIANCE "
-        "(m/s, m^2/s^2) (default: uniform over the database's range)",
+        help="prior of a1, as in `uqdrill propagate --law`: a1=FAMILY:mean=M,variance=V "
+        "(FAMILY uniform, gamma, lognormal, normal, truncnorm) or a1=samples:FILE.csv[#column]; "
+        "or uniform:LO,HI (m/s), or FAMILY:MEAN,VARIANCE; restricted to the database's range "
+        "(default: uniform over the database's range)",
     )
     parser.add_argument(
         "--stick-slip",
@@ -232,8 +235,16 @@ def run(args: argparse.Namespace) -> int:
         surrogate = fit_database_surrogate(
             db, names or ("torque_mean", "torque_std", "speed_mean", "speed_std"), window=db_window
         )
-    with usage_errors("e.g. --prior lognormal:3.429e-3,7.9474e-7 or --prior uniform:0.001,0.01"):
-        prior = parse_prior(args.prior, surrogate.bounds)
+    with usage_errors(
+        "e.g. --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 or --prior uniform:0.001,0.01"
+    ):
+        if args.prior is not None and ("mean=" in args.prior or "samples:" in args.prior):
+            from uqdrill.calibrate import Prior
+            from uqdrill.cli._laws import parse_law
+
+            prior = Prior(surrogate.bounds, parse_law(args.prior, db.space)[1])
+        else:
+            prior = parse_prior(args.prior, surrogate.bounds)
     try:
         result = calibrate(
             db,

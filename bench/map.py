@@ -40,7 +40,7 @@ AXES = (
 N_START = 128
 BUDGET_SUSTAINED = 384
 BUDGET_ANY = 128
-BATCH = 32
+BATCH = 48
 
 
 def envelope_space():

@@ -47,3 +47,7 @@ STABILISER_FORCE_RTOL = 1e-2  # stabiliser force vs Euler-Bernoulli, 48 elements
 # calibration (tests/calibrate): posterior of a linear-Gaussian stand-in vs the analytic one
 CALIBRATE_GRID_RTOL = 1e-3  # grid posterior mean and sd (in units of the posterior sd)
 CALIBRATE_MCMC_SD_TOL = 0.1  # emcee mean and sd, in units of the analytic posterior sd
+# stability maps on the analytic envelope stand-in (tests/maps/_standin.py)
+MAP_P_ATOL = 0.06  # |P(sustained stick-slip)| error of the map, every cell, 128 Sobol + 192 refined
+MAP_BAND_COVERAGE = 0.85  # share of cells whose 2-standard-error band covers the exact P
+MAP_BOUNDARY_RPM = 4.0  # deterministic boundary vs the analytic one, rpm (grid step 1.7 rpm)

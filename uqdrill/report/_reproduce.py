@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill.report._beyond import beyond_blocks, run_beyond
 from uqdrill.report._io import jsonable, open_database, write_json
 from uqdrill.report._paths import recompute_database_name
 from uqdrill.report._statements import check_statements
@@ -156,6 +157,7 @@ def reproduce(
     small: bool = False,
     accuracy_report: str | os.PathLike[str] | None = None,
     progress: bool = False,
+    envelope: Any = None,
 ) -> ReproduceSummary:
     """Run every study from the cached sweep and write ``report.md`` with its figures.
 
@@ -178,6 +180,10 @@ def reproduce(
         The surrogate-accuracy JSON (default ``data/accuracy_report.json``).
     progress : bool
         Show a progress bar over the studies.
+    envelope : path or sweep reader, optional
+        The N-D envelope database of the "beyond the paper" section (the stochastic
+        stability map; default the shipped ``data/envelope_sweep.h5``); False leaves the
+        section out.
 
     Returns
     -------
@@ -212,9 +218,16 @@ def reproduce(
         wall[name] = time.perf_counter() - t0
     table = summary_table(results)
     statements = check_statements(results)
+    beyond: dict[str, Any] = {}
+    if envelope is not False:
+        t0 = time.perf_counter()
+        beyond = run_beyond(out, envelope, small=small)
+        wall["beyond the paper"] = time.perf_counter() - t0
     blocks = report_blocks(
         out, db, database, results, table, statements, wall, TABLE_COLUMNS, format_cell
     )
+    if envelope is not False:
+        blocks[-2:-2] = beyond_blocks(beyond)  # before the run times
     report_path = write_markdown(out, blocks)
     html_path = write_html(out, blocks)
     summary = ReproduceSummary(
@@ -227,6 +240,7 @@ def reproduce(
             "statements": statements,
             "wall_times": wall,
             "results": jsonable(results),
+            "beyond_the_paper": jsonable(beyond),
         },
         out / "summary.json",
     )

@@ -39,6 +39,7 @@ _EXPORTS = {
     "propagate": "uqdrill.uq",
     "propagate_nd": "uqdrill.uq",
     "sobol": "uqdrill.uq",
+    "stability_map": "uqdrill.maps",
     "validate": "uqdrill.uq",
 }
 
@@ -89,5 +90,6 @@ __all__ = [
     "save_toml",
     "simulate",
     "sobol",
+    "stability_map",
     "validate",
 ]

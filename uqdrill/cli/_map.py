@@ -171,8 +171,15 @@ def run(args: argparse.Namespace) -> int:
             )
         marginals[name] = law
     fixed = parse_at(args.at, space)
+    free = [n for n in space.names if n not in marginals and n not in fixed]
+    if len(free) < 2:
+        raise UsageError(
+            f"the database's axes are {', '.join(space.names)}: a map needs two axes besides "
+            "those with a --law or an --at value",
+            "use a sweep over a1 and two design axes, e.g. `uqdrill sweep --axis "
+            "a1=4e-4:1.6e-2:log --axis wob=60kN:140kN:design --axis rpm=60rpm:160rpm:design ...`",
+        )
     grid = _grid(args, space)
-    out = check_output_dir(args.out, "--out")
 
     from uqdrill.maps import MapError, plot_map, stability_map
     from uqdrill.uq._joint import JointLaw
@@ -188,6 +195,7 @@ def run(args: argparse.Namespace) -> int:
         ) from None
     except (ValueError, TypeError) as exc:
         raise CommandFailure(describe(exc), "check the database and the law") from exc
+    out = check_output_dir(args.out, "--out")  # after the inputs are known to be good
     files = m.save(out, risk=args.risk)
     png = plot_map(m, out / "map.png", risk=args.risk)
     for name in ("p_stick", "mean_ssi", "low_bit_speed", "p_in_band"):

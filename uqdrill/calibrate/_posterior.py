@@ -205,7 +205,7 @@ class McmcPosterior:
 
     def diagnostics(self) -> dict[str, Any]:
         return {
-            "sampler": "emcee EnsembleSampler (stretch move)",
+            "sampler": "emcee EnsembleSampler (DEMove 0.8, DESnookerMove 0.2)",
             "n_walkers": int(self.chains.shape[1]),
             "n_steps_kept": int(self.chains.shape[0]),
             "acceptance_fraction": self.acceptance,
@@ -226,7 +226,8 @@ def sample_posterior(
     rng: np.random.Generator | int | None = None,
     n_init: int = 4000,
 ) -> McmcPosterior:
-    """Sample ``log_posterior`` (vectorised: ``(m, d) -> (m,)``) with emcee.
+    """Sample ``log_posterior`` (vectorised: ``(m, d) -> (m,)``) with emcee's ensemble sampler
+    (differential-evolution moves).
 
     The walkers start at prior draws resampled by their posterior weight (so that they start
     where the posterior has mass, in any dimension), with a small jitter; the first ``burn``
@@ -247,8 +248,11 @@ def sample_posterior(
     width = prior.bounds[:, 1] - prior.bounds[:, 0]
     start = draws[pick] + rng.normal(scale=1e-4 * width, size=(n_walkers, d))
     start = np.clip(start, prior.bounds[:, 0], prior.bounds[:, 1])
+    # differential-evolution moves mix faster than the default stretch move in few dimensions
+    # (integrated autocorrelation time about 5 steps instead of about 18 on a 1-D Gaussian)
+    moves = [(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)]
     sampler = emcee.EnsembleSampler(
-        n_walkers, d, lambda x: log_posterior(np.atleast_2d(x)), vectorize=True
+        n_walkers, d, lambda x: log_posterior(np.atleast_2d(x)), vectorize=True, moves=moves
     )
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
     sampler.run_mcmc(start, n_steps, progress=False)

@@ -37,7 +37,14 @@ from uqdrill.params._model import (
 )
 from uqdrill.params._units import FIELD_UNITS, allow_implausible, parse_quantity
 
-__all__ = ["from_toml_string", "load_toml", "params_hash", "save_toml", "to_toml_string"]
+__all__ = [
+    "from_toml_string",
+    "load_toml",
+    "params_hash",
+    "save_toml",
+    "text_hash",
+    "to_toml_string",
+]
 
 
 #: List fields of sections whose items are tables (``[[string.sections]]``): item type.
@@ -227,8 +234,15 @@ def params_hash(params: DrillStringParams) -> str:
     """
     if not isinstance(params, DrillStringParams):
         raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
-    document = {name: _section_to_dict(getattr(params, name), name) for name in _SECTION_TYPES}
+    return text_hash(to_toml_string(params))
+
+
+def text_hash(text: str) -> str:
+    """`params_hash` of a stored canonical TOML text, computed on the text itself (so a file
+    keeps its hash when a later version adds parameter fields): its tables less
+    `COST_ONLY_FIELDS`, written back canonically."""
+    document = tomllib.loads(text)
     for path in COST_ONLY_FIELDS:
         section, name = path.split(".")
-        document[section].pop(name, None)
+        document.get(section, {}).pop(name, None)
     return hashlib.sha256(tomli_w.dumps(document).encode("utf-8")).hexdigest()

@@ -30,6 +30,7 @@ import numpy as np
 
 from uqdrill._version import __version__
 from uqdrill.params import DrillStringParams, from_toml_string, params_hash, to_toml_string
+from uqdrill.params._toml import text_hash
 
 __all__ = ["read_result_h5", "write_result_h5"]
 
@@ -172,8 +173,13 @@ def read_result_h5(path: str | os.PathLike[str]) -> dict[str, Any]:
     out["params_toml"] = str(attrs["params_toml"])
     out["params_hash"] = str(attrs["params_hash"])
     # the hash is checked on the stored text, so that files stay readable when a later
-    # version adds parameter fields (they are filled with defaults when parsing)
-    if hashlib.sha256(out["params_toml"].encode("utf-8")).hexdigest() != out["params_hash"]:
+    # version adds parameter fields (they are filled with defaults when parsing); files
+    # written before the cost-only fields left the hash carry the digest of the whole text
+    stored_text = out["params_toml"]
+    if out["params_hash"] not in (
+        text_hash(stored_text),
+        hashlib.sha256(stored_text.encode("utf-8")).hexdigest(),
+    ):
         raise ValueError(
             f"{os.fspath(path)!r}: stored params_hash does not match the stored parameters"
         )

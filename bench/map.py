@@ -242,12 +242,18 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
                 b = c
         return {"wob_kN": wob_kn, "runs": runs, "bracket_rpm": [a, b], "stick_slip_below": fa}
 
+    rpm_step = float(m.grid["omega_target"][1] - m.grid["omega_target"][0]) / RPM
     with ThreadPoolExecutor(workers) as pool:
         for r in pool.map(one, wobs_kn):
-            r["map_boundary_rpm"] = m.deterministic_boundary_at("wob", r["wob_kN"] * 1e3)
+            b = m.deterministic_boundary_at("wob", r["wob_kN"] * 1e3)
+            r["map_boundary_rpm"] = None if b is None else b / RPM
+            if r["bracket_rpm"] is not None and b is not None:
+                mid = 0.5 * sum(r["bracket_rpm"])
+                half = 0.5 * (r["bracket_rpm"][1] - r["bracket_rpm"][0])
+                r["abs_difference_rpm"] = abs(b / RPM - mid)
+                r["agrees_within_resolution"] = bool(abs(b / RPM - mid) <= half + rpm_step)
             rows.append(r)
             print(json.dumps(r), flush=True)
-    rpm_step = (m.grid["omega_target"][1] - m.grid["omega_target"][0]) / RPM
     prev = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
     prev["deterministic_boundary"] = {
         "command": command,
@@ -302,7 +308,7 @@ def main(argv: list[str] | None = None) -> None:
     bi.add_argument("--workers", type=int, default=2)
     bi.add_argument("--wob", nargs="+", type=float, default=[70.0, 85.0, 100.0, 115.0, 130.0])
     bi.add_argument("--rpm", type=float, default=100.0)
-    bi.add_argument("--steps", type=int, default=5)
+    bi.add_argument("--steps", type=int, default=6)
     t = sub.add_parser("time")
     t.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)

@@ -412,7 +412,10 @@ def _nodes(
     """``(nodes (K, n_law), weights (K,), levels (K,) or None, mass outside)``."""
     lo = np.array([space.axis(n).lo for n in law.names])
     hi = np.array([space.axis(n).hi for n in law.names])
-    inside = law.box_mass(lo, hi)
+    with np.errstate(all="ignore"):  # a law's CDF at -inf (chaospy's lognormal warns)
+        inside = law.box_mass(lo, hi)
+        c_lo = law.box_mass(np.full(law.dim, -np.inf), lo) if law.dim == 1 else 0.0
+        c_hi = law.box_mass(np.full(law.dim, -np.inf), hi) if law.dim == 1 else 1.0
     outside = float(max(0.0, 1.0 - inside))
     if outside > mass_tol and not truncate:
         raise MapError(
@@ -422,8 +425,6 @@ def _nodes(
         )
     if law.dim == 1:
         levels = (np.arange(n_nodes) + 0.5) / n_nodes
-        c_lo = law.box_mass([-np.inf], lo)
-        c_hi = law.box_mass([-np.inf], hi)
         x = law.ppf((c_lo + (c_hi - c_lo) * levels)[:, None])
         return np.clip(x, lo, hi), np.full(n_nodes, 1.0 / n_nodes), levels, outside
     from scipy.stats import qmc

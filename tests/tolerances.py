@@ -51,3 +51,6 @@ CALIBRATE_MCMC_SD_TOL = 0.1  # emcee mean and sd, in units of the analytic poste
 MAP_P_ATOL = 0.06  # |P(sustained stick-slip)| error of the map, every cell, 128 Sobol + 192 refined
 MAP_BAND_COVERAGE = 0.85  # share of cells whose 2-standard-error band covers the exact P
 MAP_BOUNDARY_RPM = 4.0  # deterministic boundary vs the analytic one, rpm (grid step 1.7 rpm)
+# N-D study on the paper case (data/nd_accuracy_report.json, 300 direct runs)
+ND_STUDY_KS = 0.03  # KS of the pooled bit speed, surrogate vs direct runs
+ND_STUDY_DP = 0.02  # |P(stick-slip)| surrogate vs direct runs

@@ -409,6 +409,58 @@ def report(out: Path, n_boot: int = 200, noise_only: bool = False) -> None:
     print(json.dumps({"written": str(out)}))
 
 
+def plot(report_path: Path, out: Path) -> None:
+    """Sample efficiency: error against the number of simulations, surrogates (paired, at
+    the direct runs' points) and plain Monte Carlo (bootstrap median at n)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rep = json.loads(report_path.read_text())
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    styles = {"adaptive": "o-", "law_spread": "s--", "sobol": "^-"}
+    for design, style in styles.items():
+        rows = [r for r in rep["surrogates"] if r["design"] == design]
+        if design != "sobol":  # the shared first 64 samples
+            rows = [
+                r for r in rep["surrogates"] if r["design"] == "sobol" and r["n_samples"] == 64
+            ] + rows
+        n = [r["n_samples"] for r in rows]
+        pr = [r["paired_at_the_direct_points"] for r in rows]
+        axes[0].loglog(
+            n,
+            [max(abs(p["p_stick_slip_error"]), 1e-4) for p in pr],
+            style,
+            label=f"surrogate, {design} design",
+        )
+        axes[1].loglog(
+            n, [p["ks_pooled_bit_speed"] for p in pr], style, label=f"surrogate, {design} design"
+        )
+    mc = rep["plain_monte_carlo"]
+    axes[0].loglog(
+        [m["n"] for m in mc],
+        [m["dp_median"] for m in mc],
+        "k:",
+        label="plain Monte Carlo (bootstrap median)",
+    )
+    axes[1].loglog(
+        [m["n"] for m in mc],
+        [m["ks_median"] for m in mc],
+        "k:",
+        label="plain Monte Carlo (bootstrap median)",
+    )
+    axes[0].set(xlabel="simulations", ylabel="|error of P(stick-slip)|", title="P(stick-slip)")
+    axes[1].set(xlabel="simulations", ylabel="KS distance", title="pooled bit speed")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=7)
+    fig.suptitle("N-D paper case (a1, a5, WOB): surrogate error at the 300 direct runs' points")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(json.dumps({"figure": str(out)}))
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -426,6 +478,8 @@ def main(argv: list[str] | None = None) -> None:
     ad.add_argument("--workers", type=int, default=1)
     nz = sub.add_parser("noise", help="recompute only the Monte Carlo noise of the report")
     nz.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
+    pl = sub.add_parser("plot")
+    pl.add_argument("--out", type=Path, default=ROOT / "bench" / "nd_sample_efficiency.png")
     rp = sub.add_parser("report")
     rp.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
     args = ap.parse_args(argv)
@@ -435,6 +489,8 @@ def main(argv: list[str] | None = None) -> None:
         sweep(args.n, args.workers, args.out)
     elif args.cmd == "report":
         report(args.out)
+    elif args.cmd == "plot":
+        plot(ROOT / "data" / "nd_accuracy_report.json", args.out)
     elif args.cmd == "noise":
         report(args.out, noise_only=True)
     elif args.cmd == "adaptive":

@@ -265,28 +265,38 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
 
 
 def timing(repeats: int) -> None:
+    """60 x 60 maps from the shipped database: with the kernels file (a fresh process's first
+    map: conditioning the GPs on the stored hyperparameters, then the map) and with the
+    surrogates in memory (a new law); the one-off hyperparameter fit for reference."""
     import uqdrill
+    from uqdrill.maps._models import _CACHE, fit_map_models
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq._propagate_nd import _CACHE
 
     db = SweepDatabase(DB)
+    t0 = time.perf_counter()
+    fit_map_models(db, hyperparameters=False)
+    fit = time.perf_counter() - t0
     _CACHE.clear()
     t0 = time.perf_counter()
-    uqdrill.stability_map(db, a1_law(1.0))
-    first = time.perf_counter() - t0
+    first = uqdrill.stability_map(db, a1_law(1.0))
+    cold = time.perf_counter() - t0
     times = []
     for k in range(repeats):
         t0 = time.perf_counter()
-        uqdrill.stability_map(db, a1_law(0.5 + k))
+        uqdrill.stability_map(db, a1_law(0.25 * 2**k))
         times.append(time.perf_counter() - t0)
     out = {
         "command": " ".join(["python", "bench/map.py", *sys.argv[1:]]),
         "database": "data/envelope_sweep.h5",
         "n_samples": len(db),
-        "grid": "60 x 60 (wob x omega_target)",
-        "first_map_s_including_surrogate_fits": first,
-        "new_law_map_median_s": float(np.median(times)),
-        "repeats": repeats,
+        "grid": "60 x 60 (wob x omega_target), 32 law nodes, surrogates on 20 x 20 x 32",
+        "kernels_from": first.info["kernels_from"],
+        "map_with_kernels_file_s": cold,
+        "map_new_law_median_s": float(np.median(times)),
+        "map_new_law_s": times,
+        "hyperparameter_fit_once_s": fit,
+        "target_s": 10.0,
+        "machine": "2 cores shared with other jobs (load average ~6 during the run)",
     }
     TIMING.write_text(json.dumps(out, indent=1))
     print(json.dumps(out))

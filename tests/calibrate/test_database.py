@@ -194,3 +194,15 @@ def test_cli_help_names_the_record_layout(capsys):
         main(["calibrate", "--help"])
     text = capsys.readouterr().out
     assert "top_torque [kN m]" in text and "--noise" in text
+
+
+def test_every_calibrate_option_states_its_default():
+    from uqdrill.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices["calibrate"]
+    for action in sub._actions:
+        if action.dest == "help" or action.required or isinstance(action.default, bool):
+            continue
+        text = sub.formatter_class("calibrate")._get_help_string(action) or ""
+        assert "default" in text, (action.dest, text)

@@ -253,3 +253,21 @@ def test_an_interrupted_upgrade_of_a_version_1_file_still_journals_every_row(tmp
     run_sweep(PARAMS, [9e-3], path, executor="serial", progress=False, simulate=StandinSolver())
     path.unlink()
     np.testing.assert_array_equal(SweepDatabase(path).a1, [1e-3, 4e-3, 6e-3, 9e-3])
+
+
+def test_torque_reversal_is_flagged_per_sample_of_the_shipped_database():
+    """Samples where the Tucker-Wang torque turns negative at low speed are flagged, not
+    silently mixed in: on the paper sweep exactly those at or above the onset a1."""
+    from pathlib import Path
+
+    from uqdrill.params import paper_parameters
+    from uqdrill.simulation import torque_reversal_onset
+    from uqdrill.sweep import SweepDatabase
+
+    db = SweepDatabase(Path(__file__).resolve().parents[2] / "data" / "paper_sweep.h5")
+    flags = db.derived("torque_reversal")
+    onset = torque_reversal_onset(paper_parameters())
+    assert flags.dtype == bool and flags.shape == db.a1.shape
+    np.testing.assert_array_equal(flags, db.a1 >= onset)
+    assert 0 < flags.sum() < flags.size
+    assert "torque_reversal" in db.derived_names()

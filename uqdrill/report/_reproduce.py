@@ -149,6 +149,27 @@ def _recompute(db_path: Path, small: bool, progress: bool) -> None:
         )
 
 
+def _sweep_flags(db: Any) -> dict[str, Any]:
+    """Samples in the Tucker-Wang torque-reversal region, and the paper laws' mass there
+    (empty for a reader without the flag, e.g. a synthetic stand-in)."""
+    try:
+        flags = np.asarray(db.derived("torque_reversal"), dtype=bool)
+        from uqdrill.simulation import torque_reversal_onset
+        from uqdrill.uq import paper_distributions
+
+        onset = torque_reversal_onset(db.params)
+    except (KeyError, AttributeError, TypeError, ValueError):
+        return {}
+    out: dict[str, Any] = {"n_flagged": int(flags.sum()), "n_samples": int(flags.size)}
+    if onset is not None:
+        out["onset_a1"] = float(onset)
+        out["law_mass"] = {
+            name: float(1.0 - np.ravel(law.cdf(onset))[0])
+            for name, law in paper_distributions().items()
+        }
+    return out
+
+
 def reproduce(
     out_dir: str | os.PathLike[str],
     db_path: Any = None,
@@ -216,6 +237,7 @@ def reproduce(
         t0 = time.perf_counter()
         results[name] = mains[name](out / name, db, **kwargs)
         wall[name] = time.perf_counter() - t0
+    results["sweep_flags"] = _sweep_flags(db)
     table = summary_table(results)
     statements = check_statements(results)
     beyond: dict[str, Any] = {}

@@ -61,6 +61,22 @@ def _sensitivity_text(ms: Mapping[str, Any] | None) -> str:
     )
 
 
+def _reversal_text(flags: Mapping[str, Any] | None) -> str:
+    """The samples whose Tucker-Wang torque turns negative at low speed, flagged."""
+    if not flags or flags.get("n_flagged") is None:
+        return ""
+    text = (
+        f" {flags['n_flagged']} of the {flags['n_samples']} sweep samples lie where the "
+        "Tucker-Wang torque turns negative at low bit speed (at the static WOB)"
+    )
+    if flags.get("onset_a1") is not None:
+        text += f", from a1 = {flags['onset_a1']:.4g} m/s"
+    if flags.get("law_mass"):
+        masses = ", ".join(f"{k} {v:.2g}" for k, v in flags["law_mass"].items())
+        text += f"; the paper's laws put probability {masses} there"
+    return text + " (flag `torque_reversal` of the database)."
+
+
 def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """One entry per statement: ``id``, ``statement``, ``verdict`` ("agrees", "partly",
     "disagrees"), ``evidence`` (text with numbers) and ``disagreement`` (why, or "")."""
@@ -149,6 +165,7 @@ def check_statements(results: Mapping[str, Mapping[str, Any]]) -> list[dict[str,
         f"changes sign at a1 = {fc['a1_zero_slope_at_100rpm']:.4g} m/s; the largest plotted "
         f"a1 with velocity weakening anywhere is "
         f"{_fmt(fc['largest_a1_with_velocity_weakening'], '.4g')} m/s."
+        + _reversal_text(results.get("sweep_flags"))
     )
     if stick_above is None:
         verdict, why = "partly", "The sweep does not reach a2·WOB, so this cannot be checked."

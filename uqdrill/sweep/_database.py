@@ -116,7 +116,7 @@ class SweepDatabase:
     @staticmethod
     def derived_names() -> tuple[str, ...]:
         """Names accepted by `derived`."""
-        return DERIVED
+        return (*DERIVED, "torque_reversal")
 
     # --- what the UQ layer uses -----------------------------------------------------------------
 
@@ -180,12 +180,31 @@ class SweepDatabase:
 
         ``ssi``, ``stick_fraction``, ``stick_slip`` (bool), ``sustained_stick_slip`` (bool, a
         stick phase in the last quarter of the window), ``n_stick_phases``,
-        ``mean_stick_duration`` (s, NaN without stick phases), ``stick_threshold`` (rad/s), and
-        ``window`` (shape (n, 2), s).
+        ``mean_stick_duration`` (s, NaN without stick phases), ``stick_threshold`` (rad/s),
+        ``window`` (shape (n, 2), s), and ``torque_reversal`` (bool: the sample's Tucker-Wang
+        torque is negative at some bit speed in (0, omega_target] at the static WOB, see
+        `uqdrill.simulation.torque_reversal`; computed on read from the parameters at the
+        sample's point, for every file version).
         """
+        if name == "torque_reversal":
+            return self._torque_reversal()
         if name not in self._derived:
-            raise KeyError(f"no derived quantity {name!r}; choose one of {', '.join(DERIVED)}")
+            raise KeyError(
+                f"no derived quantity {name!r}; choose one of "
+                f"{', '.join((*DERIVED, 'torque_reversal'))}"
+            )
         return self._derived[name]
+
+    def _torque_reversal(self) -> np.ndarray:
+        if getattr(self, "_reversal", None) is None:
+            from uqdrill.params import from_toml_string
+            from uqdrill.simulation import torque_reversal
+
+            base = from_toml_string(self.params_toml, plausible=False)
+            self._reversal = _readonly(
+                np.array([torque_reversal(self.space.apply(base, p)) for p in self.points])
+            )
+        return self._reversal
 
     def info(self, name: str) -> np.ndarray | list[str]:
         """Per-sample solver status and cost: ``status``, ``message`` (list of str),

@@ -1,6 +1,6 @@
 """Input distributions of the friction parameter ``a1`` (chaospy distributions).
 
-Two families of constructors are offered (see ``SPEC.md`` §4):
+Two families of constructors are offered:
 
 * **moment-matched** constructors from the mean and the variance of ``a1``
   (:func:`uniform_from_moments`, :func:`gamma_from_moments`,
@@ -47,7 +47,7 @@ __all__ = [
 #: Mean of ``a1`` in the paper's Table 3 (m/s).
 PAPER_MEAN = 3.429e-3
 #: Variance of ``a1`` (m^2/s^2). The paper prints it as "E(X^2)", which is impossible since it is
-#: smaller than E(X)^2 = 1.1758e-5; it can only be the variance (``SPEC.md`` §4).
+#: smaller than E(X)^2 = 1.1758e-5; it can only be the variance.
 PAPER_VARIANCE = 7.9474e-7
 
 

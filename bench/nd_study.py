@@ -461,6 +461,63 @@ def plot(report_path: Path, out: Path) -> None:
     print(json.dumps({"figure": str(out)}))
 
 
+def durations(out: Path) -> None:
+    """The stick-duration law of the shipped database against the 300 direct runs (their
+    phases recomputed from the stored bit speed with the package's own analysis)."""
+    from uqdrill.simulation._derived import analyse_bit_speed
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq import StickDurations
+    from uqdrill.uq._propagate_nd import propagate_nd
+
+    with h5py.File(DIRECT, "r") as f:
+        ok = f["ok"][:]
+        speed = f["bit_speed"][:][ok].astype(float)
+        t = np.asarray(f.attrs["t"])
+    db = SweepDatabase(ADAPTIVE_DB)
+    params = db.params
+    window = (params.analysis.analysis_start, params.numerics.t_end)
+    values, weights, n_none = [], [], 0
+    for w in speed:
+        st = analyse_bit_speed(t, w, threshold=params.analysis.stick_threshold, window=window)
+        if st.durations.size:
+            values.append(st.durations)
+            weights.append(np.full(st.durations.size, 1.0 / st.durations.size))
+        else:
+            n_none += 1
+    n = speed.shape[0]
+    vals = np.concatenate(values + [np.zeros(n_none)])
+    wts = np.concatenate(weights + [np.ones(n_none)]) / n
+    order = np.argsort(vals)
+    vals, cum = vals[order], np.cumsum(wts[order])
+    law = propagate_nd(db, study_law(), StickDurations(), random_state=1)
+    grid = np.linspace(0.0, vals.max() * 1.05, 3000)
+    direct_cdf = np.interp(grid, vals, cum, left=0.0, right=1.0)
+    direct_cdf[grid < vals[0]] = 0.0
+    idx = np.searchsorted(vals, grid, side="right") - 1
+    direct_cdf = np.where(idx >= 0, cum[np.clip(idx, 0, None)], 0.0)
+    rng = np.random.default_rng(3)
+    boot = []
+    for _ in range(200):  # bootstrap over whole runs: the reference's own noise
+        pick = rng.integers(0, len(values) + n_none, len(values) + n_none)
+        p_none = np.mean(pick >= len(values))
+        boot.append(float(p_none))
+    result = json.loads(out.read_text())
+    result["stick_durations"] = {
+        "command": " ".join(sys.argv),
+        "direct_p_no_stick_phase": n_none / n,
+        "surrogate_p_no_stick_phase": law.info["p_no_stick_phase"],
+        "surrogate_p_no_stick_phase_error": law.info["p_no_stick_phase_error"],
+        "p_no_stick_phase_bootstrap_sd": float(np.std(boot)),
+        "ks_whole_law": float(np.max(np.abs(law.cdf(grid) - direct_cdf))),
+        "cv_ks_one_sample_law": law.info["cv_ks"],
+        "direct_mean_duration_given_stick_s": float(
+            np.sum(vals[vals > 0] * wts[order][vals > 0]) / np.sum(wts[order][vals > 0])
+        ),
+    }
+    out.write_text(json.dumps(result, indent=1))
+    print(json.dumps(result["stick_durations"]))
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -478,6 +535,8 @@ def main(argv: list[str] | None = None) -> None:
     ad.add_argument("--workers", type=int, default=1)
     nz = sub.add_parser("noise", help="recompute only the Monte Carlo noise of the report")
     nz.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
+    du = sub.add_parser("durations", help="stick-duration law vs the direct runs")
+    du.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
     pl = sub.add_parser("plot")
     pl.add_argument("--out", type=Path, default=ROOT / "bench" / "nd_sample_efficiency.png")
     rp = sub.add_parser("report")
@@ -489,6 +548,8 @@ def main(argv: list[str] | None = None) -> None:
         sweep(args.n, args.workers, args.out)
     elif args.cmd == "report":
         report(args.out)
+    elif args.cmd == "durations":
+        durations(args.out)
     elif args.cmd == "plot":
         plot(ROOT / "data" / "nd_accuracy_report.json", args.out)
     elif args.cmd == "noise":

@@ -40,6 +40,15 @@ def bit_speed(points, t=T_GRID):
     return OMEGA * np.maximum(0.0, 1.0 + amp[:, None] * np.sin(2 * np.pi * t / period[:, None]))
 
 
+def stick_duration(points):
+    """Length of each zero-speed phase, s (NaN in steady rotation): the sine below -1/A."""
+    amp = amplitude(points)
+    period = 6.0 + 2.0 * (np.atleast_2d(points)[:, 1] / 1e5)
+    with np.errstate(invalid="ignore"):
+        d = period * (np.pi - 2.0 * np.arcsin(1.0 / amp)) / (2.0 * np.pi)
+    return np.where(amp > 1.0, d, np.nan)
+
+
 class StandInND:
     """Reader interface of `uqdrill.sweep.SweepDatabase` over the analytic model."""
 
@@ -54,6 +63,12 @@ class StandInND:
 
     def __len__(self):
         return self.points.shape[0]
+
+    @property
+    def stick_durations(self):
+        d = stick_duration(self.points)
+        n_phases = int(WINDOW[1] - WINDOW[0]) // 8  # about one phase per period
+        return [np.full(n_phases, v) if np.isfinite(v) else np.empty(0) for v in d]
 
     def channel(self, name):
         if name != "bit_speed":

@@ -148,3 +148,20 @@ def test_fitted_surrogates_are_kept_on_disk(tmp_path, monkeypatch, adaptive_db):
     nd._CACHE.clear()
     with pytest.raises(TypeError):
         nd.fit_nd_surrogate(db, "ssi")
+
+
+def test_stick_duration_law_with_its_no_stick_atom(adaptive_db):
+    from _nd_standin import stick_duration
+
+    from uqdrill.uq import StickDurations
+
+    out = propagate_nd(adaptive_db, LAW, StickDurations(), truncate=True, random_state=5)
+    x = _truth(6000)
+    d = stick_duration(x)
+    p_none = float(np.mean(~np.isfinite(d)))
+    assert out.info["p_no_stick_phase"] == pytest.approx(p_none, abs=ND_P_ATOL)
+    assert out.atoms[0][0] == 0.0 and out.atoms[0][1] == pytest.approx(out.info["p_no_stick_phase"])
+    # the whole law (atom + durations) against the exact mixture
+    grid = np.linspace(0.0, np.nanmax(d) * 1.1, 2000)
+    exact = np.searchsorted(np.sort(np.where(np.isfinite(d), d, 0.0)), grid, side="right") / d.size
+    assert np.max(np.abs(out.cdf(grid) - exact)) <= ND_POOLED_KS

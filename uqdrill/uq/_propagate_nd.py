@@ -99,10 +99,33 @@ def _disk_store(key: tuple, model: Any) -> None:
 def _qoi_name(qoi: Any) -> str:
     if isinstance(qoi, str):
         return qoi
+    from uqdrill.uq.qoi import StickDurations
+
+    if isinstance(qoi, StickDurations):
+        return "stick_durations"
     name = getattr(qoi, "name", None)
     if name is None:
-        raise TypeError(f"qoi must be a name or a PooledChannel, got {qoi!r}")
+        raise TypeError(f"qoi must be a name, a PooledChannel or StickDurations, got {qoi!r}")
     return f"pooled:{name}"
+
+
+def _duration_rows(db: Any, qoi: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """``(n, N_LEVELS)`` quantile rows of each sample's stick-phase durations (each phase
+    ``1 / k_i``, censored phases as the QoI says) and which samples have any phase."""
+    durations = db.stick_durations
+    censored = getattr(db, "stick_censored", [None] * len(durations))
+    rows = np.zeros((len(durations), N_LEVELS))
+    has = np.zeros(len(durations), bool)
+    levels = (np.arange(N_LEVELS) + 0.5) / N_LEVELS
+    for i, (d, c) in enumerate(zip(durations, censored, strict=True)):
+        d = np.asarray(d, dtype=float).ravel()
+        if c is not None and not qoi.include_censored:
+            keep = ~np.asarray(c, bool).ravel()
+            d = d[keep] if keep.any() else d
+        if d.size:
+            has[i] = True
+            rows[i] = np.quantile(d, levels, method="inverted_cdf")
+    return rows, has
 
 
 def _window(db: Any) -> tuple[float, float]:
@@ -155,9 +178,10 @@ def fit_nd_surrogate(
     if method not in ND_METHODS:
         raise ValueError(f"method={method!r} must be one of {ND_METHODS}")
     name = _qoi_name(qoi)
-    if not name.startswith("pooled:") and name not in SCALAR_QOIS:
+    if not name.startswith("pooled:") and name not in (*SCALAR_QOIS, "stick_durations"):
         raise ValueError(
-            f"unknown QoI {name!r}; scalar QoIs: {', '.join(SCALAR_QOIS)}, or a PooledChannel"
+            f"unknown QoI {name!r}; scalar QoIs: {', '.join(SCALAR_QOIS)}, a PooledChannel or "
+            "StickDurations"
         )
     if len(db) < 10:
         raise ValueError(f"the database has {len(db)} samples; an N-D surrogate needs >= 10")
@@ -181,6 +205,19 @@ def fit_nd_surrogate(
             clf
             if name == regime
             else RegimeClassifier(random_state).fit(u, np.asarray(db.derived(name), bool))
+        )
+    elif name == "stick_durations":
+        # the durations' law of the samples that have stick phases, over the space; the
+        # probability of having any is a classifier of its own ("no stick phase" is an atom)
+        rows, has = _duration_rows(db, qoi)
+        if has.sum() < 2:
+            raise ValueError("fewer than 2 samples have stick phases: no duration law to fit")
+        has_clf = clf if np.array_equal(has, flags) else RegimeClassifier(random_state).fit(u, has)
+        model = (
+            has_clf,
+            QuantileSurrogate(random_state).fit(
+                u[has], rows[has], np.ones(int(has.sum()), bool), classifier=has_clf
+            ),
         )
     elif name.startswith("pooled:"):
         model = QuantileSurrogate(random_state).fit(u, _pooled_rows(db, qoi), flags, classifier=clf)
@@ -281,7 +318,9 @@ def propagate_nd(
     law
         `JointLaw` over uncertain axes of the database (by axis name).
     qoi
-        A scalar QoI name (`uqdrill.uq._nd.SCALAR_QOIS`) or a `uqdrill.uq.PooledChannel`.
+        A scalar QoI name (`uqdrill.uq._nd.SCALAR_QOIS`), a `uqdrill.uq.PooledChannel`, or
+        `uqdrill.uq.StickDurations` (the law of a stick phase's duration, with "no stick
+        phase" as an atom at 0 s whose probability has its own error in ``info``).
     method
         ``"gp"`` or ``"pce"``: the regressor of scalar QoIs (pooled channels use GPs of their
         principal-component scores; flags use the regime classifier).
@@ -330,6 +369,34 @@ def propagate_nd(
         return PropagatedDistribution.from_mixture(
             [], [], [0.0, 1.0], [1 - prob, prob], unit="1", info=info, **common
         )
+    if name == "stick_durations":
+        from uqdrill.uq.qoi import NO_STICK_LABEL
+
+        has_clf, qs = model
+        p = has_clf.predict_proba(u)
+        rows = qs._rows(True, u)
+        w = np.repeat(p / p.size, rows.shape[1]) / rows.shape[1]
+        p_none = float(np.mean(1.0 - p))
+        info = {
+            "cv_ks": qs.cv_ks_,
+            "p_no_stick_phase": p_none,
+            "p_no_stick_phase_error": math.hypot(
+                has_clf.probability_error(u), sampling_error(1.0 - p)
+            ),
+            "n_draws": n_draws,
+        }
+        out = PropagatedDistribution.from_mixture(
+            rows.ravel(),
+            w,
+            [0.0],
+            [p_none],
+            atom_labels={0.0: NO_STICK_LABEL},
+            unit="s",
+            info=info,
+            **common,
+        )
+        out.info["mean"] = float(out.mean)
+        return out
     if name.startswith("pooled:"):
         rows, weights = model.predict(u)
         values = rows.ravel()

@@ -58,7 +58,34 @@ def _sensitivity_text(ms: Mapping[str, Any] | None) -> str:
         f"paper's own torsional parameters move the edge: {moved}. So the difference lies in "
         "the torsional model the paper specifies (PI top drive, its inertia, the law's "
         "regularisation) or in how the paper counted a stick phase, not in our added choices."
+        + _string_text(ms)
     )
+
+
+def _string_text(ms: Mapping[str, Any]) -> str:
+    """The string-composition variant and the bisected thresholds, if the study has them."""
+    rows = [r for r in ms["variants"] if r["group"] == "string composition"]
+    thr = {k: v for k, v in (ms.get("string_thresholds") or {}).items() if isinstance(v, dict)}
+    if not rows and not thr:
+        return ""
+    text = ""
+    for r in rows:
+        text += (
+            f" A string as run ({r['variant']}) at the same a1: lowest speed "
+            f"{r['min_after_startup_rpm']:.0f} rpm, SSI {r['ssi']:.2f}"
+            + (" (stick-slip)." if r["stick_slip"] else " (no stick-slip).")
+        )
+    if thr:
+        text += (
+            " Bisected stick-slip thresholds: "
+            + "; ".join(
+                f"{name} a1* = {v['threshold_a1']:.4g} m/s (bracket {v['bracket'][0]:.5g}–"
+                f"{v['bracket'][1]:.5g}, {v['runs']} runs)"
+                for name, v in thr.items()
+            )
+            + "."
+        )
+    return text
 
 
 def _reversal_text(flags: Mapping[str, Any] | None) -> str:

@@ -4,7 +4,10 @@ The nominal case (paper parameters, a1 = 3.429e-3 m/s) is simulated directly onc
 defaults and once per variant: first the choices the paper leaves open and we documented
 (mud damping, numerical dissipation, the force in the Tucker-Wang law, the top drive's axial
 mode, the bit's lateral condition, the imperfection, the mesh), then the paper's own torsional
-parameters (top-drive PI gain and inertia, regularisation speed of the law). For each run: the
+parameters (top-drive PI gain and inertia, regularisation speed of the law), then a string as
+run (`uqdrill.params.field_string_parameters`: drill pipe over collars, two stabilisers); the
+strings' bisected stick-slip thresholds come from ``data/field_string_threshold.json``
+(``bench/field_string_threshold.py``). For each run: the
 lowest bit speed after start-up and in the last 25 s, the SSI and the stick-slip flag. Writes
 ``model_sensitivity.png``, ``.csv`` and ``.json``. About ten 100-s simulations (15 s).
 """
@@ -16,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from uqdrill.params import paper_parameters
+from uqdrill.params import field_string_parameters, paper_parameters
 from uqdrill.report import new_figure, save_figure, write_csv, write_json
 from uqdrill.simulation import simulate
 
@@ -34,9 +37,30 @@ VARIANTS: dict[str, tuple[str, dict[str, dict[str, Any]]]] = {
     "kp = 400 N m s/rad": ("paper parameter", {"top_drive": {"kp": 400.0}}),
     "J_top = 5000 kg m^2": ("paper parameter", {"top_drive": {"rotary_inertia": 5000.0}}),
     "epsilon = 1 rad/s": ("paper parameter", {"bit_torque": {"epsilon": 1.0}}),
+    # a string as run instead of the paper's uniform pipe (uqdrill.params.field_string_parameters)
+    "field string (5-in pipe over 6.5-in collars)": ("string composition", {}),
 }
+#: Bisected stick-slip thresholds of the strings (bench/field_string_threshold.py).
+THRESHOLDS_FILE = "field_string_threshold.json"
 _SMALL = ("defaults", "no mud damping", "kp = 100 N m s/rad")
 RPM = 30.0 / np.pi
+
+
+def _thresholds() -> dict[str, Any]:
+    """The committed bisection of each string's stick-slip threshold, or {} without it."""
+    import json
+
+    from uqdrill.report import data_dir
+
+    path = Path(data_dir()) / THRESHOLDS_FILE
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    return {
+        name: {"threshold_a1": v["threshold_a1"], "bracket": v["bracket"], "runs": len(v["runs"])}
+        for name, v in data.items()
+        if isinstance(v, dict)
+    } | {"command": data.get("command", "")}
 
 
 def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
@@ -53,7 +77,12 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     rows, runs = [], {}
     for name in names:
         group, updates = VARIANTS[name]
-        res = simulate(base.replace(**updates), t_end=t_end)
+        params = (
+            field_string_parameters().with_a1(base.bit_torque.a1)
+            if group == "string composition"
+            else base.replace(**updates)
+        )
+        res = simulate(params, t_end=t_end)
         w = res.rpm("bit_speed")
         t = res.t
         start = res.stick.window[0]
@@ -81,6 +110,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         "variants": rows,
         "largest_change_from_open_choices_rpm": float(spread_open),
         "stick_slip_variants": [r["variant"] for r in rows if r["stick_slip"]],
+        "string_thresholds": _thresholds(),
         "figures": ["model_sensitivity.png"],
     }
     write_csv(out / "model_sensitivity.csv", list(rows[0]), [list(r.values()) for r in rows])
@@ -90,7 +120,12 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     axes = grid[0]
     for name, (t, w) in runs.items():
         group = VARIANTS[name][0]
-        style = {"reference": "-", "open choice": ":", "paper parameter": "--"}[group]
+        style = {
+            "reference": "-",
+            "open choice": ":",
+            "paper parameter": "--",
+            "string composition": "-.",
+        }[group]
         axes[0].plot(t, w, style, lw=1.0, label=name)
     axes[0].axhline(result["stick_threshold_rpm"], color="red", lw=0.7, ls=":")
     axes[0].set_xlabel("time t (s)")

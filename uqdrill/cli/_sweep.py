@@ -416,15 +416,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--a1: {exc}", "give --a1 as START:STOP:N, e.g. 0:0.02:201") from None
     params = _sweep_params(args, a1)
     check_output_file(args.out, "--out")
-    executor, address = _executor(args)
-    options = dict(
-        workers=args.workers,
-        executor=executor,
-        dask_address=address,
-        progress=not args.no_progress,
-        command=command_line(args),
-    )
-    extra = {} if args.store is None else {"store": args.store}
+    options, extra = _run_options(args)
     try:
         summary = run_sweep(
             params,
@@ -445,6 +437,20 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(describe(exc), _hint(exc)) from exc
     print(summary)
     return _failures(len(summary.failures))
+
+
+def _run_options(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Keywords of `run_sweep` common to every sweep (executor, progress, provenance), and
+    those for a new file only (the store)."""
+    executor, address = _executor(args)
+    options = dict(
+        workers=args.workers,
+        executor=executor,
+        dask_address=address,
+        progress=not args.no_progress,
+        command=command_line(args),
+    )
+    return options, ({} if args.store is None else {"store": args.store})
 
 
 def _failures(n_failed: int) -> int:
@@ -482,15 +488,7 @@ def _run_nd(args: argparse.Namespace) -> int:
     points = parse_design(args.design, space, args.seed)
     refine = (*_parse_refine(args.refine), _refine_law(args, space)) if args.refine else None
     check_output_file(args.out, "--out")
-    executor, address = _executor(args)
-    options = dict(
-        workers=args.workers,
-        executor=executor,
-        dask_address=address,
-        progress=not args.no_progress,
-        command=command_line(args),
-    )
-    extra = {} if args.store is None else {"store": args.store}
+    options, extra = _run_options(args)
     try:
         summary = run_sweep(
             params,

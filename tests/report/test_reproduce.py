@@ -76,7 +76,9 @@ def test_html_report_is_self_contained(summary):
     page = summary.html_path.read_text(encoding="utf-8")
     assert summary.html_path.name == "report.html"
     sources = re.findall(r'(?:src|href)="([^"]*)"', page)
-    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
+    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES) + len(
+        summary.beyond.get("figures", [])
+    )
     assert len(sources) == n_figures > 0
     assert all(s.startswith("data:image/png;base64,") for s in sources), "nothing fetched"
     for s in summary.statements:
@@ -95,7 +97,9 @@ def _require_browser():
 def test_html_report_renders_in_a_browser(summary, tmp_path):
     _require_browser()
     check = check_page(summary.html_path, tmp_path)
-    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
+    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES) + len(
+        summary.beyond.get("figures", [])
+    )
     assert len(check.images) == n_figures
     for img in check.images:
         assert img["complete"] and img["width"] > 100 and img["height"] > 100, img

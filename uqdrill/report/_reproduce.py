@@ -65,6 +65,9 @@ class ReproduceSummary:
         ``evidence``, ``disagreement``).
     wall_times : dict
         Study name -> seconds.
+    beyond : dict
+        What the "beyond the paper" section's stability-map study returned (its ``figures``
+        are in the report too); empty when the section was not made.
     """
 
     out_dir: Path
@@ -75,6 +78,7 @@ class ReproduceSummary:
     table: list[dict[str, Any]]
     statements: list[dict[str, Any]]
     wall_times: dict[str, float] = field(default_factory=dict)
+    beyond: dict[str, Any] = field(default_factory=dict)
 
     def format_table(self) -> str:
         """The summary table as aligned plain text."""
@@ -253,7 +257,7 @@ def reproduce(
     report_path = write_markdown(out, blocks)
     html_path = write_html(out, blocks)
     summary = ReproduceSummary(
-        out, report_path, html_path, database, results, table, statements, wall
+        out, report_path, html_path, database, results, table, statements, wall, beyond
     )
     write_json(
         {

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -226,7 +227,16 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
 
     from concurrent.futures import ThreadPoolExecutor
 
+    prev_rows = {}
+    if VALIDATION.exists():
+        prev = json.loads(VALIDATION.read_text()).get("deterministic_boundary", {})
+        prev_rows = {(r["wob_kN"], r["runs"]): r for r in prev.get("rows", [])}
+
     def one(wob_kn: float) -> dict:
+        cached = prev_rows.get((wob_kn, steps + 2))
+        if cached is not None:  # the direct runs of an earlier call (same WOB, same steps)
+            keep = ("wob_kN", "runs", "bracket_rpm", "stick_slip_below", "all")
+            return {k: cached[k] for k in keep if k in cached}
         a, b = lo_rpm, hi_rpm
         fa, fb = sus(wob_kn, a), sus(wob_kn, b)
         runs = 2
@@ -251,7 +261,12 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
                 mid = 0.5 * sum(r["bracket_rpm"])
                 half = 0.5 * (r["bracket_rpm"][1] - r["bracket_rpm"][0])
                 r["abs_difference_rpm"] = abs(b / RPM - mid)
-                r["agrees_within_resolution"] = bool(abs(b / RPM - mid) <= half + rpm_step)
+                r["agrees_along_rpm"] = bool(abs(b / RPM - mid) <= half + rpm_step)
+                # the boundary is steep in WOB here: the distance to the map's boundary
+                # curve in grid cells (either direction), the map's own resolution
+                cells = _cells_to_boundary(m, r["wob_kN"] * 1e3, mid * RPM)
+                r["distance_to_map_boundary_cells"] = cells
+                r["agrees_within_resolution"] = bool(cells <= 1.0 + half / rpm_step)
             rows.append(r)
             print(json.dumps(r), flush=True)
     prev = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
@@ -262,6 +277,31 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
         "rows": rows,
     }
     VALIDATION.write_text(json.dumps(prev, indent=1))
+
+
+def _cells_to_boundary(m, wob: float, omega: float) -> float:
+    """Distance from ``(wob, omega)`` to the zero contour of the map's nominal latent, in grid
+    steps of each axis (the contour traced on a 4x finer bilinear resampling)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dx, dy = m.x[1] - m.x[0], m.y[1] - m.y[0]
+    fig, ax = plt.subplots()
+    cs = ax.contour(m.x / dx, m.y / dy, m.nominal_latent.T, levels=[0.0])
+    segs = [np.asarray(p) for p in cs.allsegs[0] if len(p)]
+    plt.close(fig)
+    if not segs:
+        return float("inf")
+    pts = np.vstack(segs)
+    # densify the polyline so the distance to it is the distance to its segments
+    fine = []
+    for seg in segs:
+        for a, b in zip(seg[:-1], seg[1:], strict=True):
+            fine.append(a + np.linspace(0, 1, 20)[:, None] * (b - a))
+    pts = np.vstack(fine) if fine else pts
+    return float(np.min(np.hypot(pts[:, 0] - wob / dx, pts[:, 1] - omega / dy)))
 
 
 def timing(repeats: int) -> None:
@@ -296,7 +336,8 @@ def timing(repeats: int) -> None:
         "map_new_law_s": times,
         "hyperparameter_fit_once_s": fit,
         "target_s": 10.0,
-        "machine": "2 cores shared with other jobs (load average ~6 during the run)",
+        "machine": f"{os.cpu_count()} cores shared with other jobs, load average "
+        f"{os.getloadavg()[0]:.1f} at the end of the run",
     }
     TIMING.write_text(json.dumps(out, indent=1))
     print(json.dumps(out))

@@ -56,7 +56,7 @@ def _overlay(ax: Any, m: StabilityMap, x: NDArray, y: NDArray, risk: float, fiel
             x, y, m.fields[field].T, levels=list(ISO_LEVELS), colors="k", linewidths=0.9
         )
         ax.clabel(cs, fmt=lambda v: f"{100 * v:.0f} %", fontsize=7)
-        handles.append(Line2D([], [], color="k", lw=0.9, label="iso-risk 5/50/95 %"))
+        handles.append(Line2D([], [], color="k", lw=0.9, label="iso-lines 5/50/95 %"))
     if np.any(m.nominal_latent > 0) and np.any(m.nominal_latent <= 0):
         ax.contour(
             x,
@@ -109,7 +109,9 @@ def plot_map(
     fig, axes = plt.subplots(1, 2, figsize=(12.5, 5.0), constrained_layout=True)
     prob = field.startswith("p_")
     levels = np.linspace(0, 1, 21) if prob else 20
-    cf = axes[0].contourf(x, y, shown.T, levels=levels, cmap="RdYlGn_r" if prob else "viridis")
+    good_high = field in ("p_in_band", "low_bit_speed")  # green where the drilling is smooth
+    cmap = ("RdYlGn" if good_high else "RdYlGn_r") if prob else "viridis"
+    cf = axes[0].contourf(x, y, shown.T, levels=levels, cmap=cmap)
     fig.colorbar(cf, ax=axes[0], label=FIELD_LABELS[field] + unit)
     _overlay(axes[0], m, x, y, risk, field)
     axes[0].set_title(FIELD_LABELS[field])

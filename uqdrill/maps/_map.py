@@ -239,11 +239,10 @@ class StabilityMap:
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         npz = folder / "map.npz"
-        np.savez_compressed(
-            npz,
-            **{self.x_axis: self.x, self.y_axis: self.y, "nominal_latent": self.nominal_latent},
-            **self.fields,
-        )
+        arrays: dict[str, Any] = {self.x_axis: self.x, self.y_axis: self.y}
+        arrays["nominal_latent"] = self.nominal_latent
+        arrays.update(self.fields)
+        np.savez_compressed(npz, **arrays)
         js = folder / "map.json"
         js.write_text(json.dumps(self.to_dict(risk), indent=1))
         return {"npz": npz, "json": js}

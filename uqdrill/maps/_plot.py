@@ -19,7 +19,7 @@ __all__ = ["display_units", "plot_map", "plot_variance_sensitivity"]
 ISO_LEVELS = (0.05, 0.5, 0.95)
 
 
-def display_units(values: NDArray, units: str, name: str) -> tuple[NDArray, str]:
+def display_units(values: Any, units: str, name: str) -> tuple[NDArray, str]:
     """Values and label in the units drillers read: N -> kN, rad/s -> rpm."""
     values = np.asarray(values, dtype=float)
     label = {"wob": "WOB", "omega_target": "top-drive speed"}.get(name, name)
@@ -72,7 +72,7 @@ def _overlay(ax: Any, m: StabilityMap, x: NDArray, y: NDArray, risk: float, fiel
             Line2D([], [], color="magenta", lw=2, ls="--", label=f"deterministic boundary ({nom})")
         )
     win = m.window(risk, field="p_sustained")
-    if win.x_range is not None:
+    if win.x_range is not None and win.y_range is not None:
         (x0, x1), (y0, y1) = win.x_range, win.y_range
         fx = display_units(np.array([x0, x1]), m.x_units, m.x_axis)[0]
         fy = display_units(np.array([y0, y1]), m.y_units, m.y_axis)[0]

@@ -26,8 +26,10 @@ Fields (arrays ``(n_x, n_y)``; ``x`` the first grid axis):
 ``p_in_band``
     P(bit speed within +-``band`` (10 %) of the target): the expected time fraction.
 
-Each field ``f`` has ``f + "_error"``, a two-standard-error band (about 95 %) combining in
-quadrature the surrogate error and the finite-node (quadrature) error:
+Each field ``f`` has ``f + "_error"``, a two-standard-error band (nominally 95 %; on the
+analytic stand-in of the tests it covers the exact probability at 85-90 % of the cells, on the
+paper case at 6 of 6 validation points) combining in quadrature the surrogate error and the
+finite-node (quadrature) error:
 
 - surrogate error of a probability: the delete-d jackknife over the classifier's K-fold models
   (`uqdrill.uq._nd.RegimeClassifier.probability_error`, here per cell);

@@ -42,19 +42,30 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--a1",
-        type=float,
         metavar="X",
-        help="Tucker-Wang a1, m/s (sets bit_torque.a1; default: the parameter file's)",
+        help="Tucker-Wang a1, m/s or with a unit (sets bit_torque.a1; default: the parameter "
+        "file's)",
+    )
+    parser.add_argument(
+        "--wob",
+        metavar="F",
+        help="weight on bit, N or with a unit: '80kN', '18klbf' (sets bit_torque.wob; "
+        "default: the parameter file's)",
+    )
+    parser.add_argument(
+        "--rpm",
+        metavar="RPM",
+        help="top-drive target speed, rpm or with a unit: '120', '12.6 rad/s' (sets "
+        "top_drive.omega_target; default: the parameter file's)",
     )
     parser.add_argument(
         "--t-end",
-        type=float,
         metavar="T",
-        help="simulated time, s (sets numerics.t_end; default: the parameter file's)",
+        help="simulated time, s or with a unit (sets numerics.t_end; default: the parameter "
+        "file's)",
     )
     parser.add_argument(
         "--analysis-start",
-        type=float,
         metavar="T0",
         help="start of the stick-phase analysis window, s (sets analysis.analysis_start; "
         "default: the parameter file's, 20 s in the paper's set: give a smaller one with a "
@@ -76,17 +87,33 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def _run_params(args: argparse.Namespace) -> Any:
     """The parameters of the run: the file (or the paper's set) with the overrides applied."""
-    from uqdrill.params import load_toml, paper_parameters
+    from uqdrill.params import load_toml, paper_parameters, parse_quantity
 
     params = load_toml(args.params) if args.params else paper_parameters()
-    if args.a1 is not None:
-        params = params.with_a1(args.a1)
+    given = {
+        "bit_torque.a1": args.a1,
+        "bit_torque.wob": args.wob,
+        # a bare number after --rpm is in rpm, as drillers read it
+        "top_drive.omega_target": (
+            f"{args.rpm} rpm" if args.rpm is not None and _is_number(args.rpm) else args.rpm
+        ),
+        "numerics.t_end": args.t_end,
+        "analysis.analysis_start": args.analysis_start,
+    }
     updates: dict[str, dict[str, float]] = {}
-    if args.t_end is not None:
-        updates["numerics"] = {"t_end": args.t_end}
-    if args.analysis_start is not None:
-        updates["analysis"] = {"analysis_start": args.analysis_start}
+    for path, value in given.items():
+        if value is not None:
+            section, name = path.split(".")
+            updates.setdefault(section, {})[name] = parse_quantity(value, path)
     return params.replace(**updates) if updates else params
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def run(args: argparse.Namespace) -> int:

@@ -172,6 +172,16 @@ def _choice(obj: object, name: str, allowed: tuple[str, ...]) -> str:
 _TOP_SECTION_FIELDS = ("r_ext", "r_int", "density", "youngs_modulus", "shear_modulus")
 
 
+def _tube_area(r_ext: float, r_int: float) -> float:
+    """Area of a hollow circular section, m^2 (one formula for sections and the uniform pipe)."""
+    return math.pi * (r_ext**2 - r_int**2)
+
+
+def _tube_second_moment(r_ext: float, r_int: float) -> float:
+    """Second moment of area of a hollow circular section about a diameter, m^4."""
+    return math.pi / 4.0 * (r_ext**4 - r_int**4)
+
+
 @dataclass(frozen=True, kw_only=True)
 class StringSection:
     """One section of a stepped drill-string: a length of one pipe (drill pipe, heavy-weight
@@ -240,12 +250,12 @@ class StringSection:
     @property
     def area(self) -> float:
         """Cross-section area pi (r_ext^2 - r_int^2) (m^2)."""
-        return math.pi * (self.r_ext**2 - self.r_int**2)
+        return _tube_area(self.r_ext, self.r_int)
 
     @property
     def second_moment(self) -> float:
         """Second moment of area pi/4 (r_ext^4 - r_int^4) (m^4), about a diameter."""
-        return math.pi / 4.0 * (self.r_ext**4 - self.r_int**4)
+        return _tube_second_moment(self.r_ext, self.r_int)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -485,12 +495,12 @@ class StringParams:
     @property
     def area(self) -> float:
         """Cross-section area A = pi (r_ext^2 - r_int^2) (m^2)."""
-        return math.pi * (self.r_ext**2 - self.r_int**2)
+        return _tube_area(self.r_ext, self.r_int)
 
     @property
     def second_moment(self) -> float:
         """Second moment of area I = pi/4 (r_ext^4 - r_int^4) (m^4), about a diameter."""
-        return math.pi / 4.0 * (self.r_ext**4 - self.r_int**4)
+        return _tube_second_moment(self.r_ext, self.r_int)
 
     @property
     def polar_moment(self) -> float:

@@ -14,6 +14,7 @@ from uqdrill.report._io import (
     open_database,
     save_figure,
     stick_threshold,
+    write_bit_speed_cdfs,
     write_csv,
     write_json,
 )
@@ -55,6 +56,7 @@ __all__ = [
     "save_figure",
     "stick_threshold",
     "summary_table",
+    "write_bit_speed_cdfs",
     "write_csv",
     "write_json",
 ]

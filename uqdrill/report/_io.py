@@ -136,6 +136,16 @@ def write_json(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
     return path
 
 
+def write_bit_speed_cdfs(
+    path: str | os.PathLike[str], columns: Sequence[str], laws: Iterable[Any]
+) -> Path:
+    """The pooled bit-speed CDFs of several output laws on 0:1:300 rpm, one column each
+    (``laws``: objects with a ``bit_speed_rpm`` law, in the order of ``columns``)."""
+    grid = np.linspace(0.0, 300.0, 301)
+    cdfs = [law.bit_speed_rpm.cdf(grid).tolist() for law in laws]
+    return write_csv(path, ["bit_speed_rpm", *columns], zip(grid.tolist(), *cdfs, strict=True))
+
+
 def write_csv(
     path: str | os.PathLike[str], header: Sequence[str], rows: Iterable[Sequence[Any]]
 ) -> Path:

@@ -22,7 +22,7 @@ from uqdrill.report import (
     output_laws,
     plot_law,
     save_figure,
-    write_csv,
+    write_bit_speed_cdfs,
     write_json,
 )
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, ks_distance, paper_distributions, w1_distance
@@ -82,16 +82,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
         ax.set_xlim(bins[0], bins[-1])
     save_figure(fig, out / "distribution_type_output.png")
 
-    grid = np.linspace(0.0, 300.0, 301)
-    write_csv(
-        out / "distribution_type.csv",
-        ["bit_speed_rpm", *[f"cdf_{n}" for n in laws]],
-        zip(
-            grid.tolist(),
-            *[law.bit_speed_rpm.cdf(grid).tolist() for law in laws.values()],
-            strict=True,
-        ),
-    )
+    write_bit_speed_cdfs(out / "distribution_type.csv", [f"cdf_{n}" for n in laws], laws.values())
     pairs = {}
     for a, b in itertools.combinations(laws, 2):
         la, lb = laws[a].bit_speed_rpm, laws[b].bit_speed_rpm

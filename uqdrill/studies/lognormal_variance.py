@@ -21,7 +21,7 @@ from uqdrill.report import (
     output_laws,
     plot_law,
     save_figure,
-    write_csv,
+    write_bit_speed_cdfs,
     write_json,
 )
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments
@@ -74,15 +74,8 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     ax_pdf.legend(fontsize=7)
     save_figure(fig, out / "lognormal_variance_output.png")
 
-    grid = np.linspace(0.0, 300.0, 301)
-    write_csv(
-        out / "lognormal_variance.csv",
-        ["bit_speed_rpm", *[f"cdf_var_x{f:g}" for f in factors]],
-        zip(
-            grid.tolist(),
-            *[law.bit_speed_rpm.cdf(grid).tolist() for law in laws.values()],
-            strict=True,
-        ),
+    write_bit_speed_cdfs(
+        out / "lognormal_variance.csv", [f"cdf_var_x{f:g}" for f in factors], laws.values()
     )
     summaries = {
         f"{f:g}": {"variance": f * PAPER_VARIANCE, **law.summary()} for f, law in laws.items()

@@ -13,7 +13,8 @@ execute_process(
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_core NB_STATIC solver/src/rod.cpp solver/src/bindings.cpp)
+nanobind_add_module(_core NB_STATIC solver/src/rod.cpp solver/src/loads.cpp
+  solver/src/integrator.cpp solver/src/block_tridiagonal.cpp solver/src/bindings.cpp)
 target_include_directories(_core PRIVATE solver/src)
 target_compile_options(_core PRIVATE -O3 -Wall -Wextra)
 target_compile_definitions(_core PRIVATE UQDRILL_BUILD_INFO="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")

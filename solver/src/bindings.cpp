@@ -311,6 +311,20 @@ NB_MODULE(_core, m) {
                  pr.rod.set_state(f64(x, {nn, 3}, "x"), f64(v, {nn, 3}, "v"),
                                   f64(q, {nn, 4}, "q"), f64(w, {nn, 3}, "w"));
              }, "x"_a, "v"_a, "q"_a, "w"_a)
+        .def("newton_matrix",
+             [](PyRod& pr, const InArr& d, double dt, bool analytic) {
+                 Exclusive lock(pr);
+                 const size_t nb = static_cast<size_t>(pr.rod.n_elements()) + 1;
+                 if (!(dt > 0.0 && std::isfinite(dt)))
+                     throw std::invalid_argument("dt must be finite and > 0");
+                 double *lo, *di, *up;
+                 auto al = new_array({nb, 6, 6}, &lo), ad = new_array({nb, 6, 6}, &di);
+                 auto au = new_array({nb, 6, 6}, &up);
+                 pr.rod.newton_matrix(f64(d, {nb, 6}, "d"), dt, analytic, lo, di, up);
+                 return nb::make_tuple(al, ad, au);
+             }, "d"_a, "dt"_a, "analytic"_a = true,
+             "Newton matrix (lower, diagonal, upper blocks, each (n+1, 6, 6)) of a step of size "
+             "dt with increments d (n+1, 6) from the current state; for verification.")
         .def("channels_now",
              [](PyRod& pr) {
                  Exclusive lock(pr);

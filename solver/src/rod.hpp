@@ -22,6 +22,9 @@
 #include <memory>
 #include <vector>
 
+#include "block_tridiagonal.hpp"
+#include "so3.hpp"
+
 namespace uqdrill {
 
 // Every field of the configuration, once: X(type, name). The binding exposes exactly these,
@@ -44,7 +47,9 @@ namespace uqdrill {
     /* numerics; integrator 0: generalized-alpha (implicit, adaptive), 1: explicit */        \
     X(int, integrator) X(double, rho_inf) X(double, rtol) X(double, atol_position)           \
     X(double, atol_rotation) X(double, dt_initial) X(double, dt_min) X(double, dt_max)       \
-    X(double, dt_explicit) X(int, max_newton_iterations) X(double, newton_tol)
+    X(double, dt_explicit) X(int, max_newton_iterations) X(double, newton_tol)                 \
+    /* Newton matrix 0: analytic tangent, 1: finite differences (verification) */          \
+    X(int, newton_matrix)
 
 // Value of an unset field. There are deliberately no physical or numerical defaults here: the
 // only defaults are those of the Python parameter classes (uqdrill/params/_model.py), whose
@@ -163,9 +168,14 @@ public:
     double rock_depth() const { return z_rock_; }
     double hook_load() const { return hook_load_; }
     void channels_now(double* out) const;
+    // Newton matrix of a step of size dt with increments d (6 per block) from the current
+    // state, analytic or by finite differences, copied to lower/diag/upper (36 per block);
+    // for verification (the next step assembles its own).
+    void newton_matrix(const double* d, double dt, bool analytic, double* lower, double* diag,
+                       double* upper);
 
     double time() const { return t_; }
-    double dt() const { return h_; }
+    double dt() const { return dt_; }
     const Counters& counters() const { return counters_; }
     int failure_index() const { return fail_index_; }
     double failure_time() const { return fail_time_; }
@@ -176,28 +186,56 @@ public:
     int n_elements() const { return n_; }
 
 private:
-    // residual of the implicit step for increments d (size ndof)
-    void consistent_acceleration();
-    void angular_acceleration(int j, double* out) const;
-    void configure_from_increment(const double* d);
+    // powers and diagnostics of the loads at one state
+    struct LoadPowers {
+        double top_torque = 0.0, bit_torque = 0.0, rop = 0.0, wall_force = 0.0;
+        double external = 0.0, dissipated = 0.0;
+    };
+
+    // ---- loads (loads.cpp): one function per load, each adds its force and tangent ----
     void forces(const double* x, const double* q, const double* vel, double t, double phi_top,
-                double* f, bool record);
-    void residual(const double* d, double* r);
-    void assemble_jacobian(const double* d);
-    bool factorise();
-    void solve(double* rhs) const;
-    bool implicit_step(double h, double* err_norm);
-    void accept_implicit();
-    void normalise_quaternions();
-    void finish_step(double p_ext_old, double p_diss_old);
-    void explicit_step(double h);
-    void record_outputs(double t_old, const double* ch_old, double t_new, const double* ch_new);
-    int check_state();
-    double tucker_wang(double omega, double force, double* rop) const;
+                double* f, bool record, bool tangent = false);
+    void non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
+                           double* f, bool record, bool tangent, LoadPowers* p);
+    void load_elastic_elements(const double* x, double* f, bool tangent);
+    void load_elastic_joints(const double* q, double* f, bool tangent);
+    void load_gravity(double* f) const;
+    void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
+    void load_wall_contact(const double* x, const double* vel, double* f, bool record,
+                           bool tangent, LoadPowers* p);
+    void load_top_drive(const double* vel, double t, double phi_top, double* f, bool tangent,
+                        LoadPowers* p);
+    double load_rock_contact(const double* x, double* f, bool tangent);
+    void load_bit_torque(const double* vel, double fc, double* f, bool tangent, LoadPowers* p);
+    double tucker_wang(double omega, double force, double* rop, double* dtdw = nullptr,
+                       double* dtdf = nullptr) const;
     // radial penalty contact (stiffness k, N/m) of node i outside `clearance`, with Coulomb
     // friction at lever arm `radius`; adds to f, returns the normal force
     double radial_contact(int i, double k, double clearance, double radius, const double* x,
-                          const double* vel, double* f, double* p_diss, bool record);
+                          const double* vel, double* f, bool record, bool tangent,
+                          LoadPowers* p);
+    void contact_friction(double k, double clearance, double radius, double px, double py,
+                          const V3& v, const V3& wm, V3* ff, V3* tq, V3* vc) const;
+    // diagnostics (recorded channels and powers) of the current state, without the elastic
+    // loads; also refreshes rot_
+    void record_diagnostics();
+
+    // ---- integrator (integrator.cpp): generalized-alpha, Newton, step control ----
+    void consistent_acceleration();
+    void angular_acceleration(int j, double* out) const;
+    void configure_from_increment(const double* d);
+    void residual(const double* d, double* r, bool tangent = false);
+    void newton_matrix_analytic(const double* d);
+    void newton_matrix_finite_difference(const double* d);
+    bool implicit_step(double dt, double* err_norm);
+    void accept_implicit();
+    void normalise_quaternions();
+    void finish_step(double p_ext_old, double p_diss_old);
+    void explicit_step(double dt);
+
+    // ---- state and output (rod.cpp) ----
+    void record_outputs(double t_old, const double* ch_old, double t_new, const double* ch_new);
+    int check_state();
 
     RodConfig c_;
     int n_;        // elements
@@ -221,9 +259,9 @@ private:
     std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
 
-    // state at t_
-    double t_ = 0.0, h_ = 0.0;
-    double h_cap_ = 1e300;  // step cap after a Newton failure
+    // state at t_; dt_: the current time step
+    double t_ = 0.0, dt_ = 0.0;
+    double dt_cap_ = 1e300;  // step cap after a Newton failure
     double phi_top_ = 0.0, bit_angle_ = 0.0, hook_load_ = 0.0, z_rock_ = 0.0;
     double ext_work_ = 0.0, dissipated_ = 0.0;
     std::vector<double> x_, q_, vel_, acc_, pacc_;  // acc: true acceleration, pacc: gen-alpha a
@@ -231,12 +269,11 @@ private:
     std::vector<double> xt_, qt_, velt_, acct_, pacct_;
     double phit_ = 0.0;
     // work arrays
-    std::vector<double> d_, dpert_, r_, rpert_, f_, delta_, rot_;  // rot_: 9 per element
-    std::vector<double> jl_, jd_, ju_;   // 36 per block (L: b,b-1; D: b,b; U: b,b+1)
-    std::vector<double> lu_, ltil_;      // factorised diagonal and multipliers
-    std::vector<int> piv_;
-    bool jac_valid_ = false;
-    double jac_h_ = -1.0;
+    std::vector<double> d_, dpert_, r_, rpert_, f_, delta_, rot_;  // rot_: 9 per link
+    // Newton matrix (factorised) and the loads' tangents: -df/d(x, phi), -df/d(v, w)
+    BlockTridiagonal newton_, stiffness_, damping_;
+    bool newton_valid_ = false;
+    double newton_dt_ = -1.0;
     // diagnostics recorded by forces() when record = true
     double rec_top_torque_ = 0.0, rec_tob_ = 0.0, rec_bit_force_ = 0.0, rec_rop_ = 0.0;
     double rec_wall_force_ = 0.0, rec_power_ext_ = 0.0, rec_power_diss_ = 0.0;

@@ -152,6 +152,9 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     c.dt_explicit = num.explicit_dt
     c.max_newton_iterations = num.max_newton_iterations
     c.newton_tol = num.newton_tol
+    # the analytic Newton matrix; 1 (finite differences) is for verification only, through
+    # RodModel(core_overrides={"newton_matrix": 1})
+    c.newton_matrix = 0
     return c
 
 

@@ -1,0 +1,406 @@
+// Time integration of the rod (see solver/README.md for the method):
+// - generalized-alpha on the Lie group R^3 x SO(3) per node/link (Bruls, Cardona & Arnold
+//   2012) with spatial rotation increments R_{n+1} = exp(d) R_n;
+// - Newton on the step increments d, with the Newton matrix assembled from the loads'
+//   analytic tangents (loads.cpp) and the inertia, or by finite differences (verification);
+// - step control on a Zienkiewicz-Xie type local error estimate;
+// - an explicit reference integrator (position Verlet) used to verify the implicit one.
+#include <algorithm>
+#include <cmath>
+
+#include "rod.hpp"
+#include "so3.hpp"
+
+namespace uqdrill {
+
+// Trial state of the step from its increments d: generalized-alpha acceleration a (pacct_),
+// velocities, true accelerations, positions and orientations.
+void Rod::configure_from_increment(const double* d) {
+    const double dt = dt_;
+    const double ib = 1.0 / (dt * dt * beta_);
+    for (int i = 0; i < ndof_; ++i) {
+        const double a = (d[i] - dt * vel_[i] - dt * dt * (0.5 - beta_) * pacc_[i]) * ib;
+        pacct_[i] = a;
+        velt_[i] = vel_[i] + dt * ((1.0 - gamma_) * pacc_[i] + gamma_ * a);
+        acct_[i] = ((1.0 - am_) * a + am_ * pacc_[i] - af_ * acc_[i]) / (1.0 - af_);
+    }
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
+    for (int j = 0; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
+    phit_ = phi_top_ + d[5];
+}
+
+// Residual of the implicit step for increments d: r = M acc + w x I w - f (per node / link),
+// zero on the fixed dofs. With tangent = true the loads' tangents are assembled too.
+void Rod::residual(const double* d, double* r, bool tangent) {
+    ++counters_.residuals;
+    configure_from_increment(d);
+    forces(xt_.data(), qt_.data(), velt_.data(), t_ + dt_, phit_, r, false, tangent);
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
+    for (int j = 0; j < nl_; ++j) {
+        const double* R = &rot_[9 * j];
+        const double* jj = &link_inertia_[3 * j];
+        const V3 w = v3(&velt_[6 * j + 3]);
+        const V3 ia = inertia_apply(R, jj, v3(&acct_[6 * j + 3]));
+        const V3 g = cross(w, inertia_apply(R, jj, w));
+        for (int k = 0; k < 3; ++k) r[6 * j + 3 + k] = -r[6 * j + 3 + k];
+        add(&r[6 * j + 3], ia + g);
+    }
+    for (int i = 0; i < ndof_; ++i)
+        if (fixed_[i]) r[i] = 0.0;
+}
+
+namespace {
+
+// Fixed dofs: identity rows and zero columns.
+void constrain_fixed(BlockTridiagonal& A, const std::vector<uint8_t>& fixed) {
+    const int nb = A.n_blocks();
+    for (int b = 0; b < nb; ++b) {
+        for (int comp = 0; comp < 6; ++comp) {
+            if (!fixed[6 * b + comp]) continue;
+            for (int k = 0; k < 6; ++k) {
+                A.diag(b)[comp * 6 + k] = 0.0;
+                A.diag(b)[k * 6 + comp] = 0.0;
+                if (b > 0) {
+                    A.lower(b)[comp * 6 + k] = 0.0;
+                    A.upper(b - 1)[k * 6 + comp] = 0.0;
+                }
+                if (b + 1 < nb) {
+                    A.upper(b)[comp * 6 + k] = 0.0;
+                    A.lower(b + 1)[k * 6 + comp] = 0.0;
+                }
+            }
+            A.diag(b)[comp * 6 + comp] = 1.0;
+        }
+    }
+}
+
+}  // namespace
+
+// Newton matrix dr/dd from the loads' tangents at the increments d:
+//   J = M c_a (nodes) + d(I a + w x I w)/d(phi, w, a) (links) + K T + C c_v,
+// with c_a = d acc / d d, c_v = d vel / d d of generalized-alpha, K = -df/d(x, phi) and
+// C = -df/d(v, w) from the loads, and T = J_l(d) the left Jacobian of exp on the rotation
+// columns (dphi = J_l(d) dd).
+void Rod::newton_matrix_analytic(const double* d) {
+    ++counters_.jacobians;
+    residual(d, r_.data(), true);
+    const double dt = dt_;
+    const double ca = (1.0 - am_) / ((1.0 - af_) * beta_ * dt * dt);
+    const double cv = gamma_ / (beta_ * dt);
+    // K T: position-dependent part; then the inertia's rotation dependence
+    for (int b = 0; b < nb_; ++b) {
+        const double* R = &rot_[9 * b];
+        const double* jj = &link_inertia_[3 * b];
+        const M3 Is = spatial_inertia(R, jj);
+        const V3 w = v3(&velt_[6 * b + 3]);
+        const V3 a = v3(&acct_[6 * b + 3]);
+        // d(I a + w x I w)/dphi = -[I a]x + I [a]x + [w]x (-[I w]x + I [w]x)
+        const M3 sw = skew(w);
+        const M3 dphi = (Is * skew(a) - skew(Is * a)) + sw * (Is * sw - skew(Is * w));
+        double* blk = stiffness_.diag(b);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) blk[(3 + i) * 6 + 3 + j] += dphi(i, j);
+    }
+    // rotation columns of every block column c times T_c
+    for (int c = 0; c < nb_; ++c) {
+        const M3 T = left_jacobian(v3(&d[6 * c + 3]));
+        for (int r = std::max(0, c - 1); r <= std::min(nb_ - 1, c + 1); ++r) {
+            double* blk = stiffness_.block(r, c);
+            for (int i = 0; i < 6; ++i) {
+                const double x0 = blk[i * 6 + 3], x1 = blk[i * 6 + 4], x2 = blk[i * 6 + 5];
+                for (int j = 0; j < 3; ++j)
+                    blk[i * 6 + 3 + j] = x0 * T(0, j) + x1 * T(1, j) + x2 * T(2, j);
+            }
+        }
+    }
+    // J = K T + c_v C + inertia
+    for (int r = 0; r < nb_; ++r) {
+        for (int c = std::max(0, r - 1); c <= std::min(nb_ - 1, r + 1); ++c) {
+            double* out = newton_.block(r, c);
+            const double* k = stiffness_.block(r, c);
+            const double* cd = damping_.block(r, c);
+            for (int i = 0; i < 36; ++i) out[i] = k[i] + cv * cd[i];
+        }
+        double* D = newton_.diag(r);
+        for (int k = 0; k < 3; ++k) D[k * 6 + k] += node_mass_[r] * ca;
+        const double* R = &rot_[9 * r];
+        const double* jj = &link_inertia_[3 * r];
+        const M3 Is = spatial_inertia(R, jj);
+        const V3 w = v3(&velt_[6 * r + 3]);
+        // d(I a)/da c_a + d(w x I w)/dw c_v, d(w x I w)/dw = [w]x I - [I w]x
+        const M3 dw = ca * Is + cv * (skew(w) * Is - skew(Is * w));
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) D[(3 + i) * 6 + 3 + j] += dw(i, j);
+    }
+    constrain_fixed(newton_, fixed_);
+}
+
+// Newton matrix by finite differences with a 3-colouring of the blocks (18 residuals); kept
+// to verify the analytic one.
+void Rod::newton_matrix_finite_difference(const double* d) {
+    ++counters_.jacobians;
+    residual(d, r_.data());
+    const double eps_x = 1e-7, eps_r = 1e-8;
+    for (int color = 0; color < 3; ++color) {
+        for (int comp = 0; comp < 6; ++comp) {
+            const double eps = comp < 3 ? eps_x : eps_r;
+            std::copy(d, d + ndof_, dpert_.begin());
+            bool any = false;
+            for (int b = color; b < nb_; b += 3) {
+                if (!fixed_[6 * b + comp]) {
+                    dpert_[6 * b + comp] += eps;
+                    any = true;
+                }
+            }
+            if (!any) continue;
+            residual(dpert_.data(), rpert_.data());
+            for (int b = color; b < nb_; b += 3) {
+                if (fixed_[6 * b + comp]) continue;
+                for (int rb = std::max(0, b - 1); rb <= std::min(nb_ - 1, b + 1); ++rb) {
+                    double* blk = newton_.block(rb, b);
+                    for (int k = 0; k < 6; ++k)
+                        blk[k * 6 + comp] = (rpert_[6 * rb + k] - r_[6 * rb + k]) / eps;
+                }
+            }
+        }
+    }
+    constrain_fixed(newton_, fixed_);
+}
+
+// Newton matrix of the current step at increments d, for verification (row-major blocks).
+void Rod::newton_matrix(const double* d, double dt, bool analytic, double* lower,
+                        double* diag, double* upper) {
+    dt_ = dt;
+    std::copy(d, d + ndof_, d_.begin());
+    newton_.set_zero();
+    if (analytic) newton_matrix_analytic(d_.data());
+    else newton_matrix_finite_difference(d_.data());
+    for (int b = 0; b < nb_; ++b) {
+        std::copy(newton_.lower(b), newton_.lower(b) + 36, lower + 36 * b);
+        std::copy(newton_.diag(b), newton_.diag(b) + 36, diag + 36 * b);
+        std::copy(newton_.upper(b), newton_.upper(b) + 36, upper + 36 * b);
+    }
+    newton_valid_ = false;
+}
+
+// One generalized-alpha step of size dt from the current state. On success the trial state
+// (xt_, qt_, velt_, acct_, pacct_) holds the new state and err_norm the local error estimate.
+bool Rod::implicit_step(double dt, double* err_norm) {
+    dt_ = dt;
+    auto predictor = [&]() {  // true acceleration unchanged
+        for (int i = 0; i < ndof_; ++i) {
+            const double a = (acc_[i] - am_ * pacc_[i]) / (1.0 - am_);
+            d_[i] = fixed_[i] ? 0.0 : dt * vel_[i] + dt * dt * ((0.5 - beta_) * pacc_[i] + beta_ * a);
+        }
+    };
+    predictor();
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        // a matrix from a step size within 10 % is still a good Newton matrix
+        if (!newton_valid_ || std::fabs(dt - newton_dt_) > 0.1 * newton_dt_) {
+            if (c_.newton_matrix == 0) newton_matrix_analytic(d_.data());
+            else newton_matrix_finite_difference(d_.data());
+            if (!newton_.factorise()) {
+                newton_valid_ = false;
+                return false;
+            }
+            newton_valid_ = true;
+            newton_dt_ = dt;
+            attempt = 1;  // a fresh matrix gets no second chance
+        }
+        double prev = 0.0;
+        bool converged = false;
+        for (int it = 0; it < c_.max_newton_iterations; ++it) {
+            ++counters_.newton_iterations;
+            residual(d_.data(), delta_.data());
+            bool finite = true;
+            for (int i = 0; i < ndof_; ++i) {
+                if (!std::isfinite(delta_[i])) { finite = false; break; }
+                delta_[i] = -delta_[i];
+            }
+            if (!finite) break;
+            newton_.solve(delta_.data());
+            double nrm = 0.0;
+            for (int i = 0; i < ndof_; ++i) {
+                d_[i] += delta_[i];
+                nrm = std::max(nrm, std::fabs(delta_[i]));
+            }
+            if (!std::isfinite(nrm)) break;
+            if (nrm < c_.newton_tol) { converged = true; break; }
+            if (it > 0) {
+                const double rate = nrm / prev;
+                if (rate >= 1.0) break;
+                if (rate / (1.0 - rate) * nrm < c_.newton_tol) { converged = true; break; }
+            }
+            prev = nrm;
+        }
+        if (converged) {
+            configure_from_increment(d_.data());
+            // Zienkiewicz-Xie type estimate of the local error of the configuration
+            const double ce = dt * dt * std::fabs(beta_ - 1.0 / 6.0);
+            double e2 = 0.0;
+            int cnt = 0;
+            for (int i = 0; i < ndof_; ++i) {
+                if (fixed_[i]) continue;
+                const bool rot = (i % 6) >= 3;
+                const double sc = (rot ? c_.atol_rotation : c_.atol_position) +
+                                  c_.rtol * std::fabs(d_[i]);
+                const double e = ce * (pacct_[i] - pacc_[i]) / sc;
+                e2 += e * e;
+                ++cnt;
+            }
+            *err_norm = std::sqrt(e2 / std::max(cnt, 1));
+            return true;
+        }
+        // stale matrix: refresh and retry from the predictor
+        newton_valid_ = false;
+        predictor();
+    }
+    newton_valid_ = false;
+    return false;
+}
+
+void Rod::normalise_quaternions() {
+    for (int j = 0; j < nl_; ++j) {
+        double* q = &q_[4 * j];
+        const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int k = 0; k < 4; ++k) q[k] *= nq;
+    }
+}
+
+// After a step: diagnostics, energy bookkeeping (trapezoid on the external and dissipated
+// power between the old and the new state) and the unwrapped bit angle.
+void Rod::finish_step(double p_ext_old, double p_diss_old) {
+    record_diagnostics();
+    ext_work_ += 0.5 * dt_ * (p_ext_old + rec_power_ext_);
+    dissipated_ += 0.5 * dt_ * (p_diss_old + rec_power_diss_);
+    bit_angle_ = unwrap_to(twist_angle(&q_[4 * n_]), bit_angle_);
+}
+
+void Rod::accept_implicit() {
+    const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
+    x_.swap(xt_);
+    q_.swap(qt_);
+    vel_.swap(velt_);
+    acc_.swap(acct_);
+    pacc_.swap(pacct_);
+    normalise_quaternions();
+    phi_top_ = phit_;
+    t_ += dt_;
+    finish_step(pe0, pd0);
+}
+
+// Explicit reference integrator: position Verlet (drift-kick-drift), fixed step.
+// Velocity-dependent forces use the start-of-step velocities.
+void Rod::explicit_step(double dt) {
+    dt_ = dt;
+    const double pe0 = rec_power_ext_, pd0 = rec_power_diss_;
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + 0.5 * dt * vel_[6 * i + k];
+    for (int j = 0; j < nl_; ++j)
+        quat_left_exp(0.5 * dt * v3(&vel_[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
+    const double phih = phi_top_ + 0.5 * dt * vel_[5];
+    forces(xt_.data(), qt_.data(), vel_.data(), t_ + 0.5 * dt, phih, f_.data(), false);
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k)
+            if (!fixed_[6 * i + k]) vel_[6 * i + k] += dt * f_[6 * i + k] / node_mass_[i];
+    for (int j = 0; j < nl_; ++j) {
+        double a[3];
+        angular_acceleration(j, a);
+        double* wv = &vel_[6 * j + 3];
+        for (int k = 0; k < 3; ++k)
+            if (!fixed_[6 * j + 3 + k]) wv[k] += dt * a[k];
+    }
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k) x_[3 * i + k] = xt_[3 * i + k] + 0.5 * dt * vel_[6 * i + k];
+    for (int j = 0; j < nl_; ++j)
+        quat_left_exp(0.5 * dt * v3(&vel_[6 * j + 3]), &qt_[4 * j], &q_[4 * j]);
+    normalise_quaternions();
+    phi_top_ = phih + 0.5 * dt * vel_[5];
+    t_ += dt;
+    finish_step(pe0, pd0);
+}
+
+// Spatial angular acceleration of link j from the torques in f_ and the frames in rot_ (as
+// left by the last forces() call): I_s dw = tau - w x I_s w, I_s = R J R^T.
+void Rod::angular_acceleration(int j, double* out) const {
+    const double* R = &rot_[9 * j];
+    const double* jj = &link_inertia_[3 * j];
+    const V3 w = v3(&vel_[6 * j + 3]);
+    const V3 rhs = v3(&f_[6 * j + 3]) - cross(w, inertia_apply(R, jj, w));
+    V3 b = mul_t(R, rhs);
+    b = {b.x / jj[0], b.y / jj[1], b.z / jj[2]};
+    put(out, mul(R, b));
+}
+
+// M acc = f(x, q, vel) at the current state; resets the generalized-alpha history.
+void Rod::consistent_acceleration() {
+    forces(x_.data(), q_.data(), vel_.data(), t_, phi_top_, f_.data(), true);
+    for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k < 3; ++k)
+            acc_[6 * i + k] = fixed_[6 * i + k] ? 0.0 : f_[6 * i + k] / node_mass_[i];
+    for (int j = 0; j < nl_; ++j) {
+        angular_acceleration(j, &acc_[6 * j + 3]);
+        for (int k = 3; k < 6; ++k)
+            if (fixed_[6 * j + k]) acc_[6 * j + k] = 0.0;
+    }
+    pacc_ = acc_;
+    newton_valid_ = false;
+}
+
+int Rod::advance(double t_stop, int64_t max_attempts) {
+    if (!out_) return STATUS_OK;
+    const double t_final = out_times_[n_out_ - 1];
+    t_stop = std::min(t_stop, t_final);
+    if (out_next_ == 0 && t_ == 0.0) {
+        record_diagnostics();
+        channels_now(ch_prev_.data());
+        record_outputs(t_, ch_prev_.data(), t_, ch_prev_.data());
+    }
+    const int64_t attempts0 = counters_.steps + counters_.rejected;
+    while (t_ < t_stop - 1e-12 && out_next_ < n_out_) {
+        if (max_attempts >= 0 && counters_.steps + counters_.rejected - attempts0 >= max_attempts)
+            return STATUS_PAUSED;
+        const double t_old = t_;
+        if (c_.integrator == 1) {
+            explicit_step(c_.dt_explicit);
+            ++counters_.steps;
+        } else {
+            double dt = std::min({dt_, c_.dt_max, dt_cap_});
+            double err = 0.0;
+            while (true) {
+                const bool ok = implicit_step(dt, &err);
+                if (ok && err <= 1.0) break;
+                ++counters_.rejected;
+                // Newton failed at this size: remember it, so growth stops short of it
+                if (!ok) dt_cap_ = 0.7 * dt;
+                const double fac = ok ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 3.0)) : 0.25;
+                dt *= fac;
+                if (dt < c_.dt_min) {
+                    fail_time_ = t_;
+                    fail_index_ = -1;
+                    dt_ = dt;
+                    return STATUS_STEP_TOO_SMALL;
+                }
+            }
+            accept_implicit();
+            ++counters_.steps;
+            // next step size, with hysteresis so the Newton matrix can be reused
+            const double fac = err > 0.0 ? 0.9 * std::pow(err, -1.0 / 3.0) : 2.0;
+            double next = dt;
+            if (fac > 1.5) next = dt * std::min(fac, 2.0);
+            else if (fac < 1.0) next = dt * std::max(fac, 0.5);
+            dt_ = std::min(next, c_.dt_max);
+            dt_cap_ = std::min(c_.dt_max, dt_cap_ * 1.01);  // and creeps back up slowly
+        }
+        const int st = check_state();
+        if (st != STATUS_RUNNING) return st;
+        channels_now(ch_new_.data());
+        record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
+        ch_prev_.swap(ch_new_);
+    }
+    return out_next_ >= n_out_ ? STATUS_OK : STATUS_RUNNING;
+}
+
+}  // namespace uqdrill

@@ -1,0 +1,352 @@
+// The loads of the drill-string model, one function each (see rod.hpp for the discretisation).
+//
+// Every load adds its generalised force (lab frame: f[6i..6i+2] force on node i,
+// f[6j+3..6j+5] torque on link j) to f and, when a tangent is requested, its derivatives to
+// the two block-tridiagonal tangent matrices of the Newton step:
+//   stiffness_ = -df/d(x, phi)  (node displacements, spatial rotations of the links)
+//   damping_   = -df/d(v, w)    (node velocities, spatial angular velocities)
+// The integrator (integrator.cpp) combines them with the inertia into the Newton matrix.
+#include <algorithm>
+#include <cmath>
+
+#include "rod.hpp"
+#include "so3.hpp"
+
+namespace uqdrill {
+
+namespace {
+
+// A(row block rb, offset ro; column block cb, offset co) += s m (3x3), for |rb - cb| <= 1
+inline void add_block3(BlockTridiagonal& A, int rb, int ro, int cb, int co, const M3& m,
+                       double s = 1.0) {
+    double* blk = A.block(rb, cb);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) blk[(ro + i) * 6 + co + j] += s * m(i, j);
+}
+inline void add_entry(BlockTridiagonal& A, int rb, int ri, int cb, int ci, double v) {
+    A.block(rb, cb)[ri * 6 + ci] += v;
+}
+
+constexpr int kT = 0;  // offset of the translational (node) part of a block
+constexpr int kR = 3;  // offset of the rotational (link) part of a block
+
+}  // namespace
+
+// Generalised forces at (x, q, vel, t, phi_top): all loads; inertial terms are not included.
+// With record = true the diagnostics are stored; with tangent = true the tangent matrices
+// are assembled as well. The element frames are left in rot_.
+void Rod::forces(const double* x, const double* q, const double* vel, double t, double phi_top,
+                 double* f, bool record, bool tangent) {
+    std::fill(f, f + ndof_, 0.0);
+    if (tangent) {
+        stiffness_.set_zero();
+        damping_.set_zero();
+    }
+    for (int j = 0; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
+    load_elastic_elements(x, f, tangent);
+    load_elastic_joints(q, f, tangent);
+    LoadPowers p;
+    non_elastic_loads(x, vel, t, phi_top, f, record, tangent, &p);
+}
+
+// The loads other than the rod's elasticity, and the powers and diagnostics they give.
+void Rod::non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
+                            double* f, bool record, bool tangent, LoadPowers* p) {
+    load_gravity(f);
+    load_mud_damping(vel, f, tangent, p);
+    load_wall_contact(x, vel, f, record, tangent, p);
+    load_top_drive(vel, t, phi_top, f, tangent, p);
+    const double fc = load_rock_contact(x, f, tangent);
+    load_bit_torque(vel, fc, f, tangent, p);
+    if (record) {
+        rec_top_torque_ = p->top_torque;
+        rec_tob_ = p->bit_torque;
+        rec_bit_force_ = fc;
+        rec_rop_ = p->rop;
+        rec_wall_force_ = p->wall_force;
+        rec_power_ext_ = p->external;
+        rec_power_diss_ = p->dissipated;
+    }
+}
+
+// Elastic rod, shear and extension of element e (link e + 1, frame R): strain
+// sigma = R^T dx / l_e - e3, internal force n = R diag(GA, GA, EA) sigma (lab), pulling node e
+// towards node e + 1, and the torque dx x n on the element.
+void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
+    for (int e = 0; e < n_; ++e) {
+        const double* R = &rot_[9 * (e + 1)];
+        const double len = elem_len_[e];
+        const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
+        V3 sig = (1.0 / len) * mul_t(R, dx);
+        sig.z -= 1.0;
+        const double ga = shear_stiff_[e];
+        const V3 nl = mul(R, V3{ga * sig.x, ga * sig.y, axial_stiff_[e] * sig.z});
+        add(&f[6 * e], nl);
+        sub(&f[6 * (e + 1)], nl);
+        add(&f[6 * (e + 1) + 3], cross(dx, nl));
+        if (!tangent) continue;
+        // dn = Kn d(dx) + Pn dphi, Kn = R C R^T / l, Pn = Kn [dx]x - [n]x;
+        // d(dx x n) = Tx d(dx) + [dx]x Pn dphi, Tx = [dx]x Kn - [n]x
+        const double c[3] = {ga, ga, axial_stiff_[e]};
+        const M3 kn = (1.0 / len) * spatial_inertia(R, c);
+        const M3 sdx = skew(dx), sn = skew(nl);
+        const M3 pn = kn * sdx - sn;
+        const M3 tx = sdx * kn - sn;
+        const M3 tp = sdx * pn;
+        BlockTridiagonal& K = stiffness_;
+        add_block3(K, e, kT, e, kT, kn);
+        add_block3(K, e, kT, e + 1, kT, kn, -1.0);
+        add_block3(K, e, kT, e + 1, kR, pn, -1.0);
+        add_block3(K, e + 1, kT, e, kT, kn, -1.0);
+        add_block3(K, e + 1, kT, e + 1, kT, kn);
+        add_block3(K, e + 1, kT, e + 1, kR, pn);
+        add_block3(K, e + 1, kR, e, kT, tx);
+        add_block3(K, e + 1, kR, e + 1, kT, tx, -1.0);
+        add_block3(K, e + 1, kR, e + 1, kR, tp, -1.0);
+    }
+}
+
+// Elastic rod, bending and torsion at joint k between links k and k + 1: curvature
+// theta = log(R_k^T R_{k+1}) (body), moment m = diag(EI, EI, G Ip) theta / l_k; the torque is
+// the exact gradient of the strain energy, R_{k+1} J_r^{-T}(theta) m.
+void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
+    for (int k = 0; k < n_; ++k) {
+        const double l = joint_len_[k];
+        const V3 th = quat_rel_log(&q[4 * k], &q[4 * (k + 1)]);
+        const double bi = bend_stiff_[k] / l, ti = twist_stiff_[k] / l;
+        const V3 m{bi * th.x, bi * th.y, ti * th.z};
+        const double s = dot(th, th);
+        double c, dc;
+        jr_inv_coefficient(s, &c, tangent ? &dc : nullptr);
+        const V3 tm = cross(th, m);
+        const V3 ttm = cross(th, tm);
+        const double* R = &rot_[9 * (k + 1)];
+        const V3 tl = mul(R, m - 0.5 * tm + c * ttm);
+        add(&f[6 * k + 3], tl);
+        sub(&f[6 * (k + 1) + 3], tl);
+        if (!tangent) continue;
+        // d theta = J_r^{-1}(theta) R^T (dphi_{k+1} - dphi_k); d tl = -[tl]x dphi_{k+1} +
+        // R G d theta with G = d/d theta [m - theta x m / 2 + c theta x (theta x m)]
+        const M3 B = diag3(bi, bi, ti);
+        const M3 sth = skew(th);
+        const M3 G = B - 0.5 * (sth * B - skew(m)) +
+                     c * (eye3(dot(th, m)) + 2.0 * outer(th, m) - s * B - 2.0 * outer(m, th)) +
+                     (2.0 * dc) * outer(ttm, th);
+        const M3 Rm = mat3(R);
+        const M3 S = Rm * G * jr_inv(th) * transpose(Rm);
+        const M3 stl = skew(tl);
+        BlockTridiagonal& K = stiffness_;
+        add_block3(K, k, kR, k, kR, S);
+        add_block3(K, k, kR, k + 1, kR, stl - S);
+        add_block3(K, k + 1, kR, k, kR, S, -1.0);
+        add_block3(K, k + 1, kR, k + 1, kR, S - stl);
+    }
+}
+
+// Gravity on the lumped node masses (z points down).
+void Rod::load_gravity(double* f) const {
+    for (int i = 0; i <= n_; ++i) f[6 * i + 2] += node_mass_[i] * c_.gravity;
+}
+
+// Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
+// velocities.
+void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
+    for (int i = 0; i <= n_; ++i) {
+        const V3 v = v3(&vel[6 * i]);
+        const double ct = c_.damping_translational * node_len_[i];
+        sub(&f[6 * i], ct * v);
+        p->dissipated += ct * dot(v, v);
+        if (tangent) add_block3(damping_, i, kT, i, kT, eye3(ct));
+    }
+    for (int e = 0; e < n_; ++e) {
+        const V3 w = v3(&vel[6 * (e + 1) + 3]);
+        const double cr = c_.damping_rotational * elem_len_[e];
+        sub(&f[6 * (e + 1) + 3], cr * w);
+        p->dissipated += cr * dot(w, w);
+        if (tangent) add_block3(damping_, e + 1, kR, e + 1, kR, eye3(cr));
+    }
+}
+
+// Borehole wall contact and friction on every node (stiffness per unit length, clearance of
+// the node), and the stabilisers' concentrated ring contacts.
+void Rod::load_wall_contact(const double* x, const double* vel, double* f, bool record,
+                            bool tangent, LoadPowers* p) {
+    for (int i = 0; i <= n_; ++i)
+        p->wall_force += radial_contact(i, c_.wall_stiffness * node_len_[i], node_clearance_[i],
+                                        node_radius_[i], x, vel, f, record, tangent, p);
+    for (size_t k = 0; k < stab_node_.size(); ++k)
+        p->wall_force += radial_contact(stab_node_[k], stab_stiffness_[k], stab_clearance_[k],
+                                        stab_radius_[k], x, vel, f, record, tangent, p);
+}
+
+// Regularised Coulomb friction of a contact: the friction force on the node and the torque it
+// exerts about the node (to be shared by the adjacent elements), from the node's position
+// (px, py), velocity v and the mean angular velocity wm of the adjacent elements.
+void Rod::contact_friction(double k, double clearance, double radius, double px, double py,
+                           const V3& v, const V3& wm, V3* ff, V3* tq, V3* vc_out) const {
+    const double rr = std::sqrt(px * px + py * py);
+    const double fn = k * (rr - clearance);
+    const V3 nrm{px / rr, py / rr, 0.0};
+    // contact point velocity: node velocity without its normal part plus the pipe's surface
+    // speed (so the friction power is exactly -ff . vc)
+    const V3 vc = v - dot(v, nrm) * nrm + cross(wm, radius * nrm);
+    const double reg = c_.friction_regularisation;
+    const double sp = std::sqrt(dot(vc, vc) + reg * reg);
+    *ff = (-c_.wall_friction * fn / sp) * vc;
+    *tq = cross(radius * nrm, *ff);
+    if (vc_out) *vc_out = vc;
+}
+
+// Radial penalty contact (stiffness k, N/m) of node i outside `clearance`, with Coulomb
+// friction at lever arm `radius`; adds to f (and the tangent), returns the normal force.
+double Rod::radial_contact(int i, double k, double clearance, double radius, const double* x,
+                           const double* vel, double* f, bool record, bool tangent,
+                           LoadPowers* p) {
+    const double px = x[3 * i], py = x[3 * i + 1];
+    const double rr = std::sqrt(px * px + py * py);
+    if (!(rr > clearance)) return 0.0;
+    const double pen = rr - clearance;
+    const double fn = k * pen;
+    const V3 nrm{px / rr, py / rr, 0.0};
+    sub(&f[6 * i], fn * nrm);
+    if (record) max_penetration_ = std::max(max_penetration_, pen);
+    if (tangent) {
+        // -d(-fn n)/dp = k n n^T + fn / r (I - n n^T), in the horizontal plane
+        const M3 nn = outer(nrm, nrm);
+        add_block3(stiffness_, i, kT, i, kT,
+                   k * nn + (fn / rr) * (diag3(1.0, 1.0, 0.0) - nn));
+    }
+    if (!(c_.wall_friction > 0.0)) return fn;
+    // adjacent elements: i - 1 (link i) and i (link i + 1)
+    const bool up = i > 0, down = i < n_;
+    const int ne = (up ? 1 : 0) + (down ? 1 : 0);
+    auto mean_w = [&](const double* vv) {
+        V3 wm{0.0, 0.0, 0.0};
+        if (up) wm = wm + v3(&vv[6 * i + 3]);
+        if (down) wm = wm + v3(&vv[6 * (i + 1) + 3]);
+        return (1.0 / ne) * wm;
+    };
+    const V3 v = v3(&vel[6 * i]);
+    const V3 wm = mean_w(vel);
+    V3 ff, tq, vc;
+    contact_friction(k, clearance, radius, px, py, v, wm, &ff, &tq, &vc);
+    add(&f[6 * i], ff);
+    if (up) add(&f[6 * i + 3], (1.0 / ne) * tq);
+    if (down) add(&f[6 * (i + 1) + 3], (1.0 / ne) * tq);
+    p->dissipated -= dot(ff, vc);
+    if (!tangent) return fn;
+    // The friction law's derivatives by central differences of this closed-form local
+    // function (steps well inside its regularisation and curvature scales).
+    const double hv = 1e-4 * c_.friction_regularisation;
+    const double hp = 1e-7 * std::max(rr, 1e-3);
+    for (int col = 0; col < 8; ++col) {
+        // columns: px, py (stiffness), vx, vy, vz (damping, node), wx, wy, wz (mean w)
+        V3 fp, tp, fm, tm;
+        const double hs = col < 2 ? hp : hv;
+        auto eval = [&](double sgn, V3* fo, V3* to) {
+            double qx = px, qy = py;
+            V3 vv = v, ww = wm;
+            const double dlt = sgn * hs;
+            if (col == 0) qx += dlt;
+            else if (col == 1) qy += dlt;
+            else if (col < 5) (col == 2 ? vv.x : col == 3 ? vv.y : vv.z) += dlt;
+            else (col == 5 ? ww.x : col == 6 ? ww.y : ww.z) += dlt;
+            contact_friction(k, clearance, radius, qx, qy, vv, ww, fo, to, nullptr);
+        };
+        eval(1.0, &fp, &tp);
+        eval(-1.0, &fm, &tm);
+        const V3 df = (-0.5 / hs) * (fp - fm);  // minus the derivative
+        const V3 dt = (-0.5 / hs) * (tp - tm);
+        const double dfa[3] = {df.x, df.y, df.z}, dta[3] = {dt.x, dt.y, dt.z};
+        for (int r = 0; r < 3; ++r) {
+            if (col < 5) {
+                BlockTridiagonal& A = col < 2 ? stiffness_ : damping_;
+                const int cc = col < 2 ? col : col - 2;
+                add_entry(A, i, kT + r, i, kT + cc, dfa[r]);
+                if (up) add_entry(A, i, kR + r, i, kT + cc, dta[r] / ne);
+                if (down) add_entry(A, i + 1, kR + r, i, kT + cc, dta[r] / ne);
+            } else {
+                // d/dw of link i and of link i + 1 are each 1/ne of d/d(mean w)
+                const int cc = kR + col - 5;
+                for (int lk = 0; lk < 2; ++lk) {
+                    if ((lk == 0 && !up) || (lk == 1 && !down)) continue;
+                    const int cb = i + lk;
+                    add_entry(damping_, i, kT + r, cb, cc, dfa[r] / ne);
+                    if (up) add_entry(damping_, i, kR + r, cb, cc, dta[r] / (ne * ne));
+                    if (down) add_entry(damping_, i + 1, kR + r, cb, cc, dta[r] / (ne * ne));
+                }
+            }
+        }
+    }
+    return fn;
+}
+
+// Top drive: PI speed controller about z (paper eq. 8) and, if its height is free, the
+// constant hook load.
+void Rod::load_top_drive(const double* vel, double t, double phi_top, double* f, bool tangent,
+                         LoadPowers* p) {
+    const double om_top = vel[5];
+    const double torque =
+        c_.kp * (c_.omega_target - om_top) + c_.ki * (c_.omega_target * t - phi_top);
+    f[5] += torque;
+    p->top_torque = torque;
+    p->external += torque * om_top;
+    if (!c_.top_axial_fixed) f[2] -= hook_load_;
+    if (tangent) {
+        add_entry(damping_, 0, 5, 0, 5, c_.kp);
+        add_entry(stiffness_, 0, 5, 0, 5, c_.ki);  // phi_top moves with the spin increment
+    }
+}
+
+// Rock contact: a one-sided axial spring on the bit node below the rock surface z_rock_.
+double Rod::load_rock_contact(const double* x, double* f, bool tangent) {
+    const double zb = x[3 * n_ + 2];
+    const bool contact = zb > z_rock_;
+    const double fc = contact ? c_.rock_stiffness * (zb - z_rock_) : 0.0;
+    f[6 * n_ + 2] -= fc;
+    if (tangent && contact) add_entry(stiffness_, n_, 2, n_, 2, c_.rock_stiffness);
+    return fc;
+}
+
+// Tucker-Wang torque on bit (paper eq. 9) and the rate of penetration, as functions of the
+// bit speed w and the axial force F: T = (-a1 + a2 F) a4 w^3 / s^4 + a3 a4 w^3 / s^3 + a5 w / s,
+// s = sqrt(w^2 + eps^2). Also its partial derivatives dT/dw and dT/dF when asked.
+double Rod::tucker_wang(double w, double F, double* rop, double* dtdw, double* dtdf) const {
+    const double e2 = c_.epsilon * c_.epsilon;
+    const double s2 = w * w + e2;
+    const double s = std::sqrt(s2);
+    const double Z = w / s;
+    if (rop) *rop = Z * Z * (-c_.a1 + c_.a2 * F) + Z * c_.a3 * w;
+    const double w2 = w * w, w3 = w2 * w;
+    const double s4 = s2 * s2;
+    const double lin = -c_.a1 + c_.a2 * F;
+    if (dtdw) {
+        *dtdw = lin * c_.a4 * w2 * (3.0 * s2 - 4.0 * w2) / (s4 * s2) +
+                3.0 * c_.a3 * c_.a4 * w2 * e2 / (s4 * s) + c_.a5 * e2 / (s2 * s);
+    }
+    if (dtdf) *dtdf = c_.a2 * c_.a4 * w3 / s4;
+    return lin * c_.a4 * w3 / s4 + c_.a3 * c_.a4 * w3 / (s2 * s) + c_.a5 * Z;
+}
+
+// Bit-rock interaction: the Tucker-Wang torque is the rock's reaction about the hole axis
+// (lab z) on the bit (the last link), a function of the bit's spin about that axis and of the
+// rock contact force fc (or the constant WOB).
+void Rod::load_bit_torque(const double* vel, double fc, double* f, bool tangent,
+                          LoadPowers* p) {
+    const double om_bit = vel[6 * n_ + 5];
+    const double fbit = c_.force_from_contact ? fc : c_.wob;
+    double rop = 0.0, dtdw = 0.0, dtdf = 0.0;
+    const double tob =
+        tucker_wang(om_bit, fbit, &rop, tangent ? &dtdw : nullptr, tangent ? &dtdf : nullptr);
+    f[6 * n_ + 5] -= tob;
+    p->bit_torque = tob;
+    p->rop = rop;
+    p->external -= tob * om_bit;
+    if (tangent) {
+        add_entry(damping_, n_, 5, n_, 5, dtdw);
+        if (c_.force_from_contact && fc > 0.0)
+            add_entry(stiffness_, n_, 5, n_, 2, dtdf * c_.rock_stiffness);
+    }
+}
+
+}  // namespace uqdrill

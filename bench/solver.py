@@ -1,10 +1,21 @@
 """Benchmark of the solver on the paper case: 150 elements, 100 s simulated, output every 0.1 s.
 
-Prints one JSON object: the median wall time over repeated runs of the default settings with
-the cost counters, and a convergence check (the same run with 4x tighter tolerances and a 4x
-smaller largest step): the largest bit-speed difference in rpm.
+Prints one JSON object, all figures from this one run on this machine:
+- ``paper_case``: median wall (and CPU) time over repeated runs of the default settings, with
+  the cost counters, and its convergence: the largest bit-speed difference (rpm) to the same
+  run with rtol, atol and dt_max divided by 4;
+- ``stick_slip_case``: the same convergence check at a1 = 2e-3 m/s, where the string
+  stick-slips (the harder case for the step control);
+- ``finite_difference_matrix``: the paper case with the Newton matrix by finite differences
+  and dt_max = 0.01 s (the previous solver's method and step cap), and the speed-up over it;
+- ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
+  simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
+  simulated second, which is constant if the cost is linear;
+- ``pyelastica``: PyElastica on the same string over a short horizon (bench/pyelastica_case.py),
+  extrapolated to 100 s, and the ratio to our median (when pyelastica is installed).
 
-Usage: ``python bench/solver.py [--repeat 3] [--a1 A1] [--t-end 100]``
+Usage: ``python bench/solver.py [--repeat 5] [--t-end 100] [--no-scaling] [--pyelastica-t 0.5]``
+Pinned to one core: ``taskset -c 0 python bench/solver.py``.
 """
 
 from __future__ import annotations
@@ -14,26 +25,44 @@ import json
 import os
 import platform
 import statistics
+import time
+from typing import Any
 
 import numpy as np
 
 from uqdrill import __version__
-from uqdrill.params import paper_parameters
-from uqdrill.simulation import build_info, simulate
+from uqdrill.params import DrillStringParams, paper_parameters
+from uqdrill.simulation import SimulationResult, build_info, simulate
+
+STICK_SLIP_A1 = 2.0e-3
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--a1", type=float, default=None, help="default: the paper's 3.429e-3")
-    parser.add_argument("--t-end", type=float, default=100.0)
-    args = parser.parse_args()
+def _timed(
+    params: DrillStringParams,
+    *,
+    a1: float | None = None,
+    overrides: dict | None = None,
+    t_end: float | None = None,
+) -> tuple[SimulationResult, float, float]:
+    """One run: its result, wall time and CPU time of the process."""
+    c0, w0 = time.process_time(), time.perf_counter()
+    result = simulate(params, a1=a1, t_end=t_end, core_overrides=overrides)
+    return result, time.perf_counter() - w0, time.process_time() - c0
 
-    params = paper_parameters()
-    runs = [simulate(params, a1=args.a1, t_end=args.t_end) for _ in range(args.repeat)]
-    base = runs[0]
+
+def _counters(r: SimulationResult) -> dict[str, int]:
+    return {
+        "steps": r.n_steps,
+        "rejected_steps": r.n_rejected,
+        "newton_iterations": r.n_newton,
+        "newton_matrices": r.n_jacobian,
+        "residual_evaluations": r.n_residual,
+    }
+
+
+def _tighter(params: DrillStringParams) -> DrillStringParams:
     num = params.numerics
-    tight = params.replace(
+    return params.replace(
         numerics={
             "rtol": num.rtol / 4,
             "atol_position": num.atol_position / 4,
@@ -42,34 +71,161 @@ def main() -> None:
             "dt_initial": min(num.dt_initial, num.dt_max / 4),
         }
     )
-    ref = simulate(tight, a1=args.a1, t_end=args.t_end)
+
+
+def _convergence(
+    params: DrillStringParams, base: SimulationResult, a1: float | None, t_end: float
+) -> dict[str, Any]:
+    ref, wall, _ = _timed(_tighter(params), a1=a1, t_end=t_end)
     diff = float(np.max(np.abs(base.rpm("bit_speed") - ref.rpm("bit_speed"))))
-    result = {
+    return {
+        "reference": "rtol, atol_position, atol_rotation and dt_max divided by 4",
+        "reference_wall_time_s": round(wall, 4),
+        "reference_steps": ref.n_steps,
+        "max_bit_speed_difference_rpm": diff,
+    }
+
+
+def _repeat(params: DrillStringParams, n: int, **kw: Any) -> tuple[SimulationResult, dict]:
+    runs = [_timed(params, **kw) for _ in range(n)]
+    walls, cpus = [w for _, w, _ in runs], [c for _, _, c in runs]
+    return runs[0][0], {
+        "wall_time_s_median": statistics.median(walls),
+        "wall_time_s_all": [round(w, 4) for w in walls],
+        "cpu_time_s_median": statistics.median(cpus),
+    }
+
+
+def _scaling(params: DrillStringParams, t_end: float) -> dict[str, Any]:
+    elements = []
+    for n in (50, 150, 300, 600):
+        p = params.replace(string={"n_elements": n})
+        walls = []
+        for _ in range(3):
+            r, w, _ = _timed(p, t_end=t_end)
+            walls.append(w)
+        wall = statistics.median(walls)
+        elements.append(
+            {
+                "n_elements": n,
+                "t_end_s": t_end,
+                "wall_time_s": wall,
+                "steps": r.n_steps,
+                "wall_per_element_second_us": 1e6 * wall / (n * t_end),
+            }
+        )
+    times = []
+    for te in (25.0, 50.0, 100.0, 200.0):
+        walls = []
+        for _ in range(3):
+            r, w, _ = _timed(params, t_end=te)
+            walls.append(w)
+        wall = statistics.median(walls)
+        times.append(
+            {
+                "n_elements": params.string.n_elements,
+                "t_end_s": te,
+                "wall_time_s": wall,
+                "steps": r.n_steps,
+                "wall_per_simulated_second_s": wall / te,
+            }
+        )
+    return {
+        "elements": elements,
+        "simulated_time": times,
+        "note": "medians of 3 runs; linear cost = constant time per element-second",
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--t-end", type=float, default=100.0)
+    parser.add_argument("--no-scaling", action="store_true")
+    parser.add_argument(
+        "--pyelastica-t",
+        type=float,
+        default=0.5,
+        help="simulated seconds of the PyElastica run (0: skip it)",
+    )
+    args = parser.parse_args()
+
+    params = paper_parameters()
+    te = args.t_end
+    simulate(params, t_end=min(te, 25.0))  # warm-up (imports, first allocation)
+    base, timing = _repeat(params, args.repeat, t_end=te)
+    median = timing["wall_time_s_median"]
+    paper = {
+        "a1": base.a1,
+        **timing,
+        "wall_per_simulated_second": median / te,
+        **_counters(base),
+        "convergence": _convergence(params, base, None, te),
+    }
+    ss, ss_wall, _ = _timed(params, a1=STICK_SLIP_A1, t_end=te)
+    stick = {
+        "a1": STICK_SLIP_A1,
+        "stick_slip": bool(ss.stick.stick_slip),
+        "wall_time_s": ss_wall,
+        **_counters(ss),
+        "convergence": _convergence(params, ss, STICK_SLIP_A1, te),
+    }
+    fd_params = params.replace(numerics={"dt_max": 0.01})
+    fd, fd_timing = _repeat(fd_params, 3, overrides={"newton_matrix": 1}, t_end=te)
+    fdm = {
+        "numerics": "Newton matrix by finite differences (core_overrides newton_matrix = 1), "
+        "dt_max = 0.01 s: the previous solver's method",
+        **fd_timing,
+        **_counters(fd),
+        "speed_up_of_default": fd_timing["wall_time_s_median"] / median,
+    }
+    result: dict[str, Any] = {
         "benchmark": "solver_paper_case",
         "uqdrill_version": __version__,
         "build": build_info(),
-        "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
-        "n_elements": params.string.n_elements,
-        "t_end_s": args.t_end,
-        "a1": base.a1,
-        "repeat": args.repeat,
-        "wall_time_s_median": statistics.median(r.wall_time for r in runs),
-        "wall_time_s_all": [round(r.wall_time, 4) for r in runs],
-        "wall_per_simulated_second": statistics.median(r.wall_time for r in runs) / args.t_end,
-        "steps": base.n_steps,
-        "rejected_steps": base.n_rejected,
-        "newton_iterations": base.n_newton,
-        "jacobians": base.n_jacobian,
-        "residual_evaluations": base.n_residual,
-        "convergence": {
-            "reference": "rtol, atol /4 and dt_max /4",
-            "reference_wall_time_s": ref.wall_time,
-            "reference_steps": ref.n_steps,
-            "max_bit_speed_difference_rpm": diff,
+        "machine": {
+            "cpus": os.cpu_count(),
+            "python": platform.python_version(),
+            "affinity": sorted(os.sched_getaffinity(0)),
         },
-        "target": {"wall_time_s": 5.0, "stretch_wall_time_s": 2.0, "converged_rpm": 1.0},
-        "meets_target": statistics.median(r.wall_time for r in runs) <= 5.0 and diff <= 1.0,
+        "n_elements": params.string.n_elements,
+        "t_end_s": te,
+        "numerics": {
+            k: getattr(params.numerics, k)
+            for k in ("rtol", "atol_position", "atol_rotation", "dt_max", "rho_inf")
+        },
+        "paper_case": paper,
+        "stick_slip_case": stick,
+        "finite_difference_matrix": fdm,
     }
+    if not args.no_scaling:
+        result["scaling"] = _scaling(params, te)
+    if args.pyelastica_t > 0:
+        try:
+            import importlib.util
+            import sys
+
+            here = os.path.dirname(os.path.abspath(__file__))
+            spec = importlib.util.spec_from_file_location(
+                "pyelastica_case", os.path.join(here, "pyelastica_case.py")
+            )
+            assert spec and spec.loader
+            mod = importlib.util.module_from_spec(spec)
+            sys.modules["pyelastica_case"] = mod
+            spec.loader.exec_module(mod)
+            pe = mod.run_pyelastica(params, t_sim=args.pyelastica_t)
+            pe["ratio_to_uqdrill_median"] = pe["extrapolated_wall_time_100s"] / (
+                median * 100.0 / te
+            )
+            result["pyelastica"] = pe
+        except ImportError as exc:
+            result["pyelastica"] = {"skipped": f"pyelastica not importable: {exc}"}
+    result["target"] = {"wall_time_s": 0.5, "stretch_wall_time_s": 0.3, "converged_rpm": 1.0}
+    result["meets_target"] = bool(
+        median <= 0.5
+        and paper["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
+        and stick["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
+    )
     print(json.dumps(result, indent=2))
 
 

@@ -54,3 +54,9 @@ MAP_BOUNDARY_RPM = 4.0  # deterministic boundary vs the analytic one, rpm (grid 
 # N-D study on the paper case (data/nd_accuracy_report.json, 300 direct runs)
 ND_STUDY_KS = 0.03  # KS of the pooled bit speed, surrogate vs direct runs
 ND_STUDY_DP = 0.02  # |P(stick-slip)| surrogate vs direct runs
+# analytic Newton matrix vs finite differences (step 1e-7 m / 1e-8 rad: truncation ~1e-6),
+# relative to the largest entry of each 3x3 sub-block (translation/rotation rows x columns)
+NEWTON_MATRIX_RTOL = 1e-4
+# a run with the analytic Newton matrix vs the same run with the finite-difference one:
+# equal to the Newton tolerance, carried through 10 s (rad/s of bit speed)
+NEWTON_MATRIX_RUN_ATOL = 1e-3

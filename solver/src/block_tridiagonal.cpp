@@ -75,8 +75,9 @@ void BlockTridiagonal::resize(int n_blocks, bool factors) {
         v->assign(factors ? static_cast<size_t>(kBlockSize) * nb_ : 0, 0.0);
 }
 
-void BlockTridiagonal::set_zero() {
-    for (auto* v : {&lower_, &diag_, &upper_}) std::fill(v->begin(), v->end(), 0.0);
+void BlockTridiagonal::set_zero(int first_row) {
+    for (auto* v : {&lower_, &diag_, &upper_})
+        std::fill(v->begin() + static_cast<size_t>(kBlockSize) * first_row, v->end(), 0.0);
 }
 
 double* BlockTridiagonal::block(int row, int col) {
@@ -84,10 +85,10 @@ double* BlockTridiagonal::block(int row, int col) {
     return col < row ? lower(row) : upper(row);
 }
 
-bool BlockTridiagonal::factorise() {
+bool BlockTridiagonal::factorise(int first_row) {
     // D'_0 = D_0; M_b = L_b D'_{b-1}^{-1}; D'_b = D_b - M_b U_{b-1}; B_b = D'_b^{-1} U_b
     double dp[kBlockSize];
-    for (int b = 0; b < nb_; ++b) {
+    for (int b = first_row; b < nb_; ++b) {
         std::copy(diag(b), diag(b) + kBlockSize, dp);
         if (b > 0) {
             double* m = &mult_[kBlockSize * b];
@@ -99,6 +100,7 @@ bool BlockTridiagonal::factorise() {
         if (!invert6(dp, &inv_[kBlockSize * b])) return false;
         if (b + 1 < nb_) matmul6(&inv_[kBlockSize * b], upper(b), &back_[kBlockSize * b]);
     }
+    // the row above first_row keeps its factors; its upper block is part of that row
     return true;
 }
 

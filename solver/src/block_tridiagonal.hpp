@@ -25,12 +25,15 @@ public:
     const double* lower(int b) const { return &lower_[kBlockSize * b]; }
     const double* diag(int b) const { return &diag_[kBlockSize * b]; }
     const double* upper(int b) const { return &upper_[kBlockSize * b]; }
-    void set_zero();
+    // zero the block rows from `first_row` on
+    void set_zero(int first_row = 0);
     // the block A(row, col) for |row - col| <= 1
     double* block(int row, int col);
 
-    // Factorise the current matrix (it is kept); false if a pivot block is singular.
-    bool factorise();
+    // Factorise the current matrix (it is kept); false if a pivot block is singular. With
+    // first_row > 0 only the block rows from first_row on changed since the last
+    // factorisation, and only their factors are made anew (block Thomas runs top down).
+    bool factorise(int first_row = 0);
     // Solve A y = rhs in place with the last factorisation.
     void solve(double* y) const;
 

@@ -17,12 +17,14 @@ namespace uqdrill {
 // velocities, true accelerations, positions and orientations.
 void Rod::configure_from_increment(const double* d) {
     const double dt = dt_;
-    const double ib = 1.0 / (dt * dt * beta_);
+    const double ib = 1.0 / (dt * dt * beta_), iaf = 1.0 / (1.0 - af_);
+    const double cd = dt * dt * (0.5 - beta_), cg1 = dt * (1.0 - gamma_), cg = dt * gamma_;
+    const double cam = (1.0 - am_) * iaf, cpm = am_ * iaf, caf = af_ * iaf;
     for (int i = 0; i < ndof_; ++i) {
-        const double a = (d[i] - dt * vel_[i] - dt * dt * (0.5 - beta_) * pacc_[i]) * ib;
+        const double a = (d[i] - dt * vel_[i] - cd * pacc_[i]) * ib;
         pacct_[i] = a;
-        velt_[i] = vel_[i] + dt * ((1.0 - gamma_) * pacc_[i] + gamma_ * a);
-        acct_[i] = ((1.0 - am_) * a + am_ * pacc_[i] - af_ * acc_[i]) / (1.0 - af_);
+        velt_[i] = vel_[i] + cg1 * pacc_[i] + cg * a;
+        acct_[i] = cam * a + cpm * pacc_[i] - caf * acc_[i];
     }
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
@@ -53,26 +55,21 @@ void Rod::residual(const double* d, double* r, bool tangent) {
 
 namespace {
 
-// Fixed dofs: identity rows and zero columns.
-void constrain_fixed(BlockTridiagonal& A, const std::vector<uint8_t>& fixed) {
+// Fixed dofs: identity rows and zero columns, in the block rows from first_row on.
+void constrain_fixed(BlockTridiagonal& A, const std::vector<uint8_t>& fixed, int first_row) {
     const int nb = A.n_blocks();
-    for (int b = 0; b < nb; ++b) {
-        for (int comp = 0; comp < 6; ++comp) {
-            if (!fixed[6 * b + comp]) continue;
-            for (int k = 0; k < 6; ++k) {
-                A.diag(b)[comp * 6 + k] = 0.0;
-                A.diag(b)[k * 6 + comp] = 0.0;
-                if (b > 0) {
-                    A.lower(b)[comp * 6 + k] = 0.0;
-                    A.upper(b - 1)[k * 6 + comp] = 0.0;
-                }
-                if (b + 1 < nb) {
-                    A.upper(b)[comp * 6 + k] = 0.0;
-                    A.lower(b + 1)[k * 6 + comp] = 0.0;
-                }
+    for (int r = first_row; r < nb; ++r) {
+        for (int c = std::max(0, r - 1); c <= std::min(nb - 1, r + 1); ++c) {
+            double* blk = A.block(r, c);
+            for (int comp = 0; comp < 6; ++comp) {
+                if (fixed[6 * c + comp])
+                    for (int k = 0; k < 6; ++k) blk[k * 6 + comp] = 0.0;  // column
+                if (fixed[6 * r + comp])
+                    for (int k = 0; k < 6; ++k) blk[comp * 6 + k] = 0.0;  // row
             }
-            A.diag(b)[comp * 6 + comp] = 1.0;
         }
+        for (int comp = 0; comp < 6; ++comp)
+            if (fixed[6 * r + comp]) A.diag(r)[comp * 6 + comp] = 1.0;
     }
 }
 
@@ -86,6 +83,7 @@ void constrain_fixed(BlockTridiagonal& A, const std::vector<uint8_t>& fixed) {
 void Rod::newton_matrix_analytic(const double* d) {
     ++counters_.jacobians;
     residual(d, r_.data(), true);
+    newton_contact_ = contact_;
     const double dt = dt_;
     const double ca = (1.0 - am_) / ((1.0 - af_) * beta_ * dt * dt);
     const double cv = gamma_ / (beta_ * dt);
@@ -134,7 +132,7 @@ void Rod::newton_matrix_analytic(const double* d) {
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) D[(3 + i) * 6 + 3 + j] += dw(i, j);
     }
-    constrain_fixed(newton_, fixed_);
+    constrain_fixed(newton_, fixed_, 0);
 }
 
 // Newton matrix by finite differences with a 3-colouring of the blocks (18 residuals); kept
@@ -166,7 +164,7 @@ void Rod::newton_matrix_finite_difference(const double* d) {
             }
         }
     }
-    constrain_fixed(newton_, fixed_);
+    constrain_fixed(newton_, fixed_, 0);
 }
 
 // Newton matrix of the current step at increments d, for verification (row-major blocks).
@@ -185,6 +183,34 @@ void Rod::newton_matrix(const double* d, double dt, bool analytic, double* lower
     newton_valid_ = false;
 }
 
+bool Rod::update_contact_tangents() {
+    if (c_.wall_friction > 0.0 || contact_.back() != newton_contact_.back()) return false;
+    const int m = static_cast<int>(stab_node_.size());
+    int first = nb_;
+    for (int s = 0; s <= n_ + m; ++s) {
+        if (contact_[s] == newton_contact_[s]) continue;
+        const int i = s <= n_ ? s : stab_node_[s - n_ - 1];
+        double* kc = &contact_tangent_[9 * s];
+        if (contact_[s]) {  // closed: add its tangent at this iterate
+            const double k = s <= n_ ? c_.wall_stiffness * node_len_[i] : stab_stiffness_[s - n_ - 1];
+            const double cl = s <= n_ ? node_clearance_[i] : stab_clearance_[s - n_ - 1];
+            const M3 t = contact_penalty_tangent(k, cl, xt_[3 * i], xt_[3 * i + 1]);
+            std::copy(t.m, t.m + 9, kc);
+        } else {  // opened: remove the tangent it had in the matrix
+            for (int k = 0; k < 9; ++k) kc[k] = -kc[k];
+        }
+        double* D = newton_.diag(i);
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+                if (!fixed_[6 * i + a] && !fixed_[6 * i + b]) D[a * 6 + b] += kc[3 * a + b];
+        if (!contact_[s]) std::fill(kc, kc + 9, 0.0);
+        newton_contact_[s] = contact_[s];
+        first = std::min(first, i);
+    }
+    if (first < nb_ && !newton_.factorise(first)) return false;
+    return true;
+}
+
 // One generalized-alpha step of size dt from the current state. On success the trial state
 // (xt_, qt_, velt_, acct_, pacct_) holds the new state and err_norm the local error estimate.
 bool Rod::implicit_step(double dt, double* err_norm) {
@@ -198,9 +224,13 @@ bool Rod::implicit_step(double dt, double* err_norm) {
     predictor();
     for (int attempt = 0; attempt < 2; ++attempt) {
         // a matrix from a step size within 10 % is still a good Newton matrix
-        if (!newton_valid_ || std::fabs(dt - newton_dt_) > 0.1 * newton_dt_) {
+        // The matrix is reused (modified Newton) while it does well: it is made anew when the
+        // step size changed by more than 10 %, or the last step needed more than 3 iterations.
+        if (!newton_valid_ || std::fabs(dt - newton_dt_) > 0.1 * newton_dt_ ||
+            last_iterations_ > 3) {
             if (c_.newton_matrix == 0) newton_matrix_analytic(d_.data());
             else newton_matrix_finite_difference(d_.data());
+            newton_contact_ = contact_;
             if (!newton_.factorise()) {
                 newton_valid_ = false;
                 return false;
@@ -213,7 +243,18 @@ bool Rod::implicit_step(double dt, double* err_norm) {
         bool converged = false;
         for (int it = 0; it < c_.max_newton_iterations; ++it) {
             ++counters_.newton_iterations;
+            last_iterations_ = it + 1;
             residual(d_.data(), delta_.data());
+            if (contact_ != newton_contact_ && c_.newton_matrix == 0) {
+                // a contact opened or closed since the matrix was made: the penalty is not
+                // smooth, so the matrix is wrong there; update it (or make it anew)
+                if (!update_contact_tangents()) {
+                    newton_matrix_analytic(d_.data());
+                    if (!newton_.factorise()) { newton_valid_ = false; return false; }
+                    newton_dt_ = dt;
+                    std::copy(r_.begin(), r_.end(), delta_.begin());  // the same residual
+                }
+            }
             bool finite = true;
             for (int i = 0; i < ndof_; ++i) {
                 if (!std::isfinite(delta_[i])) { finite = false; break; }

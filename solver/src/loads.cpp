@@ -172,11 +172,13 @@ void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPower
 void Rod::load_wall_contact(const double* x, const double* vel, double* f, bool record,
                             bool tangent, LoadPowers* p) {
     for (int i = 0; i <= n_; ++i)
-        p->wall_force += radial_contact(i, c_.wall_stiffness * node_len_[i], node_clearance_[i],
-                                        node_radius_[i], x, vel, f, record, tangent, p);
+        p->wall_force += radial_contact(i, i, c_.wall_stiffness * node_len_[i],
+                                        node_clearance_[i], node_radius_[i], x, vel, f, record,
+                                        tangent, p);
     for (size_t k = 0; k < stab_node_.size(); ++k)
-        p->wall_force += radial_contact(stab_node_[k], stab_stiffness_[k], stab_clearance_[k],
-                                        stab_radius_[k], x, vel, f, record, tangent, p);
+        p->wall_force += radial_contact(n_ + 1 + static_cast<int>(k), stab_node_[k],
+                                        stab_stiffness_[k], stab_clearance_[k], stab_radius_[k],
+                                        x, vel, f, record, tangent, p);
 }
 
 // Regularised Coulomb friction of a contact: the friction force on the node and the torque it
@@ -197,24 +199,34 @@ void Rod::contact_friction(double k, double clearance, double radius, double px,
     if (vc_out) *vc_out = vc;
 }
 
+// Tangent of a closed radial penalty contact at (px, py): -d(-fn n)/dp = k n n^T +
+// fn / r (I - n n^T), in the horizontal plane.
+M3 Rod::contact_penalty_tangent(double k, double clearance, double px, double py) const {
+    const double rr = std::sqrt(px * px + py * py);
+    const V3 nrm{px / rr, py / rr, 0.0};
+    const M3 nn = outer(nrm, nrm);
+    return k * nn + (k * (rr - clearance) / rr) * (diag3(1.0, 1.0, 0.0) - nn);
+}
+
 // Radial penalty contact (stiffness k, N/m) of node i outside `clearance`, with Coulomb
-// friction at lever arm `radius`; adds to f (and the tangent), returns the normal force.
-double Rod::radial_contact(int i, double k, double clearance, double radius, const double* x,
-                           const double* vel, double* f, bool record, bool tangent,
-                           LoadPowers* p) {
+// friction at lever arm `radius`; adds to f (and the tangent), returns the normal force and
+// notes in contact_[slot] whether it is closed.
+double Rod::radial_contact(int slot, int i, double k, double clearance, double radius,
+                           const double* x, const double* vel, double* f, bool record,
+                           bool tangent, LoadPowers* p) {
     const double px = x[3 * i], py = x[3 * i + 1];
     const double rr = std::sqrt(px * px + py * py);
-    if (!(rr > clearance)) return 0.0;
+    contact_[slot] = rr > clearance;
+    if (!contact_[slot]) return 0.0;
     const double pen = rr - clearance;
     const double fn = k * pen;
     const V3 nrm{px / rr, py / rr, 0.0};
     sub(&f[6 * i], fn * nrm);
     if (record) max_penetration_ = std::max(max_penetration_, pen);
     if (tangent) {
-        // -d(-fn n)/dp = k n n^T + fn / r (I - n n^T), in the horizontal plane
-        const M3 nn = outer(nrm, nrm);
-        add_block3(stiffness_, i, kT, i, kT,
-                   k * nn + (fn / rr) * (diag3(1.0, 1.0, 0.0) - nn));
+        const M3 kc = contact_penalty_tangent(k, clearance, px, py);
+        add_block3(stiffness_, i, kT, i, kT, kc);
+        std::copy(kc.m, kc.m + 9, &contact_tangent_[9 * slot]);
     }
     if (!(c_.wall_friction > 0.0)) return fn;
     // adjacent elements: i - 1 (link i) and i (link i + 1)
@@ -302,6 +314,7 @@ void Rod::load_top_drive(const double* vel, double t, double phi_top, double* f,
 double Rod::load_rock_contact(const double* x, double* f, bool tangent) {
     const double zb = x[3 * n_ + 2];
     const bool contact = zb > z_rock_;
+    contact_.back() = contact;
     const double fc = contact ? c_.rock_stiffness * (zb - z_rock_) : 0.0;
     f[6 * n_ + 2] -= fc;
     if (tangent && contact) add_entry(stiffness_, n_, 2, n_, 2, c_.rock_stiffness);

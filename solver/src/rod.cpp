@@ -122,12 +122,12 @@ void check_layout(const RodConfig& c, const StringLayout& s) {
 
 double Rod::memory_bytes(double n_elements, double n_times, double n_monitor) {
     // per node/link/block (n + 1 of each): 109 doubles of state, work arrays and sections
-    // (see the constructor), the Newton matrix with its factors and the two tangent matrices
-    // (BlockTridiagonal), and 6 fixed-dof flags; per output row: the row and its time (the few
-    // stabilisers are left out)
+    // (see the constructor), 9 of its contact's tangent, the Newton matrix with its factors
+    // and the two tangent matrices (BlockTridiagonal), 6 fixed-dof flags and 2 contact flags;
+    // per output row: the row and its time (the few stabilisers are left out)
     const double per_node =
-        (109.0 + BlockTridiagonal::kDoublesPerBlock +
-         2.0 * BlockTridiagonal::kDoublesPerBlockMatrixOnly) * sizeof(double) + 6.0;
+        (118.0 + BlockTridiagonal::kDoublesPerBlock +
+         2.0 * BlockTridiagonal::kDoublesPerBlockMatrixOnly) * sizeof(double) + 8.0;
     const double per_row = (N_SCALAR_CHANNELS + 2.0 * n_monitor + 1.0) * sizeof(double);
     return (n_elements + 1.0) * per_node + n_times * per_row;
 }
@@ -221,6 +221,9 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
                     &f_, &delta_})
         v->assign(ndof_, 0.0);
     rot_.assign(9 * nl_, 0.0);
+    contact_.assign(static_cast<size_t>(n_) + 2 + stab_node_.size(), 0);
+    newton_contact_ = contact_;
+    contact_tangent_.assign(9 * contact_.size(), 0.0);
     newton_.resize(nb_);
     stiffness_.resize(nb_, false);
     damping_.resize(nb_, false);

@@ -211,9 +211,14 @@ private:
                        double* dtdf = nullptr) const;
     // radial penalty contact (stiffness k, N/m) of node i outside `clearance`, with Coulomb
     // friction at lever arm `radius`; adds to f, returns the normal force
-    double radial_contact(int i, double k, double clearance, double radius, const double* x,
-                          const double* vel, double* f, bool record, bool tangent,
-                          LoadPowers* p);
+    double radial_contact(int slot, int i, double k, double clearance, double radius,
+                          const double* x, const double* vel, double* f, bool record,
+                          bool tangent, LoadPowers* p);
+    M3 contact_penalty_tangent(double k, double clearance, double px, double py) const;
+    // Newton matrix update for contacts that opened or closed since it was made: adds or
+    // removes their penalty tangents and refactorises from the first row they touch; false
+    // if it cannot (friction on, or the rock contact changed): then the matrix is made anew
+    bool update_contact_tangents();
     void contact_friction(double k, double clearance, double radius, double px, double py,
                           const V3& v, const V3& wm, V3* ff, V3* tq, V3* vc) const;
     // diagnostics (recorded channels and powers) of the current state, without the elastic
@@ -274,6 +279,11 @@ private:
     BlockTridiagonal newton_, stiffness_, damping_;
     bool newton_valid_ = false;
     double newton_dt_ = -1.0;
+    int last_iterations_ = 0;  // Newton iterations of the last step
+    // which contacts (nodes, stabilisers, rock) are closed at the last forces() call, and at
+    // the state the Newton matrix was assembled at: the matrix is refreshed when they differ
+    std::vector<uint8_t> contact_, newton_contact_;
+    std::vector<double> contact_tangent_;  // 9 per contact slot: its tangent in the matrix
     // diagnostics recorded by forces() when record = true
     double rec_top_torque_ = 0.0, rec_tob_ = 0.0, rec_bit_force_ = 0.0, rec_rop_ = 0.0;
     double rec_wall_force_ = 0.0, rec_power_ext_ = 0.0, rec_power_diss_ = 0.0;

@@ -110,12 +110,15 @@ inline V3 inertia_apply(const double* R, const double* j, const V3& a) {
 
 // q_out = exp(theta) (x) q  (a spatial increment theta applied to the orientation q)
 inline void quat_left_exp(const V3& th, const double* q, double* out) {
-    const double a = norm(th);
+    const double a2 = dot(th, th);
     double c, s;
-    if (a < 1e-8) {
-        c = 1.0 - a * a / 8.0;
-        s = 0.5 - a * a / 48.0;
+    if (a2 < 1.0) {
+        // cos(a/2) and sin(a/2)/a by their series in x = a^2/4 <= 1/4, to x^8 (error < 1e-17)
+        const double x = 0.25 * a2;
+        c = 1.0 + x * (-1.0 / 2 + x * (1.0 / 24 + x * (-1.0 / 720 + x * (1.0 / 40320 + x * (-1.0 / 3628800 + x * (1.0 / 479001600 + x * (-1.0 / 87178291200.0 + x / 20922789888000.0)))))));
+        s = 0.5 * (1.0 + x * (-1.0 / 6 + x * (1.0 / 120 + x * (-1.0 / 5040 + x * (1.0 / 362880 + x * (-1.0 / 39916800 + x * (1.0 / 6227020800.0 + x * (-1.0 / 1307674368000.0 + x / 355687428096000.0))))))));
     } else {
+        const double a = std::sqrt(a2);
         c = std::cos(0.5 * a);
         s = std::sin(0.5 * a) / a;
     }

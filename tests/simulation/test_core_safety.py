@@ -311,11 +311,18 @@ def test_a_rod_is_used_by_one_thread_at_a_time():
 
 
 def _slow_case(**numerics):
-    # the audit's slow case, shortened: with a 1 um clearance and a 1e12 N/m/m wall the
-    # implicit steps collapse to ~1e-5 s after about 6.5 s (117 s of wall time for 10 s)
+    # a slow case: with a 1 um clearance, a 1e12 N/m/m wall and sharply regularised wall
+    # friction the implicit steps collapse to ~1e-6 s after about 2.5 s. (Without friction
+    # this was the audit's slow case, 117 s of wall time for 10 s with the finite-difference
+    # Newton matrix; with the analytic one it takes 0.4 s.)
     with _implausible_allowed():
         return paper_parameters().replace(
-            borehole={"clearance": 1e-6, "wall_stiffness": 1e12},
+            borehole={
+                "clearance": 1e-6,
+                "wall_stiffness": 1e12,
+                "wall_friction": 0.3,
+                "friction_regularisation": 1e-4,
+            },
             numerics={"t_end": 10.0, "imperfection_amplitude": 5e-7, **numerics},
             analysis={"analysis_start": 0.0},
         )
@@ -329,7 +336,7 @@ def test_step_budget_stops_the_slow_audit_case():
     assert time.perf_counter() - start < 20.0
     err = info.value
     assert err.status == _core.STATUS_STEP_BUDGET
-    assert 5.0 < err.time < 10.0
+    assert 1.0 < err.time < 10.0
     text = str(err)
     assert "step budget of 2000 step attempts" in text and "numerics.max_steps" in text
     assert f"t = {err.time:.4f} s of 10 s" in text and "wall_stiffness" in text
@@ -345,16 +352,17 @@ def test_wall_clock_budget_stops_the_slow_audit_case():
     err = info.value
     assert err.status == _core.STATUS_WALL_BUDGET
     assert "numerics.max_wall_time = 1 s" in str(err) and "t = " in str(err)
-    assert 5.0 < err.time < 10.0
+    assert 1.0 < err.time < 10.0
 
 
 def test_default_step_budget():
     num = paper_parameters().numerics
     p = paper_parameters()
-    assert step_budget(p) == 20 * round(num.t_end / num.dt_max)
+    assert step_budget(p) == 20 * round(num.t_end / min(num.dt_max, 0.01))  # dt_max capped
     short = p.replace(numerics={"t_end": 0.4, "output_dt": 0.01}, analysis={"analysis_start": 0.0})
     assert step_budget(short) == 1000  # the floor (20 * 0.4 / 0.01 = 800)
-    assert step_budget(p.replace(numerics={"dt_max": 0.05})) == 200_000  # dt_max capped at 0.01
+    assert step_budget(p.replace(numerics={"dt_max": 0.01})) == 200_000
+    assert step_budget(p.replace(numerics={"dt_max": 0.005})) == 400_000
     assert step_budget(p.replace(numerics={"max_steps": 77})) == 77
     explicit = SMALL.replace(numerics={"integrator": "explicit"})
     assert step_budget(explicit) >= round(2.0 / explicit.numerics.explicit_dt)

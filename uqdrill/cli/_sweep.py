@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,7 +56,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--params",
         metavar="FILE.toml",
-        help="parameter file (default: the paper's set, paper_parameters())",
+        help="parameter file (default: the parameters of the --out database when it exists, "
+        "so it is resumed or extended with what it was run with; else the paper's set, "
+        "paper_parameters())",
     )
     form = parser.add_mutually_exclusive_group(required=True)
     form.add_argument(
@@ -241,6 +244,20 @@ def command_line(args: argparse.Namespace) -> str:
     return shlex.join(words)
 
 
+def _existing_database_params(args: argparse.Namespace) -> Any:
+    """The parameters an existing ``--out`` database was run with (None if there is none or it
+    cannot be read: the sweep then reports what is wrong with it)."""
+    out = getattr(args, "out", None)
+    if not out or not Path(out).is_file():
+        return None
+    try:
+        from uqdrill.sweep import SweepDatabase
+
+        return SweepDatabase(out, verify=False).params
+    except Exception:  # noqa: BLE001 - the sweep itself reports an unreadable file
+        return None
+
+
 def _base_params(args: argparse.Namespace) -> Any:
     """The parameter file (or the paper's set) with ``--t-end`` / ``--analysis-start`` applied."""
     from uqdrill.params import load_toml, paper_parameters
@@ -250,7 +267,10 @@ def _base_params(args: argparse.Namespace) -> Any:
     with usage_errors(
         "change the value named above; with a short --t-end also give a smaller --analysis-start"
     ):
-        params = load_toml(args.params) if args.params else paper_parameters()
+        if args.params:
+            params = load_toml(args.params)
+        else:
+            params = _existing_database_params(args) or paper_parameters()
         updates: dict[str, dict[str, float]] = {}
         if args.t_end is not None:
             updates["numerics"] = {"t_end": args.t_end}

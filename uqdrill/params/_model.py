@@ -732,6 +732,10 @@ class NumericsParams:
         Absolute tolerance on rotations (rad), > 0.
     dt_initial, dt_min, dt_max : float
         Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
+        The default ``dt_max = 0.04 s`` keeps the paper case converged to about 0.6 rpm in bit
+        speed (against a run with dt_max and the tolerances divided by 4, with or without
+        stick-slip; ``bench/solver.py``); the databases shipped in ``data/`` were computed
+        with 0.01 s (about 0.12 rpm) and keep it: their stored parameters are the ones used.
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int
@@ -773,7 +777,7 @@ class NumericsParams:
     atol_rotation: float = 1e-4
     dt_initial: float = 1e-3
     dt_min: float = 1e-7
-    dt_max: float = 1e-2
+    dt_max: float = 4e-2
     explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
     newton_tol: float = 1e-8

@@ -387,6 +387,7 @@ def simulate(
     a1: float | None = None,
     t_end: float | None = None,
     progress: Callable[[float, float], None] | None = None,
+    core_overrides: dict[str, float] | None = None,
 ) -> SimulationResult:
     """Simulate the drill-string from static equilibrium; return channels on the output grid.
 
@@ -400,6 +401,9 @@ def simulate(
         Overrides ``params.numerics.t_end`` (s); must be a multiple of ``output_dt``.
     progress : callable, optional
         Called as ``progress(t_done, t_end)`` about a hundred times during the run.
+    core_overrides : mapping, optional
+        Raw fields of the compiled core's configuration, as in :class:`RodModel` (for
+        verification, e.g. ``{"newton_matrix": 1}``: the Newton matrix by finite differences).
 
     Returns
     -------
@@ -434,7 +438,7 @@ def simulate(
         params = dataclasses.replace(
             params, numerics=dataclasses.replace(params.numerics, t_end=float(t_end))
         )
-    model = RodModel(params)
+    model = RodModel(params, core_overrides=core_overrides)
     start = time.perf_counter()
     status = model.run(progress=progress)
     wall = time.perf_counter() - start

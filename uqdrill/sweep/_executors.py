@@ -119,6 +119,20 @@ def _interpreter_flags() -> list[str]:
     return list(subprocess._args_from_interpreter_flags())  # type: ignore[attr-defined]
 
 
+# Each worker runs one simulation at a time on its own core; the numerical libraries' thread
+# pools would only compete with the other workers for the same cores.
+_SINGLE_THREADED = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _worker_environment() -> dict[str, str]:
+    """This process's environment, with the BLAS/OpenMP thread pools of a worker set to one
+    thread unless the user set them."""
+    env = dict(os.environ)
+    for name in _SINGLE_THREADED:
+        env.setdefault(name, "1")
+    return env
+
+
 class _Worker:
     """One worker process and its two pipes."""
 
@@ -138,6 +152,7 @@ class _Worker:
                 ],
                 pass_fds=(task_r, result_w),
                 stdin=subprocess.DEVNULL,
+                env=_worker_environment(),
             )
         finally:
             os.close(task_r)

@@ -1,0 +1,105 @@
+"""The analytic Newton matrix of the implicit step against finite differences of the residual.
+
+The matrix (``solver/src/integrator.cpp``) is assembled from each load's tangent
+(``solver/src/loads.cpp``), the inertia and the generalized-alpha coefficients, with the left
+Jacobian of the exponential map on the rotation columns. Finite differences of the residual
+(the core's verification path, ``core_overrides={"newton_matrix": 1}``) give the same matrix
+to their truncation error, for every 3x3 sub-block (translation and rotation rows and
+columns) of every block, in states that exercise every load: a spinning, whirling paper
+string in wall contact, the same with wall friction, the field string with its stabilisers,
+and a laterally free bit on a string hanging from the hook load with the bit torque taken
+from the constant WOB. Tolerances in
+``tests/tolerances.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import tolerances as tol
+
+from uqdrill.params import field_string_parameters, paper_parameters
+from uqdrill.simulation import RodModel, simulate
+
+
+def _short(p, n=30):
+    return p.replace(
+        string={"n_elements": n}, numerics={"t_end": 10.0}, analysis={"analysis_start": 0.0}
+    )
+
+
+def _matrices(p, t, dt=0.02, seed=0):
+    model = RodModel(p)
+    model.core.advance(t)
+    st = model.get_state()
+    rng = np.random.default_rng(seed)
+    d = np.hstack([st["v"], st["w"]]) * dt
+    d += 1e-6 * rng.standard_normal(d.shape)
+    d = np.ascontiguousarray(d)
+    analytic = model.core.newton_matrix(d, dt, True)
+    fd = model.core.newton_matrix(d, dt, False)
+    return analytic, fd
+
+
+def _worst(analytic, fd):
+    worst = 0.0
+    for a, f in zip(analytic, fd, strict=True):
+        for r in (0, 3):
+            for c in (0, 3):
+                sa, sf = a[:, r : r + 3, c : c + 3], f[:, r : r + 3, c : c + 3]
+                scale = np.abs(sf).max()
+                if scale > 0:
+                    worst = max(worst, float(np.abs(sa - sf).max() / scale))
+                else:
+                    assert np.abs(sa).max() == 0.0
+    return worst
+
+
+CASES = {
+    "paper": lambda: _short(paper_parameters()),
+    "wall_friction": lambda: _short(
+        paper_parameters().replace(borehole={"wall_friction": 0.3}, bit_torque={"a1": 2.0e-3})
+    ),
+    "field_string": lambda: field_string_parameters().replace(
+        numerics={"t_end": 10.0}, analysis={"analysis_start": 0.0}
+    ),
+    "free_bit_hook_load_wob": lambda: _short(
+        paper_parameters().replace(
+            bit_torque={"force_source": "wob"},
+            bit={"lateral": "free"},
+            top_drive={"axial_mode": "hook_load"},
+        )
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_analytic_newton_matrix_matches_finite_differences(name):
+    p = CASES[name]()
+    analytic, fd = _matrices(p, t=3.0)
+    assert _worst(analytic, fd) < tol.NEWTON_MATRIX_RTOL
+
+
+def test_the_matrix_check_catches_a_wrong_matrix():
+    # the comparison fails when one tangent term is off by 1 % (so it can fail)
+    analytic, fd = _matrices(CASES["paper"](), t=3.0)
+    wrong = [m.copy() for m in analytic]
+    wrong[1][5, 3:, 3:] *= 1.01
+    assert _worst(wrong, fd) > tol.NEWTON_MATRIX_RTOL
+
+
+def test_runs_with_either_matrix_agree():
+    p = CASES["wall_friction"]()
+    a = simulate(p)
+    f = simulate(p, core_overrides={"newton_matrix": 1})
+    assert np.max(np.abs(a.channels["bit_speed"] - f.channels["bit_speed"])) < (
+        tol.NEWTON_MATRIX_RUN_ATOL
+    )
+
+
+def test_newton_matrix_refuses_bad_input():
+    model = RodModel(CASES["paper"]())
+    with pytest.raises(ValueError, match="shape"):
+        model.core.newton_matrix(np.zeros((3, 6)), 0.01, True)
+    with pytest.raises(ValueError, match="dt"):
+        model.core.newton_matrix(np.zeros((31, 6)), 0.0, True)

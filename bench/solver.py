@@ -7,7 +7,8 @@ Prints one JSON object, all figures from this one run on this machine:
 - ``stick_slip_case``: the same convergence check at a1 = 2e-3 m/s, where the string
   stick-slips (the harder case for the step control);
 - ``finite_difference_matrix``: the paper case with the Newton matrix by finite differences
-  and dt_max = 0.01 s (the previous solver's method and step cap), and the speed-up over it;
+  and the numerics of the shipped databases (dt_max = 0.01 s, newton_tol = 1e-8: the previous
+  solver's method), and the speed-up over it;
 - ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
   simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
   simulated second, which is constant if the cost is linear;
@@ -31,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from uqdrill import __version__
-from uqdrill.params import DrillStringParams, paper_parameters
+from uqdrill.params import DATABASE_NUMERICS, DrillStringParams, paper_parameters
 from uqdrill.simulation import SimulationResult, build_info, simulate
 
 STICK_SLIP_A1 = 2.0e-3
@@ -170,11 +171,11 @@ def main() -> None:
         **_counters(ss),
         "convergence": _convergence(params, ss, STICK_SLIP_A1, te),
     }
-    fd_params = params.replace(numerics={"dt_max": 0.01})
+    fd_params = params.replace(numerics=DATABASE_NUMERICS)
     fd, fd_timing = _repeat(fd_params, 3, overrides={"newton_matrix": 1}, t_end=te)
     fdm = {
         "numerics": "Newton matrix by finite differences (core_overrides newton_matrix = 1), "
-        "dt_max = 0.01 s: the previous solver's method",
+        "dt_max = 0.01 s, newton_tol = 1e-8 (DATABASE_NUMERICS): the previous solver's method",
         **fd_timing,
         **_counters(fd),
         "speed_up_of_default": fd_timing["wall_time_s_median"] / median,

@@ -225,9 +225,9 @@ bool Rod::implicit_step(double dt, double* err_norm) {
     for (int attempt = 0; attempt < 2; ++attempt) {
         // a matrix from a step size within 10 % is still a good Newton matrix
         // The matrix is reused (modified Newton) while it does well: it is made anew when the
-        // step size changed by more than 10 %, or the last step needed more than 3 iterations.
+        // step size changed by more than 10 %, or the last step needed more than 4 iterations.
         if (!newton_valid_ || std::fabs(dt - newton_dt_) > 0.1 * newton_dt_ ||
-            last_iterations_ > 3) {
+            last_iterations_ > 4) {
             if (c_.newton_matrix == 0) newton_matrix_analytic(d_.data());
             else newton_matrix_finite_difference(d_.data());
             newton_contact_ = contact_;

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import h5py
 
-from uqdrill.params import paper_parameters, params_hash
+from uqdrill.params import DATABASE_NUMERICS, paper_parameters, params_hash
 from uqdrill.sweep import SweepDatabase
 
 SHIPPED = Path(__file__).resolve().parents[2] / "data" / "paper_sweep.h5"
@@ -23,11 +23,11 @@ def test_budgets_do_not_change_the_hash_but_model_values_do():
 
 def test_the_shipped_database_keeps_its_identity():
     """A database written before the budget fields existed, and before the default dt_max
-    became 0.04 s, still matches its own parameters (the paper set at dt_max = 0.01 s), so
-    it can be resumed and extended with them (the sweep command's default for an existing
-    database)."""
+    and newton_tol became 0.04 s and 1e-7, still matches its own parameters (the paper set
+    with DATABASE_NUMERICS), so it can be resumed and extended with them (the sweep
+    command's default for an existing database)."""
     with h5py.File(SHIPPED, "r") as f:
         stored = str(f.attrs["params_hash"])
-    assert stored == params_hash(paper_parameters().replace(numerics={"dt_max": 0.01}))
+    assert stored == params_hash(paper_parameters().replace(numerics=DATABASE_NUMERICS))
     assert stored == params_hash(SweepDatabase(SHIPPED).params)
     assert stored != params_hash(paper_parameters())

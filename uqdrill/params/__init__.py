@@ -21,7 +21,7 @@ from uqdrill.params._model import (
     StringSection,
     TopDriveParams,
 )
-from uqdrill.params._sets import field_string_parameters, paper_parameters
+from uqdrill.params._sets import DATABASE_NUMERICS, field_string_parameters, paper_parameters
 from uqdrill.params._toml import (
     from_toml_string,
     load_toml,
@@ -39,6 +39,7 @@ from uqdrill.params._units import (
 )
 
 __all__ = [
+    "DATABASE_NUMERICS",
     "FIELD_UNITS",
     "AnalysisParams",
     "BitParams",

@@ -735,7 +735,8 @@ class NumericsParams:
         The default ``dt_max = 0.04 s`` keeps the paper case converged to about 0.6 rpm in bit
         speed (against a run with dt_max and the tolerances divided by 4, with or without
         stick-slip; ``bench/solver.py``); the databases shipped in ``data/`` were computed
-        with 0.01 s (about 0.12 rpm) and keep it: their stored parameters are the ones used.
+        with 0.01 s (about 0.12 rpm) and keep it: their stored parameters are the ones used
+        (``uqdrill.params.DATABASE_NUMERICS``).
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int
@@ -743,7 +744,8 @@ class NumericsParams:
     newton_tol : float
         Newton convergence threshold, > 0: the largest component of the increment correction
         (m for positions, rad for rotations), or its estimated remaining error from the
-        observed contraction rate, must fall below it.
+        observed contraction rate, must fall below it. The default 1e-7 is a thousandth of the
+        step control's absolute tolerances (the shipped databases were run with 1e-8).
     t_end : float
         Simulated time (s), > 0.
     output_dt : float
@@ -780,7 +782,7 @@ class NumericsParams:
     dt_max: float = 4e-2
     explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
-    newton_tol: float = 1e-8
+    newton_tol: float = 1e-7
     t_end: float = 100.0
     output_dt: float = 0.1
     monitor_depths: tuple[float, ...] = (500.0, 1500.0, 2500.0, 2900.0)

@@ -18,7 +18,14 @@ from uqdrill.params._model import (
     TopDriveParams,
 )
 
-__all__ = ["field_string_parameters", "paper_parameters"]
+__all__ = ["DATABASE_NUMERICS", "field_string_parameters", "paper_parameters"]
+
+#: The numerics the databases shipped in ``data/`` were computed with (solver 0.1: the largest
+#: step and the Newton tolerance were then 0.01 s and 1e-8; the defaults are now 0.04 s and
+#: 1e-7, see :class:`NumericsParams`). ``paper_parameters().replace(numerics=DATABASE_NUMERICS)``
+#: gives the parameter set of ``data/paper_sweep.h5`` (its hash), so studies that compare direct
+#: runs with the shipped databases, or extend them, use the same numerics as their samples.
+DATABASE_NUMERICS = {"dt_max": 0.01, "newton_tol": 1e-8}
 
 _INCH = 0.0254  # m
 # Steel as in Bourgoyne et al., Applied Drilling Engineering: 65.5 lbm/gal = 7849 kg/m^3,

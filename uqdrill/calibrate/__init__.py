@@ -22,11 +22,15 @@ from uqdrill.calibrate._calibrate import (
     RecordOutsideDatabase,
     calibrate,
     check_params,
+    posterior_joint_law,
     posterior_law,
     predictive,
+    resolve_roles,
 )
 from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel, parse_noise
+from uqdrill.calibrate._nd import NdSummarySurrogate, fit_nd_surrogate, friction_axes
 from uqdrill.calibrate._plots import plot_coverage as plot_coverage_figure
+from uqdrill.calibrate._plots import plot_coverage_nd as plot_coverage_nd_figure
 from uqdrill.calibrate._posterior import (
     GridPosterior,
     McmcPosterior,
@@ -36,7 +40,14 @@ from uqdrill.calibrate._posterior import (
     sample_posterior,
     split_rhat,
 )
-from uqdrill.calibrate._record import RECORD_COLUMNS, RecordError, SurfaceRecord, read_record_csv
+from uqdrill.calibrate._record import (
+    RECORD_COLUMNS,
+    RecordError,
+    SurfaceRecord,
+    read_record,
+    read_record_csv,
+    read_record_h5,
+)
 from uqdrill.calibrate._stats import (
     DEFAULT_STATISTICS,
     STATISTICS,
@@ -56,6 +67,7 @@ __all__ = [
     "CalibrationResult",
     "GaussianSummaryLikelihood",
     "GridPosterior",
+    "NdSummarySurrogate",
     "McmcPosterior",
     "NoiseModel",
     "Prior",
@@ -72,13 +84,20 @@ __all__ = [
     "database_statistics",
     "database_window",
     "fit_database_surrogate",
+    "fit_nd_surrogate",
+    "friction_axes",
     "grid_posterior",
     "parse_noise",
     "parse_prior",
     "plot_coverage_figure",
+    "plot_coverage_nd_figure",
+    "posterior_joint_law",
     "posterior_law",
     "predictive",
+    "read_record",
     "read_record_csv",
+    "read_record_h5",
+    "resolve_roles",
     "read_statistics_json",
     "record_statistics",
     "sample_posterior",

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from scipy import stats as sps
 
 from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel
+from uqdrill.calibrate._nd import fit_nd_surrogate, friction_axes
 from uqdrill.calibrate._posterior import (
     GridPosterior,
     McmcPosterior,
@@ -40,7 +41,10 @@ __all__ = [
     "RecordOutsideDatabase",
     "calibrate",
     "check_params",
+    "posterior_joint_law",
     "posterior_law",
+    "predictive",
+    "resolve_roles",
 ]
 
 #: A statistic farther than this many noise standard deviations outside the range of the
@@ -54,8 +58,9 @@ class RecordOutsideDatabase(RecordError):
     """A record the database cannot explain (statistics out of range, other parameters)."""
 
 
-def check_params(db_params: Any, stated: Any) -> None:
-    """Refuse a record taken with parameters other than the database's (except ``a1``).
+def check_params(db_params: Any, stated: Any, swept: Sequence[str] = ()) -> None:
+    """Refuse a record taken with parameters other than the database's (except ``a1`` and
+    the dotted paths ``swept``, the database's axes).
 
     ``stated`` is a ``DrillStringParams`` (every field compared) or a nested dict like a
     parameter TOML file (only the fields it states compared; units allowed as in TOML).
@@ -85,6 +90,7 @@ def check_params(db_params: Any, stated: Any) -> None:
             raise RecordError(f"the record's parameters cannot be read: {exc}") from None
         keys = [(s, k) for s, table in stated.items() for k in table]
     cost_only = {("numerics", "max_steps"), ("numerics", "max_wall_time"), ("bit_torque", "a1")}
+    cost_only |= {tuple(p.split(".", 1)) for p in swept}  # type: ignore[misc]
     differ = []
     for section, key in keys:
         if (section, key) in cost_only:
@@ -187,6 +193,15 @@ class CalibrationResult:
             "fit_p_value": self.fit_p_value,
             "warnings": list(self.warnings),
         }
+        sur = self.likelihood.surrogate
+        if hasattr(sur, "describe"):
+            out["surrogate"] = sur.describe()
+            out["conditioned_on"] = dict(getattr(sur, "fixed", {}))
+            pri = self.prior.sample(20000, np.random.default_rng(0))
+            post_sd = self.samples.std(axis=0, ddof=1)
+            out["posterior_sd_over_prior_sd"] = {
+                n: float(post_sd[j] / pri[:, j].std(ddof=1)) for j, n in enumerate(self.param_names)
+            }
         if self.grid is not None:
             out["grid_posterior"] = {self.param_names[0]: self.grid.summary()}
         return out
@@ -211,12 +226,15 @@ class CalibrationResult:
         files = {"summary": out / "calibration.json", "samples": out / "posterior_samples.csv"}
         with open(files["samples"], "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow([f"{p} [m/s]" if p == "a1" else p for p in self.param_names])
+            w.writerow([f"{p} [{_unit(self, p)}]" for p in self.param_names])
             w.writerows(self.samples.tolist())
         if figures:
-            from uqdrill.calibrate._plots import plot_prior_posterior, plot_statistics
+            from uqdrill.calibrate._plots import plot_pairs, plot_prior_posterior, plot_statistics
 
-            files["prior_posterior"] = plot_prior_posterior(self, out / "prior_posterior.png")
+            if len(self.param_names) > 1:
+                files["prior_posterior"] = plot_pairs(self, out / "prior_posterior.png")
+            else:
+                files["prior_posterior"] = plot_prior_posterior(self, out / "prior_posterior.png")
             files["statistics"] = plot_statistics(self, out / "statistics.png")
         summary = self.summary()
         summary.update(extra or {})
@@ -224,6 +242,14 @@ class CalibrationResult:
         with open(files["summary"], "w") as fh:
             json.dump(_finite(summary), fh, indent=2, allow_nan=False, default=_jsonable)
         return {k: str(v) for k, v in files.items()}
+
+
+def _unit(result: CalibrationResult, name: str) -> str:
+    """SI unit of parameter ``name`` (from the surrogate's space; ``m/s`` for ``a1``)."""
+    space = getattr(result.likelihood.surrogate, "space", None)
+    if space is not None and name in space.names:
+        return str(space.axis(name).units)
+    return "m/s" if name == "a1" else ""
 
 
 def _finite(obj: Any) -> Any:
@@ -260,11 +286,49 @@ def posterior_law(result: CalibrationResult, *, n: int = 500) -> Any:
     return chaospy.GaussianKDE(s[:, 0])
 
 
+def posterior_joint_law(result: CalibrationResult, *, n: int = 2000) -> Any:
+    """The posterior of several parameters as a `uqdrill.uq.JointLaw`: each marginal a
+    bounded kernel density of (at most ``n``) samples on the database's range, joined by a
+    Gaussian copula with the samples' rank (Spearman) correlation. The copula keeps the
+    posterior's correlation but not a curved shape of its joint density."""
+    from scipy.stats import spearmanr
+
+    from uqdrill.uq import JointLaw, law_from_samples
+
+    s = result.thinned(n)
+    bounds = result.prior.bounds
+    marginals = {
+        name: law_from_samples(s[:, j], lower=float(bounds[j, 0]), upper=float(bounds[j, 1]))
+        for j, name in enumerate(result.param_names)
+    }
+    rho = np.atleast_2d(spearmanr(s).statistic) if s.shape[1] > 1 else None
+    if rho is not None and rho.shape != (s.shape[1], s.shape[1]):
+        rho = None
+    return JointLaw(marginals, correlation=rho, correlation_kind="spearman")
+
+
 def predictive(db: Any, result: CalibrationResult, qoi: Any = None, **opts: Any) -> Any:
-    """Posterior predictive output law of ``qoi`` (default the pooled bit speed)."""
-    from uqdrill.uq import PooledChannel, propagate
+    """Posterior predictive output law of ``qoi`` (default the pooled bit speed).
+
+    1-D database: through :func:`uqdrill.propagate` with :func:`posterior_law`. N-D
+    database: through :func:`uqdrill.uq.propagate_nd` with :func:`posterior_joint_law`, at
+    the values the calibration was conditioned on.
+    """
+    from uqdrill.uq import PooledChannel, propagate, propagate_nd
 
     qoi = PooledChannel("bit_speed") if qoi is None else qoi
+    space = getattr(db, "space", None)
+    if space is not None and space.dim > 1:
+        fixed = dict(getattr(result.likelihood.surrogate, "fixed", {}))
+        return propagate_nd(
+            db,
+            posterior_joint_law(result),
+            qoi,
+            design_point=fixed,
+            truncate=True,
+            mass_tol=0.999,
+            **opts,
+        )
     opts.setdefault("method", "interpolate")
     return propagate(db, posterior_law(result), qoi, truncate=True, mass_tol=1.0, **opts)
 
@@ -285,6 +349,78 @@ def _outside_ranges(
     return out
 
 
+def resolve_roles(
+    space: Any, infer: Sequence[str] | None, fixed: Mapping[str, float] | None
+) -> tuple[tuple[str, ...], dict[str, float]]:
+    """The axes inferred and the ones conditioned on, checked (see :func:`calibrate`).
+
+    Raises
+    ------
+    RecordOutsideDatabase
+        A conditioned value outside the database's range.
+    RecordError
+        An axis neither inferred nor fixed, an unknown axis, nothing to infer.
+    """
+    fixed = dict(fixed or {})
+    names = list(space.names)
+    unknown = [n for n in [*(infer or ()), *fixed] if n not in names]
+    if unknown:
+        raise RecordError(f"the database has no axis {unknown}; its axes are {names}: name those")
+    for n, v in fixed.items():
+        axis = space.axis(n)
+        span = axis.hi - axis.lo
+        if not (math.isfinite(v) and axis.lo - 1e-9 * span <= v <= axis.hi + 1e-9 * span):
+            raise RecordOutsideDatabase(
+                f"the record was taken at {n} = {v:g} {axis.units}, outside the database's "
+                f"range [{axis.lo:g}, {axis.hi:g}] {axis.units}; calibrate on a database "
+                "swept over that value (the surrogate is not extrapolated)"
+            )
+    if infer is None:
+        infer = [n for n in friction_axes(space) if n not in fixed]
+    infer = tuple(infer)
+    if not infer:
+        raise RecordError(
+            f"nothing to infer: every friction coefficient of the database ({names}) is fixed"
+        )
+    both = sorted(set(infer) & set(fixed))
+    if both:
+        raise RecordError(f"{both} are both inferred and fixed; give each axis one role")
+    missing = [n for n in names if n not in infer and n not in fixed]
+    if missing:
+        shown = ", ".join(f"{n}=..." for n in missing)
+        raise RecordError(
+            f"the database's axes {missing} are operating conditions the record was taken at: "
+            f"give their values ({shown}, e.g. the weight on bit the driller set), or infer "
+            "them too by naming them among the parameters"
+        )
+    return infer, fixed
+
+
+#: Share of the posterior in the outer 2 % of a parameter's range above which the posterior
+#: is flagged as pressed against the database's edge (the truth may lie outside it).
+EDGE_SHARE = 0.25
+
+
+def _edge_warnings(
+    samples: NDArray[np.float64], bounds: NDArray, names: Sequence[str]
+) -> list[str]:
+    out = []
+    for j, n in enumerate(names):
+        lo, hi = bounds[j]
+        band = 0.02 * (hi - lo)
+        for side, share in (
+            ("lower", float(np.mean(samples[:, j] < lo + band))),
+            ("upper", float(np.mean(samples[:, j] > hi - band))),
+        ):
+            if share > EDGE_SHARE:
+                out.append(
+                    f"{share:.0%} of the posterior of {n} lies in the outer 2 % of the "
+                    f"database's range at its {side} end ({lo:.4g} .. {hi:.4g}): the record may "
+                    "come from a case outside the database"
+                )
+    return out
+
+
 def calibrate(
     db: Any,
     observed: SurfaceRecord | SummaryStatistics,
@@ -295,19 +431,22 @@ def calibrate(
     window: tuple[float | None, float | None] | None = None,
     surrogate: SummarySurrogate | None = None,
     params: Any = None,
+    infer: Sequence[str] | None = None,
+    fixed: Mapping[str, float] | None = None,
     allow_outside: bool = False,
     n_walkers: int = 32,
     n_steps: int = 1500,
     grid: bool = True,
     random_state: np.random.Generator | int | None = None,
 ) -> CalibrationResult:
-    """Posterior of ``a1`` given a surface record (or its summary statistics).
+    """Posterior of the friction parameter(s) given a surface record (or its statistics).
 
     Parameters
     ----------
     db : sweep reader
-        A 1-D sweep database with ``top_torque`` and ``top_speed`` channels (full store).
-        Not read when ``surrogate`` is given (except for a parameter check).
+        A sweep database with ``top_torque`` and ``top_speed`` channels (full store), over
+        ``a1`` alone or over an N-D space (``db.space``). Not read when ``surrogate`` is given
+        (except for a parameter check).
     observed : SurfaceRecord or SummaryStatistics
     noise : NoiseModel, optional
         Measurement noise (default :class:`NoiseModel`'s).
@@ -321,20 +460,28 @@ def calibrate(
         Default: :func:`fit_database_surrogate` of ``db`` over the last part of its runs as
         long as the record (:func:`database_window`).
     params : DrillStringParams or dict, optional
-        Parameters the record was taken with, checked against the database's.
+        Parameters the record was taken with, checked against the database's (the axes the
+        database sweeps excepted).
+    infer : sequence of str, optional
+        N-D database: the axes whose posterior is wanted (default: its friction
+        coefficients ``a1`` .. ``a5`` that are not in ``fixed``).
+    fixed : mapping, optional
+        N-D database: axis -> value (SI) the record was taken at, conditioned on (e.g. the
+        weight on bit the driller set). Every axis must be inferred or fixed.
     allow_outside : bool
         Flag a record outside the database in ``warnings`` instead of refusing it.
     n_walkers, n_steps : int
         emcee's settings.
     grid : bool
-        Also compute the exact posterior on a grid (1-D).
+        Also compute the exact posterior on a grid (1-D only).
 
     Raises
     ------
     RecordOutsideDatabase
-        The record's statistics lie far outside anything the database produces, no ``a1``
-        fits them (goodness-of-fit p-value below ``FIT_P_MIN``), or its stated parameters
-        differ from the database's; unless ``allow_outside``.
+        The record's statistics lie far outside anything the database produces, no parameter
+        in the box fits them (goodness-of-fit p-value below ``FIT_P_MIN``), its stated
+        parameters differ from the database's, or a conditioned value lies outside the
+        database's range; unless ``allow_outside`` (the last one is always refused).
     RecordError
         A record that cannot be used (too short window, missing statistics, ...).
     """
@@ -345,7 +492,7 @@ def calibrate(
     stated = params if params is not None else observed.params
     if stated is not None and getattr(db, "params", None) is not None:
         try:
-            check_params(db.params, stated)
+            check_params(db.params, stated, swept=getattr(getattr(db, "space", None), "paths", ()))
         except RecordOutsideDatabase as exc:
             if not allow_outside:
                 raise
@@ -354,7 +501,14 @@ def calibrate(
     if surrogate is None:
         names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
         db_window = database_window(db, observed.duration)
-        sur: SummarySurrogate = fit_database_surrogate(db, names_all, window=db_window)
+        space = getattr(db, "space", None)
+        if space is not None and space.dim > 1:
+            infer, fixed = resolve_roles(space, infer, fixed)
+            sur: SummarySurrogate = fit_nd_surrogate(
+                db, names_all, infer=infer, fixed=fixed, window=db_window
+            )
+        else:
+            sur = fit_database_surrogate(db, names_all, window=db_window)
     else:
         sur = surrogate
     if statistics is None:
@@ -411,6 +565,7 @@ def calibrate(
         warnings.append(message)
     if mcmc is None:
         mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
+    warnings += _edge_warnings(mcmc.samples, prior.bounds, sur.param_names)
     return CalibrationResult(
         names, observed, like, prior, mcmc, gp, best, p_value, warnings, db_window
     )

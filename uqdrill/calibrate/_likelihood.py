@@ -206,10 +206,11 @@ class GaussianSummaryLikelihood:
             raise ValueError(f"flag_error={flag_error!r} must lie in (0, 0.5)")
         self.flag_error = flag_error
 
-    def predicted(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Predicted statistics as the record would show them, and their total sd, ``(m, k)``."""
-        mu, surr = self.surrogate.predict(theta)
-        mu, surr = mu[:, self.index], surr[:, self.index]
+    def _as_recorded(
+        self, mu: NDArray[np.float64], surr: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Predicted statistics ``(m, k)`` as the record shows them (white noise added to the
+        standard deviations) and their total sd."""
         if np.any(self.white > 0.0):
             noisy = np.sqrt(mu**2 + self.white**2)
             with np.errstate(invalid="ignore", divide="ignore"):
@@ -218,15 +219,64 @@ class GaussianSummaryLikelihood:
             surr = np.where(self.white > 0.0, surr * slope, surr)
         return mu, np.sqrt(self.fixed_var + surr**2)
 
+    def _regimes(
+        self, theta: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Log weights ``(2, m)`` and per-regime ``(2, m, k)`` means and total sds, for a
+        surrogate with ``predict_regimes`` (row 0 without, row 1 with stick-slip). The
+        weights include the downhole flag when the record has one."""
+        p, mean, std = self.surrogate.predict_regimes(theta)
+        mu = np.empty((2, mean.shape[1], self.index.size))
+        sd = np.empty_like(mu)
+        for g in (0, 1):
+            mu[g], sd[g] = self._as_recorded(mean[g][:, self.index], std[g][:, self.index])
+        with np.errstate(divide="ignore"):
+            logw = np.log(np.vstack([1.0 - p, p]))
+        if self.stick_slip is not None:
+            flag = np.array([math.log(self.flag_error), math.log1p(-self.flag_error)])
+            logw = logw + (flag[::-1] if not self.stick_slip else flag)[:, None]
+        return logw, mu, sd
+
+    def predicted(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Predicted statistics as the record would show them, and their total sd, ``(m, k)``.
+
+        For a regime-split surrogate: the moments of the mixture weighted by the regime
+        probability (and the downhole flag)."""
+        if hasattr(self.surrogate, "predict_regimes"):
+            logw, mu, sd = self._regimes(theta)
+            w = np.exp(logw - np.logaddexp(logw[0], logw[1]))[:, :, None]
+            mean = np.sum(w * mu, axis=0)
+            var = np.sum(w * (sd**2 + mu**2), axis=0) - mean**2
+            return mean, np.sqrt(np.maximum(var, 0.0))
+        mu, surr = self.surrogate.predict(theta)
+        return self._as_recorded(mu[:, self.index], surr[:, self.index])
+
+    def _gauss(self, mu: NDArray[np.float64], sd: NDArray[np.float64]) -> NDArray[np.float64]:
+        return -0.5 * np.sum(((self.y - mu) / sd) ** 2 + np.log(2.0 * np.pi * sd**2), axis=-1)
+
     def chi2(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """Sum of squared standardised residuals at ``theta (m, d)``: ``(m,)``."""
+        """Sum of squared standardised residuals at ``theta (m, d)``: ``(m,)`` (for a
+        regime-split surrogate, in the regime that explains the record better there)."""
+        if hasattr(self.surrogate, "predict_regimes"):
+            logw, mu, sd = self._regimes(theta)
+            chi = np.sum(((self.y - mu) / sd) ** 2, axis=-1)
+            better = np.argmax(logw + self._gauss(mu, sd), axis=0)
+            return chi[better, np.arange(chi.shape[1])]
         mu, sd = self.predicted(theta)
         return np.sum(((self.y - mu) / sd) ** 2, axis=1)
 
     def __call__(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """Log-likelihood at ``theta (m, d)``: ``(m,)`` (``-inf`` where undefined)."""
+        """Log-likelihood at ``theta (m, d)``: ``(m,)`` (``-inf`` where undefined).
+
+        With a regime-split surrogate (``predict_regimes``) it is the mixture
+        ``log((1 - p) L_0 + p L_1)`` of the two regimes' Gaussian likelihoods, ``p`` the
+        probability of stick-slip (times the downhole flag's probability when given)."""
+        if hasattr(self.surrogate, "predict_regimes"):
+            logw, mu, sd = self._regimes(theta)
+            out = np.logaddexp(*(logw + self._gauss(mu, sd)))
+            return np.where(np.isfinite(out), out, -np.inf)
         mu, sd = self.predicted(theta)
-        out = -0.5 * np.sum(((self.y - mu) / sd) ** 2 + np.log(2.0 * np.pi * sd**2), axis=1)
+        out = self._gauss(mu, sd)
         if self.stick_slip is not None:
             same = self.surrogate.regime(theta) == self.stick_slip
             out = out + np.where(same, math.log1p(-self.flag_error), math.log(self.flag_error))

@@ -7,7 +7,13 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_coverage", "plot_prior_posterior", "plot_statistics"]
+__all__ = [
+    "plot_coverage",
+    "plot_coverage_nd",
+    "plot_pairs",
+    "plot_prior_posterior",
+    "plot_statistics",
+]
 
 
 def _pyplot() -> Any:
@@ -120,6 +126,122 @@ def plot_coverage(rows: list[dict[str, Any]], path: Path, title: str = "") -> Pa
     ax_err.set_ylabel("posterior mean − truth, 90 % interval (µm/s)")
     fig.suptitle(title, fontsize=9)
     ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _unit_of(result: Any, name: str) -> str:
+    space = getattr(result.likelihood.surrogate, "space", None)
+    if space is not None and name in space.names:
+        return str(space.axis(name).units)
+    return "m/s" if name == "a1" else ""
+
+
+def plot_pairs(result: Any, path: Path, truth: Any = None) -> Path:
+    """Prior against posterior of every parameter and pair (a corner plot).
+
+    Diagonal: the prior's density (dashed) and the posterior's histogram with its 90 %
+    interval; below it: prior draws (grey) and posterior samples (blue) of each pair, over
+    the database's box. ``truth`` (d,) marks a known true point (twin experiments).
+    """
+    plt = _pyplot()
+    names = result.param_names
+    d = len(names)
+    fig, axes = plt.subplots(d, d, figsize=(2.6 * d + 0.6, 2.6 * d + 0.4), squeeze=False)
+    rng = np.random.default_rng(0)
+    prior = result.prior.sample(4000, rng)
+    post = result.thinned(4000)
+    bounds = result.prior.bounds
+    for i in range(d):
+        for j in range(d):
+            ax = axes[i][j]
+            if j > i:
+                ax.axis("off")
+                continue
+            if i == j:
+                bins = np.linspace(*bounds[i], 50)
+                ax.hist(
+                    prior[:, i],
+                    bins=bins,
+                    density=True,
+                    histtype="step",
+                    ls="--",
+                    color="k",
+                    label="prior",
+                )
+                ax.hist(
+                    post[:, i], bins=bins, density=True, alpha=0.6, color="C0", label="posterior"
+                )
+                q05, q95 = np.quantile(result.samples[:, i], [0.05, 0.95])
+                ax.axvspan(q05, q95, color="C0", alpha=0.12, label="90 % interval")
+                if truth is not None:
+                    ax.axvline(truth[i], color="C3", lw=1.2, label="truth")
+                ax.set_yticks([])
+                ax.set_xlim(*bounds[i])
+            else:
+                ax.plot(prior[:600, j], prior[:600, i], ".", ms=1.5, color="0.7")
+                ax.plot(post[:1500, j], post[:1500, i], ".", ms=1.5, color="C0", alpha=0.5)
+                if truth is not None:
+                    ax.plot(truth[j], truth[i], "*", ms=10, color="C3")
+                ax.set_xlim(*bounds[j])
+                ax.set_ylim(*bounds[i])
+            if i == d - 1:
+                ax.set_xlabel(f"{names[j]} ({_unit_of(result, names[j])})")
+            if j == 0 and i > 0:
+                ax.set_ylabel(f"{names[i]} ({_unit_of(result, names[i])})")
+            ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=6, loc="upper right")
+    fixed = getattr(result.likelihood.surrogate, "fixed", {})
+    if fixed:
+        fig.suptitle(
+            "conditioned on " + ", ".join(f"{k} = {v:.4g}" for k, v in fixed.items()), fontsize=8
+        )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_coverage_nd(
+    rows: list[dict[str, Any]], names: list[str], units: list[str], path: Path, title: str = ""
+) -> Path:
+    """True against inferred value of each parameter with 90 % intervals, one point per twin.
+
+    ``rows[i]["true"][name]``, ``["mean"][name]``, ``["ci90"][name]`` and
+    ``["covered"][name]`` per parameter.
+    """
+    plt = _pyplot()
+    d = len(names)
+    fig, axes = plt.subplots(1, d, figsize=(4.6 * d, 4.2), squeeze=False)
+    for ax, name, unit in zip(axes[0], names, units, strict=True):
+        true = np.array([r["true"][name] for r in rows])
+        mean = np.array([r["mean"][name] for r in rows])
+        lo = np.array([r["ci90"][name][0] for r in rows])
+        hi = np.array([r["ci90"][name][1] for r in rows])
+        inside = np.array([r["covered"][name] for r in rows])
+        for ok, colour, label in ((True, "C0", "truth inside"), (False, "C3", "truth outside")):
+            sel = inside == ok
+            if not sel.any():
+                continue
+            ax.errorbar(
+                true[sel],
+                mean[sel],
+                yerr=[mean[sel] - lo[sel], hi[sel] - mean[sel]],
+                fmt="o",
+                ms=3,
+                color=colour,
+                capsize=2,
+                label=f"{label} ({int(sel.sum())})",
+            )
+        edge = [min(true.min(), lo.min()), max(true.max(), hi.max())]
+        ax.plot(edge, edge, "k:", lw=1)
+        ax.set_xlabel(f"true {name} ({unit})")
+        ax.set_ylabel(f"posterior mean and 90 % interval ({unit})")
+        ax.set_title(f"{name}: {inside.mean():.0%} covered", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -29,14 +29,42 @@ class Prior:
     ----------
     bounds : array (d, 2)
         The box (the sweep's range); the posterior lives in it.
-    dist : chaospy.Distribution or frozen scipy.stats law, optional
-        The law before restriction; default: uniform over ``bounds``. A scipy law is 1-D.
+    dist : chaospy.Distribution, frozen scipy.stats law, or a sequence of them, optional
+        The law before restriction; default: uniform over ``bounds``. A scipy law is 1-D; a
+        sequence holds one independent 1-D law per parameter (``None``: uniform over that
+        parameter's range).
     """
 
     def __init__(self, bounds: ArrayLike, dist: Any = None) -> None:
         self.bounds = np.asarray(bounds, dtype=float).reshape(-1, 2)
         if np.any(self.bounds[:, 1] <= self.bounds[:, 0]):
             raise ValueError(f"empty prior box {self.bounds.tolist()}")
+        self._marginals: list[Any] | None = None
+        if isinstance(dist, list | tuple):
+            if len(dist) != len(self.bounds):
+                raise ValueError(
+                    f"the prior has {len(dist)} marginals, the surrogate {len(self.bounds)} "
+                    "parameters"
+                )
+            self._marginals = [
+                chaospy.Uniform(lo, hi) if m is None else m
+                for m, (lo, hi) in zip(dist, self.bounds, strict=True)
+            ]
+            for m in self._marginals:
+                if not isinstance(m, chaospy.Distribution) and not all(
+                    hasattr(m, a) for a in ("logpdf", "cdf", "ppf")
+                ):
+                    raise TypeError(f"a prior marginal must be a chaospy or scipy law, not {m!r}")
+            self.dist = tuple(self._marginals)
+            self._scipy = False
+            inside = self._mass_inside()
+            if inside <= 0.0:
+                raise ValueError(
+                    f"the prior puts no probability on the range the database covers "
+                    f"{self.bounds.tolist()}; choose a prior that overlaps it"
+                )
+            self.mass_outside = 1.0 - inside
+            return
         if dist is None:
             dist = chaospy.J(*(chaospy.Uniform(lo, hi) for lo, hi in self.bounds))
             if len(self.bounds) == 1:
@@ -60,7 +88,17 @@ class Prior:
         #: Prior probability outside the database's range (cut off: no fit is possible there).
         self.mass_outside = 1.0 - inside
 
+    def _cdf_box(self, j: int) -> tuple[float, float]:
+        """CDF of marginal ``j`` at its box's two ends."""
+        m = self._marginals[j]  # type: ignore[index]
+        lo, hi = np.ravel(np.asarray(m.cdf(self.bounds[j]), dtype=float))
+        return float(lo), float(hi)
+
     def _mass_inside(self) -> float:
+        if self._marginals is not None:
+            return float(
+                np.prod([hi - lo for lo, hi in (self._cdf_box(j) for j in range(len(self.bounds)))])
+            )
         if self._scipy:
             lo, hi = self.dist.cdf(self.bounds[0])
             return float(hi - lo)
@@ -79,7 +117,17 @@ class Prior:
         t = np.atleast_2d(np.asarray(theta, dtype=float))
         inside = self.contains(t)
         out = np.full(t.shape[0], -np.inf)
-        if inside.any() and self._scipy:
+        if inside.any() and self._marginals is not None:
+            total = np.zeros(int(inside.sum()))
+            for j, m in enumerate(self._marginals):
+                x = t[inside, j]
+                if isinstance(m, chaospy.Distribution):
+                    with np.errstate(divide="ignore"):
+                        total += np.log(np.asarray(m.pdf(x), dtype=float).reshape(-1))
+                else:
+                    total += np.asarray(m.logpdf(x), dtype=float)
+            out[inside] = total
+        elif inside.any() and self._scipy:
             out[inside] = np.asarray(self.dist.logpdf(t[inside, 0]), dtype=float)
         elif inside.any():
             pdf = np.asarray(self.dist.pdf(t[inside].T), dtype=float).reshape(-1)
@@ -89,6 +137,14 @@ class Prior:
 
     def sample(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
         """``n`` draws inside the box, shape ``(n, d)`` (by rejection)."""
+        if self._marginals is not None:  # inverse CDF of each marginal on its box: exact
+            cols = []
+            for j, m in enumerate(self._marginals):
+                lo, hi = self._cdf_box(j)
+                q = lo + (hi - lo) * rng.random(n)
+                x = m.inv(q) if isinstance(m, chaospy.Distribution) else m.ppf(q)
+                cols.append(np.clip(np.asarray(x, dtype=float).reshape(-1), *self.bounds[j]))
+            return np.column_stack(cols)
         out = np.empty((0, len(self.bounds)))
         while out.shape[0] < n:
             seed = int(rng.integers(2**31))
@@ -101,11 +157,20 @@ class Prior:
         return out[:n]
 
     def describe(self) -> str:
+        if self._marginals is not None:
+            return " x ".join(_describe_law(m) for m in self._marginals)
         if self._scipy:
             frozen = self.dist
             name = getattr(getattr(frozen, "dist", None), "name", type(frozen).__name__)
             return f"scipy.stats.{name}(args={frozen.args}, kwds={frozen.kwds})"
         return str(self.dist)
+
+
+def _describe_law(law: Any) -> str:
+    if isinstance(law, chaospy.Distribution):
+        return str(law)
+    name = getattr(getattr(law, "dist", None), "name", type(law).__name__)
+    return f"scipy.stats.{name}(args={law.args}, kwds={law.kwds})"
 
 
 def parse_prior(text: str | None, bounds: ArrayLike) -> Prior:

@@ -3,7 +3,10 @@
 A record is a time series of the top-drive speed and torque, as a CSV file whose header names
 the columns ``time``, ``top_speed``, ``top_torque`` with their units in brackets
 (``time [s], top_speed [rpm], top_torque [kN m]``), optionally a ``stick_slip`` column (0/1,
-from a downhole memory tool). Units may instead be given by the caller. Values are converted to
+from a downhole memory tool); or as an HDF5 file with one-dimensional datasets ``time``,
+``top_speed`` and ``top_torque``, each with a ``units`` attribute (``"s"``, ``"rpm"``,
+``"kN m"``), optionally a ``stick_slip`` dataset (0/1) or a boolean root attribute
+``stick_slip``. Units may instead be given by the caller. Values are converted to
 SI (s, rad/s, N m) with pint; unequal sampling and short gaps are handled by linear
 interpolation onto a regular grid; long gaps, NaN, too few points, missing columns and units of
 the wrong dimension are refused with :class:`RecordError`, whose message says what to change.
@@ -23,7 +26,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["RECORD_COLUMNS", "RecordError", "SurfaceRecord", "read_record_csv"]
+__all__ = [
+    "RECORD_COLUMNS",
+    "RecordError",
+    "SurfaceRecord",
+    "read_record",
+    "read_record_csv",
+    "read_record_h5",
+]
 
 #: Column name -> SI unit of a surface record (pint notation).
 RECORD_COLUMNS: Mapping[str, str] = {"time": "s", "top_speed": "rad/s", "top_torque": "N*m"}
@@ -274,10 +284,7 @@ def read_record_csv(
         data[name] = to_si(values, unit, name)
     flag: bool | None = None
     if "stick_slip" in data:
-        seen = data["stick_slip"][np.isfinite(data["stick_slip"])]
-        if seen.size and not np.all(np.isin(seen, (0.0, 1.0))):
-            raise RecordError(f"{path}: column 'stick_slip' must hold 0 or 1")
-        flag = bool(seen.size and seen.max() == 1.0) if seen.size else None
+        flag = _stick_flag(data["stick_slip"], f"{path}: column")
     return SurfaceRecord.from_arrays(
         data["time"],
         data["top_speed"],
@@ -287,3 +294,124 @@ def read_record_csv(
         stick_slip=flag,
         source=str(path),
     )
+
+
+def _stick_flag(values: NDArray[np.float64], where: str) -> bool | None:
+    seen = values[np.isfinite(values)]
+    if seen.size and not np.all(np.isin(seen, (0.0, 1.0))):
+        raise RecordError(f"{where}: 'stick_slip' must hold 0 or 1")
+    return bool(seen.max() == 1.0) if seen.size else None
+
+
+def read_record_h5(
+    path: str | os.PathLike[str],
+    *,
+    units: Mapping[str, str] | None = None,
+    dt: float | None = None,
+    max_gap: float | None = None,
+    group: str = "/",
+) -> SurfaceRecord:
+    """Read a surface record from an HDF5 file (see the module docstring for the layout).
+
+    Parameters
+    ----------
+    path : path
+    units : mapping, optional
+        Unit of a dataset, for one without a ``units`` attribute or to override it.
+    dt, max_gap : float, optional
+        Resampling step and longest bridged gap (s), see :meth:`SurfaceRecord.from_arrays`.
+    group : str
+        The group holding the datasets (default the root).
+
+    Raises
+    ------
+    RecordError
+        Not an HDF5 file, missing datasets or units, units of the wrong dimension, datasets
+        that are not one-dimensional numbers, NaN, too few samples, long gaps.
+    """
+    import h5py
+
+    units = dict(units or {})
+    for name in units:
+        if name not in RECORD_COLUMNS:
+            raise RecordError(
+                f"unit given for unknown dataset {name!r}; the datasets are {list(RECORD_COLUMNS)}"
+            )
+    try:
+        fh = h5py.File(path, "r")
+    except OSError as exc:
+        raise RecordError(f"{path} is not a readable HDF5 file ({exc})") from None
+    with fh:
+        if group not in fh or not isinstance(fh[group], h5py.Group):
+            raise RecordError(f"{path} has no group {group!r}")
+        g = fh[group]
+        present = [k for k in g if isinstance(g[k], h5py.Dataset)]
+        missing = [c for c in RECORD_COLUMNS if c not in present]
+        if missing:
+            raise RecordError(
+                f"{path}: missing dataset(s) {missing} in {group!r}; it has {present} and must "
+                "hold 'time', 'top_speed' and 'top_torque' (1-D, each with a 'units' attribute, "
+                "e.g. units='rpm')"
+            )
+        data: dict[str, NDArray[np.float64]] = {}
+        for name in RECORD_COLUMNS:
+            ds = g[name]
+            if ds.ndim != 1:
+                raise RecordError(
+                    f"{path}: dataset {name!r} has shape {ds.shape}; it must be one-dimensional"
+                )
+            if ds.dtype.kind not in "fiu":
+                raise RecordError(
+                    f"{path}: dataset {name!r} holds {ds.dtype}, not numbers; store floats"
+                )
+            unit = units.get(name)
+            if unit is None:
+                raw = ds.attrs.get("units")
+                if isinstance(raw, bytes):
+                    raw = raw.decode()
+                unit = str(raw).strip() if raw is not None and str(raw).strip() else None
+            if unit is None:
+                raise RecordError(
+                    f"{path}: dataset {name!r} has no 'units' attribute; set it (e.g. "
+                    f"units='{RECORD_COLUMNS[name]}') or give the unit on the command line"
+                )
+            values = np.asarray(ds[()], dtype=float)
+            if np.isnan(values).any():
+                first = int(np.flatnonzero(np.isnan(values))[0])
+                raise RecordError(
+                    f"{path}: dataset {name!r} has {int(np.isnan(values).sum())} NaN values "
+                    f"(the first at index {first}); remove those samples or fill them"
+                )
+            data[name] = to_si(values, unit, name)
+        flag: bool | None = None
+        if "stick_slip" in present:
+            flag = _stick_flag(np.asarray(g["stick_slip"][()], dtype=float).ravel(), str(path))
+        elif "stick_slip" in g.attrs:
+            raw_flag = g.attrs["stick_slip"]
+            if not isinstance(raw_flag, bool | np.bool_ | int | np.integer) or int(
+                raw_flag
+            ) not in (0, 1):
+                raise RecordError(f"{path}: attribute 'stick_slip' must be true or false")
+            flag = bool(raw_flag)
+    return SurfaceRecord.from_arrays(
+        data["time"],
+        data["top_speed"],
+        data["top_torque"],
+        dt=dt,
+        max_gap=max_gap,
+        stick_slip=flag,
+        source=str(path),
+    )
+
+
+def read_record(
+    path: str | os.PathLike[str],
+    *,
+    units: Mapping[str, str] | None = None,
+    dt: float | None = None,
+    max_gap: float | None = None,
+) -> SurfaceRecord:
+    """A record from a CSV file or, for ``.h5``/``.hdf5``/``.he5``, an HDF5 file."""
+    if str(path).lower().endswith((".h5", ".hdf5", ".he5")):
+        return read_record_h5(path, units=units, dt=dt, max_gap=max_gap)
+    return read_record_csv(path, units=units, dt=dt, max_gap=max_gap)

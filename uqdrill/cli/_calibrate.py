@@ -1,4 +1,5 @@
-"""``uqdrill calibrate``: posterior of a1 from a surface record, and its predicted bit speed."""
+"""``uqdrill calibrate``: posterior of the friction parameters from a surface record, and the
+bit speed they predict."""
 
 from __future__ import annotations
 
@@ -23,6 +24,8 @@ _EPILOG = """examples:
       --noise torque=3% --noise white_torque="100 N m" \\
       --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 --out cal/
   uqdrill calibrate --db data/paper_sweep.h5 --stats summary.json --stick-slip yes --out cal/
+  uqdrill calibrate --db data/nd_sweep_adaptive.h5 --record rig.h5 --params a1,a5 \
+      --at wob=100kN --prior a5=uniform:1400,1600 --out cal/
 """
 
 
@@ -30,15 +33,19 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser = add_command(
         subparsers,
         "calibrate",
-        help="infer a1 from a surface record (top-drive speed and torque), no new simulations",
+        help="infer friction parameters from a surface record (top-drive speed and torque), "
+        "no new simulations",
         description=(
-            "Calibrate the friction parameter a1 on a surface record: its summary statistics "
-            "(mean and standard deviation of the top-drive torque and speed) are compared with "
-            "those of every sample of a cached sweep, through a surrogate whose own error is "
-            "added to the measurement noise; emcee samples the posterior (also computed on a "
-            "grid). Writes calibration.json (summaries, diagnostics, posterior predictive of "
-            "the pooled bit speed), posterior_samples.csv and figures into --out. A record the "
-            "database does not cover is refused (--allow-outside to flag it instead)."
+            "Calibrate friction parameters on a surface record: its summary statistics (mean "
+            "and standard deviation of the top-drive torque and speed) are compared with those "
+            "of every sample of a cached sweep, through a surrogate whose own error is added to "
+            "the measurement noise; emcee samples the posterior (in 1-D also computed on a "
+            "grid). On an N-D database (several axes) the parameters named by --params are "
+            "inferred jointly and every other axis is conditioned on the value --at gives (the "
+            "weight on bit, the top-drive speed the driller set). Writes calibration.json "
+            "(summaries, diagnostics, posterior predictive of the pooled bit speed), "
+            "posterior_samples.csv and figures into --out. A record the database does not "
+            "cover is refused (--allow-outside to flag it instead)."
         ),
         epilog=_EPILOG,
     )
@@ -46,10 +53,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument(
         "--record",
-        metavar="R.csv",
+        metavar="R.csv|R.h5",
         help="surface record: CSV with columns 'time [s]', 'top_speed [rpm]', "
-        "'top_torque [kN m]' (any units pint reads), optional 'stick_slip' (0/1) "
-        "(default: none, give --record or --stats)",
+        "'top_torque [kN m]' (any units pint reads), optional 'stick_slip' (0/1); or HDF5 "
+        "(.h5/.hdf5) with datasets time, top_speed, top_torque, each with a 'units' "
+        "attribute (default: none, give --record or --stats)",
     )
     source.add_argument(
         "--stats",
@@ -91,11 +99,28 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--prior",
+        action="append",
+        default=[],
         metavar="LAW",
-        help="prior of a1, as in `uqdrill propagate --law`: a1=FAMILY:mean=M,variance=V "
-        "(FAMILY uniform, gamma, lognormal, normal, truncnorm) or a1=samples:FILE.csv[#column]; "
-        "or uniform:LO,HI (m/s), or FAMILY:MEAN,VARIANCE; restricted to the database's range "
-        "(default: uniform over the database's range)",
+        help="prior of a parameter, as in `uqdrill propagate --law`: NAME=FAMILY:mean=M,"
+        "variance=V (FAMILY uniform, gamma, lognormal, normal, truncnorm), "
+        "NAME=samples:FILE.csv[#column] or NAME=uniform:LO,HI (SI); for a1 alone also "
+        "uniform:LO,HI (m/s) or FAMILY:MEAN,VARIANCE; repeatable, one per parameter; "
+        "restricted to the database's range (default: uniform over the database's range)",
+    )
+    parser.add_argument(
+        "--params",
+        metavar="LIST",
+        help="N-D database: comma-separated axes to infer, e.g. a1,a5 (default: its friction "
+        "coefficients a1..a5 not fixed by --at)",
+    )
+    parser.add_argument(
+        "--at",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="N-D database: the value an axis had in the record, conditioned on, e.g. "
+        "--at wob=100kN (repeatable; default: none; every axis not inferred needs one)",
     )
     parser.add_argument(
         "--stick-slip",
@@ -110,7 +135,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "speed_std, period (default: the first four)",
     )
     parser.add_argument(
-        "--params",
+        "--record-params",
         metavar="PARAMS.toml",
         help="parameters the record was taken with; refused if they differ from the "
         "database's (default: not checked)",
@@ -159,26 +184,108 @@ def _window(text: str | None) -> tuple[float, float] | None:
     return t0, t1
 
 
-def run(args: argparse.Namespace) -> int:
+def _read_source(args: argparse.Namespace, source: Path, units: dict[str, str], noise: Any):
+    """The record's (or the JSON's) summary statistics."""
     import dataclasses
 
+    from uqdrill.calibrate import (
+        RecordError,
+        read_record,
+        read_statistics_json,
+        record_statistics,
+    )
+
+    window = _window(args.window)
+    try:
+        if args.record:
+            record = read_record(source, units=units, dt=args.dt, max_gap=args.max_gap)
+            if args.stick_slip is not None:
+                record = dataclasses.replace(record, stick_slip=args.stick_slip == "yes")
+            return record_statistics(record, window=window, white_sd=noise.white_sd)
+        observed = read_statistics_json(source)
+        if args.stick_slip is not None:
+            observed = dataclasses.replace(observed, stick_slip=args.stick_slip == "yes")
+        return observed
+    except RecordError as exc:
+        raise UsageError(
+            str(exc), "fix the record, or describe it with --units / --window"
+        ) from exc
+    except OSError as exc:
+        raise UsageError(f"cannot read {source}: {describe(exc)}", "check the file") from exc
+
+
+def _prior_1d(args: argparse.Namespace, db: Any, surrogate: Any) -> Any:
+    from uqdrill.calibrate import Prior, parse_prior
+
+    if len(args.prior) > 1:
+        raise UsageError("this database has one parameter, a1: give one --prior", "")
+    text = args.prior[0] if args.prior else None
+    with usage_errors(
+        "e.g. --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 or --prior uniform:0.001,0.01"
+    ):
+        if text is not None and ("mean=" in text or "samples:" in text):
+            from uqdrill.cli._laws import parse_law
+
+            return Prior(surrogate.bounds, parse_law(text, db.space)[1])
+        return parse_prior(text, surrogate.bounds)
+
+
+def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any) -> Any:
+    """Independent marginals from ``NAME=...`` texts (uniform over the range by default)."""
+    import chaospy
+
+    from uqdrill.calibrate import Prior
+    from uqdrill.cli._laws import parse_law, resolve_axis
+
+    marginals: dict[str, Any] = {}
+    for text in texts:
+        name, sep, rest = text.partition("=")
+        if not sep:
+            raise UsageError(
+                f"--prior {text!r}: on an N-D database name the parameter, NAME=LAW",
+                "e.g. --prior a5=uniform:1400,1600 or --prior a1=lognormal:mean=3.4e-3,std=8e-4",
+            )
+        axis = resolve_axis(space, name.strip(), "--prior", text)
+        if axis not in infer:
+            raise UsageError(
+                f"--prior {text}: {axis} is not inferred (inferred: {', '.join(infer)})",
+                "give priors only to the parameters named by --params",
+            )
+        if axis in marginals:
+            raise UsageError(f"--prior {text}: {axis} has two priors", "give each one --prior")
+        family, _, body = rest.partition(":")
+        if family.strip() == "uniform" and "=" not in body:
+            try:
+                lo, hi = (float(v) for v in body.split(","))
+            except ValueError:
+                raise UsageError(
+                    f"--prior {text}: expected {axis}=uniform:LO,HI (SI)",
+                    f"e.g. --prior {axis}=uniform:{space.axis(axis).lo:g},{space.axis(axis).hi:g}",
+                ) from None
+            if not hi > lo:
+                raise UsageError(f"--prior {text}: uniform:LO,HI needs HI > LO", "")
+            marginals[axis] = chaospy.Uniform(lo, hi)
+        else:
+            marginals[axis] = parse_law(text, space)[1]
+    with usage_errors("choose priors that overlap the database's range"):
+        return Prior(bounds, [marginals.get(n) for n in infer])
+
+
+def run(args: argparse.Namespace) -> int:
     from uqdrill.calibrate import (
         RecordError,
         RecordOutsideDatabase,
         calibrate,
         fit_database_surrogate,
+        fit_nd_surrogate,
         parse_noise,
-        parse_prior,
         predictive,
-        read_record_csv,
-        read_statistics_json,
-        record_statistics,
+        resolve_roles,
     )
-    from uqdrill.calibrate._stats import database_window
+    from uqdrill.calibrate._stats import DEFAULT_STATISTICS, database_window
 
     db_path = check_input_file(args.db, "--db", "sweep database")
     source = check_input_file(args.record or args.stats, "--record" if args.record else "--stats")
-    window = _window(args.window)
     units = _pairs(args.units, "--units")
     with usage_errors("write each --noise as NAME=VALUE, e.g. torque=5% or white_torque=100 N m"):
         noise = parse_noise(args.noise)
@@ -190,29 +297,14 @@ def run(args: argparse.Namespace) -> int:
     if args.statistics:
         names = [s.strip() for s in args.statistics.split(",") if s.strip()]
     params = None
-    if args.params:
+    if args.record_params:
         from uqdrill.params import load_toml
 
-        path = check_input_file(args.params, "--params", "parameter file")
+        path = check_input_file(args.record_params, "--record-params", "parameter file")
         with usage_errors("give a parameter TOML file (uqdrill simulate --help)"):
             params = load_toml(path, plausible=False)
     out = check_output_dir(args.out, "--out")
-    try:
-        if args.record:
-            record = read_record_csv(source, units=units, dt=args.dt, max_gap=args.max_gap)
-            if args.stick_slip is not None:
-                record = dataclasses.replace(record, stick_slip=args.stick_slip == "yes")
-            observed = record_statistics(record, window=window, white_sd=noise.white_sd)
-        else:
-            observed = read_statistics_json(source)
-            if args.stick_slip is not None:
-                observed = dataclasses.replace(observed, stick_slip=args.stick_slip == "yes")
-    except RecordError as exc:
-        raise UsageError(
-            str(exc), "fix the record, or describe it with --units / --window"
-        ) from exc
-    except OSError as exc:
-        raise UsageError(f"cannot read {source}: {describe(exc)}", "check the file") from exc
+    observed = _read_source(args, source, units, noise)
 
     from uqdrill.sweep import SweepDatabase, SweepError
 
@@ -227,24 +319,48 @@ def run(args: argparse.Namespace) -> int:
             "--db: the database stores no top_torque/top_speed channels (a compact store)",
             "calibrate on a database swept with store='full'",
         )
+    space = db.space
+    nd = space.dim > 1
+    if not nd and (args.params or args.at):
+        raise UsageError(
+            "--params and --at are for an N-D database; this one sweeps a1 alone",
+            "drop them (a1 is inferred)",
+        )
+    stat_names = tuple(names or DEFAULT_STATISTICS)
+    db_window = database_window(db, observed.duration)
+    fixed: dict[str, float] = {}
+    if nd:
+        from uqdrill.cli._laws import parse_at, resolve_axis
+
+        fixed = parse_at(args.at, space)
+        infer = None
+        if args.params:
+            infer = [
+                resolve_axis(space, n.strip(), "--params", args.params)
+                for n in args.params.split(",")
+                if n.strip()
+            ]
+        try:
+            infer_t, fixed = resolve_roles(space, infer, fixed)
+        except RecordError as exc:
+            raise UsageError(
+                describe(exc).replace("=...", "=VALUE"),
+                "fix those axes with --at NAME=VALUE, or name them in --params to infer them",
+            ) from exc
     with usage_errors(
         "choose statistics among torque_mean, torque_std, speed_mean, speed_std, period",
         errors=(ValueError,),
     ):
-        db_window = database_window(db, observed.duration)
-        surrogate = fit_database_surrogate(
-            db, names or ("torque_mean", "torque_std", "speed_mean", "speed_std"), window=db_window
-        )
-    with usage_errors(
-        "e.g. --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 or --prior uniform:0.001,0.01"
-    ):
-        if args.prior is not None and ("mean=" in args.prior or "samples:" in args.prior):
-            from uqdrill.calibrate import Prior
-            from uqdrill.cli._laws import parse_law
-
-            prior = Prior(surrogate.bounds, parse_law(args.prior, db.space)[1])
+        if nd:
+            surrogate = fit_nd_surrogate(
+                db, stat_names, infer=infer_t, fixed=fixed, window=db_window
+            )
         else:
-            prior = parse_prior(args.prior, surrogate.bounds)
+            surrogate = fit_database_surrogate(db, stat_names, window=db_window)
+    if nd:
+        prior = _prior_nd(args.prior, space, infer_t, surrogate.bounds)
+    else:
+        prior = _prior_1d(args, db, surrogate)
     try:
         result = calibrate(
             db,
@@ -257,6 +373,7 @@ def run(args: argparse.Namespace) -> int:
             allow_outside=args.allow_outside,
             n_walkers=args.walkers,
             n_steps=args.steps,
+            grid=not nd,
             random_state=args.seed,
         )
     except RecordOutsideDatabase as exc:
@@ -276,6 +393,7 @@ def run(args: argparse.Namespace) -> int:
         law.to_csv(Path(out) / "predictive_bit_speed.csv")
         extra["posterior_predictive"] = {
             "qoi": "pooled bit_speed",
+            "conditioned_on": fixed,
             "summary": law.summary(),
             "rpm": law.scaled(RPM_PER_RAD_S, "rpm").summary(),
             "file": str(Path(out) / "predictive_bit_speed.csv"),
@@ -284,14 +402,18 @@ def run(args: argparse.Namespace) -> int:
         files = result.write(out, extra=extra)
     except OSError as exc:
         raise CommandFailure(f"cannot write: {describe(exc)}", "choose another --out") from exc
-    post = result.summary()["posterior"]["a1"]
+    summary = result.summary()["posterior"]
     diag = result.mcmc
-    print(json.dumps({"a1": post, "warnings": result.warnings}, indent=2))
+    post = {n: summary[n] for n in result.param_names}
+    print(json.dumps({**post, "conditioned_on": fixed, "warnings": result.warnings}, indent=2))
+    text = "; ".join(
+        f"{n} = {p['mean']:.4g} ± {p['sd']:.2g} (90 % interval [{p['ci90'][0]:.4g}, "
+        f"{p['ci90'][1]:.4g}])"
+        for n, p in post.items()
+    )
     print(
-        f"a1 = {post['mean']:.4g} ± {post['sd']:.2g} m/s (90 % interval "
-        f"[{post['ci90'][0]:.4g}, {post['ci90'][1]:.4g}]; acceptance {diag.acceptance:.2f}, "
-        f"R-hat {float(diag.rhat.max()):.3f}, ESS {float(diag.ess.min()):.0f}); wrote "
-        f"{files['summary']}"
+        f"{text}; acceptance {diag.acceptance:.2f}, R-hat {float(diag.rhat.max()):.3f}, "
+        f"ESS {float(diag.ess.min()):.0f}; wrote {files['summary']}"
         + (
             f" ({len(result.warnings)} warning(s): the record is flagged)"
             if result.warnings

@@ -54,3 +54,4 @@ MAP_BOUNDARY_RPM = 4.0  # deterministic boundary vs the analytic one, rpm (grid 
 # N-D study on the paper case (data/nd_accuracy_report.json, 300 direct runs)
 ND_STUDY_KS = 0.03  # KS of the pooled bit speed, surrogate vs direct runs
 ND_STUDY_DP = 0.02  # |P(stick-slip)| surrogate vs direct runs
+ND_DURATION_KS = 0.03  # KS of the N-D stick-duration law, two-branch stand-in, 64 samples

@@ -47,6 +47,15 @@ def test_saltelli_intervals_cover_the_exact_indices():
     assert np.all(np.abs(s.total - total) <= 3 * s.total_conf + 1e-3)
 
 
+def test_saltelli_intervals_repeat_for_a_seed_whatever_numpys_global_state():
+    runs = []
+    for global_seed in (1, 2):
+        np.random.seed(global_seed)  # SALib falls back on the global state for a seed of 0
+        runs.append(sobol_indices(ishigami, LAW, n=256, random_state=0, num_resamples=50))
+    np.testing.assert_array_equal(runs[0].first_conf, runs[1].first_conf)
+    np.testing.assert_array_equal(runs[0].total_conf, runs[1].total_conf)
+
+
 def test_indices_are_invariant_under_the_marginals():
     """Inputs with other marginals but the same function of their CDFs: same indices."""
     law = JointLaw({"a": chaospy.Uniform(0, 1), "b": chaospy.Normal(0, 1)})

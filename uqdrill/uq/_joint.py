@@ -318,13 +318,13 @@ class JointLaw:
     def ppf(self, u: ArrayLike) -> NDArray[np.float64]:
         """Map ``(n, d)`` independent uniforms to ``(n, d)`` draws of the law (the Rosenblatt
         map of the Gaussian copula: normal scores correlated by its Cholesky factor)."""
-        u = np.atleast_2d(np.asarray(u, dtype=float))
-        if u.shape[1] != self.dim:
-            raise ValueError(f"u must have {self.dim} columns ({self.names}), got {u.shape}")
+        cube: NDArray[np.float64] = np.atleast_2d(np.asarray(u, dtype=float))
+        if cube.shape[1] != self.dim:
+            raise ValueError(f"u must have {self.dim} columns ({self.names}), got {cube.shape}")
         if self._chol is not None:
-            z = special.ndtri(np.clip(u, 1e-16, 1 - 1e-16)) @ self._chol.T
-            u = special.ndtr(z)
-        return np.column_stack([m.ppf(u[:, j]) for j, m in enumerate(self._m)])
+            z = special.ndtri(np.clip(cube, 1e-16, 1 - 1e-16)) @ self._chol.T
+            cube = special.ndtr(z)
+        return np.column_stack([m.ppf(cube[:, j]) for j, m in enumerate(self._m)])
 
     def rvs(self, size: int, random_state: Any = None) -> NDArray[np.float64]:
         """``(size, d)`` i.i.d. draws, columns in the order of `names`."""

@@ -329,7 +329,7 @@ class ScalarSurrogate:
             u, regime, estimate_error=estimate_error
         )
         defined = np.isfinite(y)
-        self.parts_: dict[bool, _Regressor] = {}
+        self.parts_: dict[bool | None, _Regressor] = {}
         groups = (True, False) if self.split else (None,)
         for g in groups:
             sel = defined & (regime == g) if g is not None else defined

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill.uq._durations_nd import DurationSurrogate
 from uqdrill.uq._joint import JointLaw
 from uqdrill.uq._nd import (
     FLAG_QOIS,
@@ -109,23 +110,19 @@ def _qoi_name(qoi: Any) -> str:
     return f"pooled:{name}"
 
 
-def _duration_rows(db: Any, qoi: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """``(n, N_LEVELS)`` quantile rows of each sample's stick-phase durations (each phase
-    ``1 / k_i``, censored phases as the QoI says) and which samples have any phase."""
+def _durations(db: Any, qoi: Any) -> list[NDArray[np.float64]]:
+    """Each sample's stick-phase durations (s; empty without stick phase), censored phases as
+    the QoI says (dropped with ``include_censored=False`` unless a sample has no other)."""
     durations = db.stick_durations
     censored = getattr(db, "stick_censored", [None] * len(durations))
-    rows = np.zeros((len(durations), N_LEVELS))
-    has = np.zeros(len(durations), bool)
-    levels = (np.arange(N_LEVELS) + 0.5) / N_LEVELS
-    for i, (d, c) in enumerate(zip(durations, censored, strict=True)):
+    out = []
+    for d, c in zip(durations, censored, strict=True):
         d = np.asarray(d, dtype=float).ravel()
         if c is not None and not qoi.include_censored:
             keep = ~np.asarray(c, bool).ravel()
             d = d[keep] if keep.any() else d
-        if d.size:
-            has[i] = True
-            rows[i] = np.quantile(d, levels, method="inverted_cdf")
-    return rows, has
+        out.append(d)
+    return out
 
 
 def _window(db: Any) -> tuple[float, float]:
@@ -173,7 +170,8 @@ def fit_nd_surrogate(
     """Fit (or take from the cache) the surrogate of ``qoi`` over the database's space.
 
     Returns a `RegimeClassifier` for a flag QoI, a `ScalarSurrogate` for another scalar QoI,
-    a `QuantileSurrogate` for a pooled channel (`uqdrill.uq.PooledChannel`).
+    a `QuantileSurrogate` for a pooled channel (`uqdrill.uq.PooledChannel`), a
+    `DurationSurrogate` for `uqdrill.uq.StickDurations`.
     """
     if method not in ND_METHODS:
         raise ValueError(f"method={method!r} must be one of {ND_METHODS}")
@@ -185,7 +183,10 @@ def fit_nd_surrogate(
         )
     if len(db) < 10:
         raise ValueError(f"the database has {len(db)} samples; an N-D surrogate needs >= 10")
-    key = (_key(db), name if isinstance(qoi, str) else repr(qoi), method, regime, random_state)
+    what = name if isinstance(qoi, str) else repr(qoi)
+    if name == "stick_durations":
+        what += f":v{DurationSurrogate.FORMAT}"  # the model of earlier versions is refitted
+    key = (_key(db), what, method, regime, random_state)
     if key in _CACHE:
         return _CACHE[key]
     cached = _disk_load(key)
@@ -207,18 +208,14 @@ def fit_nd_surrogate(
             else RegimeClassifier(random_state).fit(u, np.asarray(db.derived(name), bool))
         )
     elif name == "stick_durations":
-        # the durations' law of the samples that have stick phases, over the space; the
-        # probability of having any is a classifier of its own ("no stick phase" is an atom)
-        rows, has = _duration_rows(db, qoi)
+        # "no stick phase" (an atom) by a classifier of its own, then duration classes (the
+        # branches of the limit cycle) and a pooled law per class (`DurationSurrogate`)
+        durs = _durations(db, qoi)
+        has = np.array([d.size > 0 for d in durs])
         if has.sum() < 2:
             raise ValueError("fewer than 2 samples have stick phases: no duration law to fit")
         has_clf = clf if np.array_equal(has, flags) else RegimeClassifier(random_state).fit(u, has)
-        model = (
-            has_clf,
-            QuantileSurrogate(random_state).fit(
-                u[has], rows[has], np.ones(int(has.sum()), bool), classifier=has_clf
-            ),
-        )
+        model = DurationSurrogate(random_state).fit(u, durs, has_classifier=has_clf)
     elif name.startswith("pooled:"):
         model = QuantileSurrogate(random_state).fit(u, _pooled_rows(db, qoi), flags, classifier=clf)
     else:
@@ -340,7 +337,11 @@ def propagate_nd(
         ``info`` holds ``mean``, ``mean_error`` (surrogate + finite draws, one standard error
         each, added in quadrature), ``surrogate_error`` and ``sampling_error``; for a flag,
         ``probability`` with the same errors; for a pooled channel ``cv_ks`` (K-fold KS of one
-        conditional law).
+        conditional law). For `StickDurations`: ``p_no_stick_phase`` and its error, the
+        duration classes (``duration_classes``, ``class_edges_s``, ``class_probabilities``)
+        and the law's own error (`DurationSurrogate.errors`): ``jackknife_cdf_se``,
+        ``cv_mixture_ks``, ``ks_error`` (their maximum, a bound of the KS distance to the
+        true law to expect) and ``resolved`` (``ks_error <= RESOLVED_KS``, 0.05).
     """
     if isinstance(n_draws, bool) or not isinstance(n_draws, int) or n_draws < 10:
         raise ValueError(f"n_draws must be an integer >= 10, got {n_draws!r}")
@@ -372,21 +373,22 @@ def propagate_nd(
     if name == "stick_durations":
         from uqdrill.uq.qoi import NO_STICK_LABEL
 
-        has_clf, qs = model
-        p = has_clf.predict_proba(u)
-        rows = qs._rows(True, u)
-        w = np.repeat(p / p.size, rows.shape[1]) / rows.shape[1]
-        p_none = float(np.mean(1.0 - p))
+        values, w, p_none = model.law(u)
+        err = model.errors(u)
         info = {
-            "cv_ks": qs.cv_ks_,
             "p_no_stick_phase": p_none,
             "p_no_stick_phase_error": math.hypot(
-                has_clf.probability_error(u), sampling_error(1.0 - p)
+                model.has_clf_.probability_error(u),
+                sampling_error(1.0 - model.has_clf_.predict_proba(u)),
             ),
             "n_draws": n_draws,
+            "duration_classes": model.n_classes_,
+            "class_edges_s": [float(e) for e in model.edges_],
+            "class_probabilities": [float(p) for p in model.class_proba(u).mean(axis=0)[1:]],
+            **err,
         }
         out = PropagatedDistribution.from_mixture(
-            rows.ravel(),
+            values,
             w,
             [0.0],
             [p_none],

@@ -160,13 +160,16 @@ def _saltelli(f, law, n, num_resamples, conf_level, seed) -> SobolIndices:
     y = _evaluate(f, law, u)
     if np.ptp(y) == 0:
         raise ValueError("f is constant over the law: its Sobol indices are undefined")
+    # SALib takes a falsy seed (0) as "no seed" and resamples from numpy's global state: the
+    # bootstrap gets a nonzero seed derived from ``seed``, so its intervals repeat per seed
+    boot_seed = int(np.random.SeedSequence(seed).generate_state(1)[0]) or 1
     res = analyze.analyze(
         problem,
         y,
         calc_second_order=False,
         num_resamples=num_resamples,
         conf_level=conf_level,
-        seed=seed,
+        seed=boot_seed,
     )
     return SobolIndices(
         law.names,

@@ -94,3 +94,40 @@ def p_sustained_true(law, wob, omega):
     b = np.clip(boundary(wob, omega), lo, hi)
     c_lo, c_hi = law.cdf(lo), law.cdf(hi)
     return (law.cdf(b) - c_lo) / (c_hi - c_lo)
+
+
+def _a1_nodes(law, n=4000):
+    lo, hi = SPACE.axis("a1").lo, SPACE.axis("a1").hi
+    c_lo, c_hi = law.cdf(lo), law.cdf(hi)
+    return law.ppf(c_lo + (c_hi - c_lo) * (np.arange(n) + 0.5) / n)
+
+
+def _speed_cdf(x, omega, amp):
+    """P(omega max(0, 1 + A sin(phase)) <= x), phase uniform: exact, ``x >= 0``."""
+    return 0.5 + np.arcsin(np.clip((x / omega - 1.0) / amp, -1.0, 1.0)) / np.pi
+
+
+def pooled_low_quantile_true(law, wob, omega, level=0.05):
+    """Exact ``level`` quantile of the pooled bit-speed law at (wob, omega): the mixture over
+    the (box-truncated) law of a1 of the sinusoid's speed laws."""
+    from scipy.optimize import brentq
+
+    a1 = _a1_nodes(law)
+    amp = amplitude(np.column_stack([a1, np.full_like(a1, wob), np.full_like(a1, omega)]))
+
+    def cdf(x):
+        return float(np.mean(_speed_cdf(x, omega, amp)))
+
+    if cdf(0.0) >= level:
+        return 0.0
+    return brentq(lambda x: cdf(x) - level, 0.0, 3.0 * omega, xtol=1e-10)
+
+
+def mean_low_quantile_true(law, wob, omega, level=0.05):
+    """Exact law average of each sample's ``level`` quantile (the field the map does *not*
+    give: the average of the quantiles, not the quantile of the mixture)."""
+    a1 = _a1_nodes(law)
+    amp = amplitude(np.column_stack([a1, np.full_like(a1, wob), np.full_like(a1, omega)]))
+    # inverse of _speed_cdf at `level`, floored at the atom at zero
+    q = omega * (1.0 + amp * np.sin(np.pi * (level - 0.5)))
+    return float(np.mean(np.maximum(q, 0.0)))

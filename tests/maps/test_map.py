@@ -4,9 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _map_standin import OMEGA0, RPM, SPACE, boundary, p_sustained_true
+from _map_standin import (
+    OMEGA0,
+    RPM,
+    SPACE,
+    boundary,
+    mean_low_quantile_true,
+    p_sustained_true,
+    pooled_low_quantile_true,
+)
 from conftest import lognormal
-from tolerances import MAP_BAND_COVERAGE, MAP_BOUNDARY_RPM, MAP_P_ATOL
+from tolerances import (
+    MAP_BAND_COVERAGE,
+    MAP_BOUNDARY_RPM,
+    MAP_P_ATOL,
+    MAP_QUANTILE_REL,
+    MAP_QUANTILE_SHARE,
+)
 
 from uqdrill.maps import MapError, largest_rectangle, stability_map
 from uqdrill.maps._map import _positive_mass
@@ -71,6 +85,29 @@ def test_other_fields_are_consistent(paper_map):
     assert np.corrcoef(m.p_sustained.ravel(), m.mean_ssi.ravel())[0, 1] > 0.5
     for name in ("mean_ssi", "low_bit_speed", "p_in_band", "p_stick"):
         assert np.all(m.fields[name + "_error"] >= 0)
+
+
+def test_low_bit_speed_is_the_quantile_of_the_pooled_law(paper_map):
+    """The 5 % quantile of the mixture over the law of a1 (exact on the stand-in), not the
+    law's average of each sample's 5 % quantile, which is far higher where the regime is mixed
+    (the atom of a stuck bit at zero speed dominates the pooled law's low tail)."""
+    m, law = paper_map, lognormal()
+    idx = np.arange(0, 60, 5)
+    rel, covered, far_from_mean = [], [], 0
+    for i in idx:
+        for j in idx:
+            exact = pooled_low_quantile_true(law, m.x[i], m.y[j])
+            err = abs(m.low_bit_speed[i, j] - exact)
+            rel.append(err / m.y[j])
+            covered.append(err <= m.low_bit_speed_error[i, j])
+            averaged = mean_low_quantile_true(law, m.x[i], m.y[j])
+            if abs(averaged - exact) > 0.2 * m.y[j]:  # the two definitions differ here
+                far_from_mean += 1
+                assert abs(m.low_bit_speed[i, j] - exact) < abs(m.low_bit_speed[i, j] - averaged)
+    assert far_from_mean >= 10
+    assert np.mean(np.array(rel) <= MAP_QUANTILE_REL) >= MAP_QUANTILE_SHARE
+    assert np.mean(covered) >= MAP_BAND_COVERAGE
+    assert np.median(m.low_bit_speed_error / m.y[None, :]) < 0.05  # the band is not vacuous
 
 
 def test_variance_moves_the_risk_away_from_the_boundary(standin_db, hyper_file):

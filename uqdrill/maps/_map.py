@@ -21,8 +21,13 @@ Fields (arrays ``(n_x, n_y)``; ``x`` the first grid axis):
 ``mean_ssi``
     E[SSI].
 ``low_bit_speed``
-    E over the law of the sample's ``low_level`` (5 %) quantile of the bit speed over the
-    analysis window, rad/s: the speed the bit stays above 95 % of the time, averaged.
+    The ``low_level`` (5 %) quantile of the pooled bit-speed law, rad/s: the speed the bit
+    stays above 95 % of the time over the analysis window *and* the input law together. It is
+    the quantile of the mixture ``F(s) = sum_k w_k F(s | node k)`` of the per-sample laws that
+    the quantile surrogate (`uqdrill.uq._nd.QuantileSurrogate`, split by the sustained
+    stick-slip regime and weighted by its probability) predicts at each node of the law, not
+    the average of each sample's quantile (which overstates the speed wherever the regime is
+    mixed).
 ``p_in_band``
     P(bit speed within +-``band`` (10 %) of the target): the expected time fraction.
 
@@ -35,7 +40,10 @@ finite-node (quadrature) error:
   (`uqdrill.uq._nd.RegimeClassifier.probability_error`, here per cell);
   of an expectation: the root-mean-square over the nodes of the GP predictive standard
   deviation (errors along the law's nodes taken as fully correlated: conservative);
-- finite-node error: the difference between the K-node and the every-other-node quadrature.
+- finite-node error: the difference between the K-node and the every-other-node quadrature;
+- surrogate error of the pooled quantile: half the spread ``(Q(a + d) - Q(a - d)) / 2`` of the
+  pooled law between the levels ``a +- d``, ``d`` the quantile surrogate's cross-validated
+  Kolmogorov-Smirnov distance of one sample's law (a mixture errs less: conservative).
 """
 
 from __future__ import annotations
@@ -55,6 +63,7 @@ from uqdrill.maps._models import (
     classifier_proba,
     fit_map_models,
     scalar_predict,
+    target_speed,
 )
 from uqdrill.uq._joint import JointLaw
 
@@ -72,7 +81,7 @@ FIELD_LABELS = {
     "p_sustained": "P(sustained stick-slip)",
     "p_stick": "P(any stick phase after start-up)",
     "mean_ssi": "E[SSI]",
-    "low_bit_speed": "E[5 % quantile of the bit speed]",
+    "low_bit_speed": "5 % quantile of the pooled bit-speed law",
     "p_in_band": "P(bit speed within 10 % of target)",
 }
 #: Default grid points per design axis.
@@ -86,7 +95,9 @@ BAND_SIGMAS = 2.0
 ERROR_METHOD = (
     "2 x sqrt(surrogate^2 + finite-node^2): surrogate = jackknife over the classifier's K-fold "
     "models (probabilities) or RMS of the GP predictive std over the law's nodes "
-    "(expectations); finite-node = |K-node - every-other-node quadrature|"
+    "(expectations), half the pooled law's spread between levels a +- KS (CV Kolmogorov-"
+    "Smirnov distance of the bit-speed law surrogate; the low quantile); finite-node = "
+    "|K-node - every-other-node quadrature|"
 )
 
 
@@ -468,8 +479,9 @@ def _half(levels: NDArray | None, w: NDArray) -> tuple[slice, NDArray | None, ND
     return sl, None if levels is None else levels[sl], wh
 
 
-def _spline_to(values: NDArray, coarse: list[NDArray], fine: list[NDArray]) -> NDArray:
-    """Interpolate ``values`` ``(n_cx, n_cy, ...)`` from the coarse grid to the fine one."""
+def _spline_to(values: NDArray, coarse: list[NDArray], fine: list[NDArray], k: int = 3) -> NDArray:
+    """Interpolate ``values`` ``(n_cx, n_cy, ...)`` from the coarse grid to the fine one
+    (splines of degree ``k``)."""
     from scipy.interpolate import make_interp_spline
 
     out = values
@@ -477,9 +489,60 @@ def _spline_to(values: NDArray, coarse: list[NDArray], fine: list[NDArray]) -> N
         c, f = coarse[ax], fine[ax]
         if c.size == f.size and np.array_equal(c, f):
             continue
-        k = min(3, c.size - 1)
-        out = make_interp_spline(c, out, k=k, axis=ax)(f)
+        out = make_interp_spline(c, out, k=min(k, c.size - 1), axis=ax)(f)
     return out
+
+
+def _weighted_quantiles(values: NDArray, weights: NDArray, levels: Sequence[float]) -> NDArray:
+    """Quantiles at ``levels`` of the discrete laws ``(..., N)`` of atoms ``values`` with
+    ``weights`` (summing to 1 along the last axis), linear between the atoms' mid-masses
+    (the rule that returns the exact quantiles of a law given by its quantiles at the levels
+    ``(k + 1/2) / N``); ``(len(levels), ...)``."""
+    order = np.argsort(values, axis=-1, kind="stable")
+    v = np.take_along_axis(values, order, axis=-1)
+    wt = np.take_along_axis(weights, order, axis=-1)
+    mid = np.cumsum(wt, axis=-1) - 0.5 * wt
+    flat_v = v.reshape(-1, v.shape[-1])
+    flat_m = mid.reshape(-1, mid.shape[-1])
+    out = np.empty((len(levels), flat_v.shape[0]))
+    for i, (vi, mi) in enumerate(zip(flat_v, flat_m, strict=True)):
+        out[:, i] = np.interp(levels, mi, vi)
+    return out.reshape((len(levels), *v.shape[:-1]))
+
+
+def _pooled_low_quantile(
+    sur: Any, u: NDArray, scale: NDArray, shape: tuple[int, int, int], w: NDArray, level: float
+) -> tuple[NDArray, NDArray]:
+    """The ``level`` quantile of the pooled bit-speed law on the coarse grid and its error
+    (one standard error: surrogate and finite-node parts in quadrature).
+
+    ``u`` holds the (coarse cell x law node) points, ``shape = (n_cx, n_cy, K)``, ``scale``
+    their target speeds. At each point the quantile surrogate predicts one quantile row per
+    regime (relative to the target speed) with its probability; the pooled law of a cell is
+    their mixture over regimes and nodes (node weights ``w``)."""
+    rows, row_w = sur.predict(u)
+    r = rows.shape[0] // u.shape[0]
+    rows = rows * np.tile(scale, r)[:, None]
+    m = rows.shape[1]
+    nx, ny, k = shape
+    rows = rows.reshape(r, nx, ny, k, m)
+    wts = row_w.reshape(r, nx, ny, k)
+
+    def pooled(sl: slice, node_w: NDArray, levels: list[float]) -> NDArray:
+        v = np.moveaxis(rows[:, :, :, sl, :], 0, 2).reshape(nx, ny, -1)
+        a = np.moveaxis(wts[:, :, :, sl] * node_w, 0, 2)[..., None] / m
+        a = np.broadcast_to(a, (nx, ny, r, node_w.size, m)).reshape(nx, ny, -1)
+        return _weighted_quantiles(v, a / a.sum(axis=-1, keepdims=True), levels)
+
+    d = float(getattr(sur, "cv_ks_", float("nan")))
+    d = 0.0 if not math.isfinite(d) else d
+    lo_hi = [max(level - d, 0.0), min(level + d, 1.0)]
+    full = pooled(slice(None), w, [level, *lo_hi])
+    half_sl = slice(0, None, 2)
+    half = pooled(half_sl, w[half_sl] / w[half_sl].sum(), [level])[0]
+    q = full[0]
+    sur_err = 0.5 * (full[2] - full[1])
+    return q, np.hypot(sur_err, np.abs(q - half))
 
 
 def _coarse(values: NDArray, n: int) -> NDArray:
@@ -569,7 +632,6 @@ def stability_map(
     nominal_point = _nominal(space, law, nominal)
     models = fit_map_models(
         db,
-        low_level=low_level,
         band=band,
         hyperparameters=hyperparameters,
         random_state=random_state,
@@ -613,8 +675,15 @@ def stability_map(
     prob(models.sustained, "p_sustained")
     if "p_stick" in wanted:
         prob(models.stick, "p_stick")
-    scalars = {"mean_ssi": "ssi", "low_bit_speed": "low_bit_speed", "p_in_band": "time_in_band"}
+    scalars = {"mean_ssi": "ssi", "p_in_band": "time_in_band"}
     todo = [f for f in scalars if f in wanted]
+    if "low_bit_speed" in wanted:
+        scale = target_speed(space, getattr(db, "params", None), pts.reshape(-1, space.dim))
+        q, q_err = _pooled_low_quantile(models.bit_speed, u, scale, shape, w, low_level)
+        fields["low_bit_speed"] = np.maximum(_spline_to(q, crs, fine, k=1), 0.0)
+        fields["low_bit_speed_error"] = BAND_SIGMAS * np.maximum(
+            _spline_to(q_err, crs, fine, k=1), 0.0
+        )
     if todo:
         p_regime = classifier_proba(models.stick, u)
         for name in todo:

@@ -1,9 +1,13 @@
 """The surrogates behind a stability map, fitted once per database, their kernels kept on disk.
 
 A map needs two regime classifiers (sustained stick-slip, any stick phase after start-up:
-`uqdrill.uq._nd.RegimeClassifier`) and three regime-split scalar surrogates
-(`uqdrill.uq._nd.ScalarSurrogate`, split by the any-stick regime): the SSI, the sample's low
-quantile of the bit speed and the sample's time fraction within a band about the target speed.
+`uqdrill.uq._nd.RegimeClassifier`), two regime-split scalar surrogates
+(`uqdrill.uq._nd.ScalarSurrogate`, split by the any-stick regime): the SSI and the sample's time
+fraction within a band about the target speed, and a surrogate of the sample's bit-speed law
+(`uqdrill.uq._nd.QuantileSurrogate`: its quantile function over the analysis window relative
+to the target speed, split by the sustained stick-slip regime, where the law changes shape:
+an atom at zero speed and a wide spread against a narrow ripple about the target), from which
+the map pools the law's low quantile.
 
 Fitting the Gaussian processes' hyperparameters by maximum likelihood is most of the cost (a
 minute or more for ~600 samples); conditioning on given hyperparameters is a Cholesky
@@ -26,12 +30,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uqdrill.uq._nd import RegimeClassifier, ScalarSurrogate, _gp_kernel
+from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate, _gp_kernel
 
-__all__ = ["MapModels", "fit_map_models", "sample_speed_stats"]
+__all__ = [
+    "MapModels",
+    "bit_speed_rows",
+    "fit_map_models",
+    "sample_speed_stats",
+    "target_speed",
+]
 
 #: Scalar surrogates of a map: name -> unit.
-MAP_SCALARS = {"ssi": "1", "low_bit_speed": "rad/s", "time_in_band": "1"}
+MAP_SCALARS = {"ssi": "1", "time_in_band": "1"}
+#: Levels ``(k + 1/2) / N`` of the per-sample bit-speed quantile functions of a map.
+N_SPEED_LEVELS = 100
 _FORMAT = "uqdrill-map-hyperparameters"
 _CACHE: dict[tuple, MapModels] = {}
 
@@ -45,10 +57,13 @@ class MapModels:
     sustained, stick : RegimeClassifier
         Regime of sustained stick-slip / of any stick phase after start-up.
     scalars : dict of str -> ScalarSurrogate
-        ``"ssi"``, ``"low_bit_speed"`` (the sample's ``low_level`` quantile of the bit speed
-        over the analysis window, rad/s), ``"time_in_band"`` (the sample's time fraction with
+        ``"ssi"``, ``"time_in_band"`` (the sample's time fraction with
         ``|omega - omega_target| <= band * omega_target``).
-    low_level, band : float
+    bit_speed : QuantileSurrogate
+        The sample's law of the bit speed over its analysis window relative to its target
+        speed (quantile functions at ``N_SPEED_LEVELS`` levels, divided by the target speed:
+        multiply by `target_speed` of the points), split by the sustained stick-slip regime.
+    band : float
     kernels_from : str
         ``"file"`` (hyperparameters read from ``<database>.map.json``) or ``"fit"``.
     """
@@ -56,7 +71,7 @@ class MapModels:
     sustained: RegimeClassifier
     stick: RegimeClassifier
     scalars: dict[str, ScalarSurrogate]
-    low_level: float
+    bit_speed: QuantileSurrogate
     band: float
     kernels_from: str = "fit"
     cv: dict[str, float] = field(default_factory=dict)
@@ -70,28 +85,32 @@ def _db_key(db: Any) -> tuple:
     return (id(db), len(db))
 
 
-def _fingerprint(db: Any, low_level: float, band: float) -> str:
+def _fingerprint(db: Any, band: float) -> str:
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(np.asarray(db.points, dtype=float)).tobytes())
     for name in ("sustained_stick_slip", "stick_slip"):
         h.update(np.asarray(db.derived(name), dtype=bool).tobytes())
-    h.update(f"{low_level!r} {band!r}".encode())
+    h.update(f"{band!r} {N_SPEED_LEVELS}".encode())
     return h.hexdigest()
 
 
 def _target_speed(db: Any) -> NDArray[np.float64]:
     """``(n,)`` top-drive target speed of each sample, rad/s (an axis, or the parameter set's)."""
-    space = db.space
-    for axis in space.axes:
+    return target_speed(db.space, getattr(db, "params", None), np.asarray(db.points, float))
+
+
+def target_speed(space: Any, params: Any, points: NDArray) -> NDArray[np.float64]:
+    """``(m,)`` top-drive target speed (rad/s) at ``(m, d)`` points (SI) of ``space``: the
+    ``top_drive.omega_target`` axis, or the parameter set's value."""
+    for j, axis in enumerate(space.axes):
         if axis.path == "top_drive.omega_target":
-            return np.asarray(db.points, dtype=float)[:, space.names.index(axis.name)]
-    params = getattr(db, "params", None)
+            return np.asarray(points, dtype=float)[:, j]
     if params is None:
         raise ValueError(
             "the database has no top_drive.omega_target axis and no parameter set to read the "
             "target speed from"
         )
-    return np.full(len(db), float(params.top_drive.omega_target))
+    return np.full(len(points), float(params.top_drive.omega_target))
 
 
 def sample_speed_stats(
@@ -130,6 +149,28 @@ def sample_speed_stats(
     return q_low, np.clip(frac, 0.0, 1.0)
 
 
+def bit_speed_rows(db: Any, n_levels: int = N_SPEED_LEVELS) -> NDArray[np.float64]:
+    """``(n, n_levels)`` per sample: the bit speed's quantiles over its analysis window at the
+    levels ``(k + 1/2) / n_levels`` (rad/s), the rows `QuantileSurrogate` is fitted on.
+
+    Compact databases give them from their stored quantile functions (linear between levels);
+    full ones from the bit-speed channel over each sample's window (inverted empirical CDF).
+    """
+    target = (np.arange(n_levels) + 0.5) / n_levels
+    if "bit_speed" in getattr(db, "channels", ()):
+        t = np.asarray(db.t)
+        w = np.asarray(db.derived("window"), dtype=float)
+        speed = np.asarray(db.channel("bit_speed"), dtype=float)
+        rows = np.empty((len(db), n_levels))
+        for i in range(len(db)):
+            sel = (t >= w[i, 0] - 1e-9) & (t <= w[i, 1] + 1e-9)
+            rows[i] = np.quantile(speed[i, sel], target, method="inverted_cdf")
+        return rows
+    q = np.asarray(db.quantiles("bit_speed"), dtype=float)
+    levels = np.asarray(db.quantile_levels, dtype=float)
+    return np.array([np.interp(target, levels, row) for row in q])
+
+
 def _hyper_path(db: Any) -> Path | None:
     path = getattr(db, "path", None)
     return None if path is None else Path(str(path) + ".map.json")
@@ -149,10 +190,25 @@ def _scalar_thetas(sur: ScalarSurrogate) -> dict[str, list[float] | None]:
     return {str(g): _theta(getattr(part, "model_", None)) for g, part in sur.parts_.items()}
 
 
+def _quantile_thetas(sur: QuantileSurrogate) -> dict[str, list[list[float] | None]]:
+    return {
+        str(g): [_theta(getattr(r, "model_", None)) for r in regs]
+        for g, (_, regs) in sur.parts_.items()
+    }
+
+
+def _quantile_kernels(thetas: dict[str, list[Any]], dim: int) -> dict[tuple[bool, int], Any]:
+    out = {}
+    for g in (True, False):
+        for j, theta in enumerate(thetas.get(str(g), [])):
+            if theta is not None:
+                out[(g, j)] = _kernel(theta, dim)
+    return out
+
+
 def fit_map_models(
     db: Any,
     *,
-    low_level: float = 0.05,
     band: float = 0.1,
     hyperparameters: str | os.PathLike[str] | None | bool = True,
     random_state: int = 0,
@@ -164,24 +220,23 @@ def fit_map_models(
     db
         A sweep database (`uqdrill.sweep.SweepDatabase`) or a reader with ``space``,
         ``points``, ``derived`` and ``quantiles``/``channel``.
-    low_level, band
-        Level of the low quantile of the bit speed; half-width of the band about the target
-        speed, relative.
+    band
+        Half-width of the band about the target speed, relative.
     hyperparameters
         True (default): read the kernels from ``<database>.map.json`` when it matches the
         database, else fit them and write that file (when the folder is writable); a path:
         the same with that file; False/None: always fit, write nothing.
     """
-    key = (_db_key(db), low_level, band, random_state)
+    key = (_db_key(db), band, random_state)
     if key in _CACHE:
         return _CACHE[key]
     dim = db.space.dim
     u = db.space.to_unit(db.points)
     sus = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
     stk = np.asarray(db.derived("stick_slip"), dtype=bool)
-    q_low, frac = sample_speed_stats(db, low_level, band)
-    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float), "low_bit_speed": q_low}
-    values["time_in_band"] = frac
+    _, frac = sample_speed_stats(db, band=band)
+    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float), "time_in_band": frac}
+    rows = bit_speed_rows(db) / _target_speed(db)[:, None]
     path: Path | None
     if hyperparameters is True:
         path = _hyper_path(db)
@@ -189,7 +244,7 @@ def fit_map_models(
         path = None
     else:
         path = Path(hyperparameters)  # type: ignore[arg-type]
-    fingerprint = _fingerprint(db, low_level, band)
+    fingerprint = _fingerprint(db, band)
     stored = _read_hyper(path, fingerprint)
     if stored is None:
         clf_s = RegimeClassifier(random_state).fit(u, sus, estimate_error=False)
@@ -203,6 +258,10 @@ def fit_map_models(
                 u, y, stk, classifier=clf_k, estimate_error=False
             )
             thetas[name] = _scalar_thetas(sur)
+        speed = QuantileSurrogate(random_state).fit(
+            u, rows, sus, classifier=clf_s, estimate_error=False
+        )
+        thetas["bit_speed"] = _quantile_thetas(speed)
         source = "fit"
     else:
         thetas, source = stored, "file"
@@ -214,12 +273,16 @@ def fit_map_models(
         scalars[name] = ScalarSurrogate("gp", random_state=random_state, kernels=kernels).fit(
             u, y, stk, classifier=stick
         )
+    bit_speed = QuantileSurrogate(
+        random_state, kernels=_quantile_kernels(thetas["bit_speed"], dim)
+    ).fit(u, rows, sus, classifier=sustained)
     cv = {
         "sustained_misclassification": float(sustained.cv_error_),
         "stick_misclassification": float(stick.cv_error_),
         **{f"{n}_rmse": float(s.cv_rmse_) for n, s in scalars.items()},
+        "bit_speed_law_ks": float(bit_speed.cv_ks_),
     }
-    models = MapModels(sustained, stick, scalars, low_level, band, source, cv)
+    models = MapModels(sustained, stick, scalars, bit_speed, band, source, cv)
     if stored is None and path is not None:
         _write_hyper(path, fingerprint, thetas, len(db))
     _CACHE[key] = models

@@ -461,61 +461,430 @@ def plot(report_path: Path, out: Path) -> None:
     print(json.dumps({"figure": str(out)}))
 
 
-def durations(out: Path) -> None:
+def durations(out: Path, n_boot: int = 200) -> None:
     """The stick-duration law of the shipped database against the 300 direct runs (their
-    phases recomputed from the stored bit speed with the package's own analysis)."""
+    phases recomputed from the stored bit speed with the package's own analysis): KS of the
+    whole law (the atom "no stick phase" at 0 s included), the direct runs' own KS noise by a
+    bootstrap over whole runs, the same surrogate at the direct runs' own points (paired), and
+    the surrogate's self-reported error."""
     from uqdrill.simulation._derived import analyse_bit_speed
     from uqdrill.sweep import SweepDatabase
     from uqdrill.uq import StickDurations
-    from uqdrill.uq._propagate_nd import propagate_nd
+    from uqdrill.uq._durations_nd import _ks_cdf
+    from uqdrill.uq._propagate_nd import fit_nd_surrogate, propagate_nd
 
     with h5py.File(DIRECT, "r") as f:
         ok = f["ok"][:]
         speed = f["bit_speed"][:][ok].astype(float)
+        points = f["points"][:][ok]
         t = np.asarray(f.attrs["t"])
     db = SweepDatabase(ADAPTIVE_DB)
     params = db.params
     window = (params.analysis.analysis_start, params.numerics.t_end)
-    values, weights, n_none = [], [], 0
-    for w in speed:
-        st = analyse_bit_speed(t, w, threshold=params.analysis.stick_threshold, window=window)
-        if st.durations.size:
-            values.append(st.durations)
-            weights.append(np.full(st.durations.size, 1.0 / st.durations.size))
-        else:
-            n_none += 1
-    n = speed.shape[0]
-    vals = np.concatenate(values + [np.zeros(n_none)])
-    wts = np.concatenate(weights + [np.ones(n_none)]) / n
-    order = np.argsort(vals)
-    vals, cum = vals[order], np.cumsum(wts[order])
-    law = propagate_nd(db, study_law(), StickDurations(), random_state=1)
-    grid = np.linspace(0.0, vals.max() * 1.05, 3000)
-    direct_cdf = np.interp(grid, vals, cum, left=0.0, right=1.0)
-    direct_cdf[grid < vals[0]] = 0.0
-    idx = np.searchsorted(vals, grid, side="right") - 1
-    direct_cdf = np.where(idx >= 0, cum[np.clip(idx, 0, None)], 0.0)
+    runs = [
+        analyse_bit_speed(t, w, threshold=params.analysis.stick_threshold, window=window).durations
+        for w in speed
+    ]
+
+    def law_of(ds: list) -> tuple:
+        v = np.concatenate([d for d in ds if d.size] + [np.empty(0)])
+        w = np.concatenate([np.full(d.size, 1.0 / d.size) for d in ds if d.size] + [np.empty(0)])
+        return v, w / len(ds), float(np.mean([d.size == 0 for d in ds]))
+
+    vals = np.concatenate([d for d in runs if d.size])
+    grid = np.linspace(0.0, vals.max() * 1.05, 4000)
+    direct_cdf = _ks_cdf(grid, *law_of(runs))
     rng = np.random.default_rng(3)
-    boot = []
-    for _ in range(200):  # bootstrap over whole runs: the reference's own noise
-        pick = rng.integers(0, len(values) + n_none, len(values) + n_none)
-        p_none = np.mean(pick >= len(values))
-        boot.append(float(p_none))
+    boot_ks, boot_p = [], []
+    for _ in range(n_boot):  # bootstrap over whole runs: the reference's own noise
+        pick = [runs[i] for i in rng.integers(0, len(runs), len(runs))]
+        b = law_of(pick)
+        boot_ks.append(float(np.max(np.abs(_ks_cdf(grid, *b) - direct_cdf))))
+        boot_p.append(b[2])
+    t0 = time.perf_counter()
+    law = propagate_nd(db, study_law(), StickDurations(), random_state=1)
+    took = time.perf_counter() - t0
+    ks = float(np.max(np.abs(law.cdf(grid) - direct_cdf)))
+    model = fit_nd_surrogate(db, StickDurations())
+    inside = np.all((points >= db.space.lower) & (points <= db.space.upper), axis=1)
+    paired = _ks_cdf(grid, *model.law(db.space.to_unit(points[inside])))
+    n_med = float(np.median(boot_ks))
+    sticking = [d for d in runs if d.size]
+    count = np.array([d.size for d in runs])
+    med = np.array([np.median(d) if d.size else np.nan for d in runs])
+    classes = []
+    for c, desc in enumerate(model.class_info_):
+        dc = desc["duration_class"]
+        lo = model.edges_[dc - 1] if dc > 0 else 0.0
+        hi = model.edges_[dc] if dc < len(model.edges_) else np.inf
+        member = (med >= lo) & (med < hi)
+        sub = model.classes_ == c
+        if desc["stick_phases"] != "any":  # the class's typical count, from its samples
+            n_sweep = np.array([len(d) for d in db.stick_durations])
+            typical = int(np.median(n_sweep[model.gap_classes_ == dc]))
+            fewer = count < typical
+            member &= fewer if desc["stick_phases"].startswith("fewer") else ~fewer
+        classes.append(
+            {
+                **desc,
+                "median_duration_range_s": [float(lo), float(hi)],
+                "n_sweep_samples": int(sub.sum()),
+                "surrogate_probability": law.info["class_probabilities"][c],
+                "direct_probability": float(member.mean()),
+            }
+        )
     result = json.loads(out.read_text())
     result["stick_durations"] = {
         "command": " ".join(sys.argv),
-        "direct_p_no_stick_phase": n_none / n,
+        "method": "duration classes split at gaps of the samples' median log-duration, each "
+        "split by its stick-phase count (fewer than typical or not); P(no stick phase), "
+        "the duration classes (stick-breaking) and the sub-classes by label GPs; within a "
+        "class a GP trend of the median log-duration plus kernel-pooled K-fold residuals of "
+        "the neighbouring samples (uqdrill.uq._durations_nd.DurationSurrogate)",
+        "n_sweep_samples": len(db),
+        "n_sweep_samples_with_stick_phases": int(np.sum(model.classes_ >= 0)),
+        "n_direct": len(runs),
+        "direct_p_no_stick_phase": float(direct_cdf[0]),
         "surrogate_p_no_stick_phase": law.info["p_no_stick_phase"],
         "surrogate_p_no_stick_phase_error": law.info["p_no_stick_phase_error"],
-        "p_no_stick_phase_bootstrap_sd": float(np.std(boot)),
-        "ks_whole_law": float(np.max(np.abs(law.cdf(grid) - direct_cdf))),
-        "cv_ks_one_sample_law": law.info["cv_ks"],
-        "direct_mean_duration_given_stick_s": float(
-            np.sum(vals[vals > 0] * wts[order][vals > 0]) / np.sum(wts[order][vals > 0])
-        ),
+        "p_no_stick_phase_bootstrap_sd": float(np.std(boot_p)),
+        "classes": classes,
+        "ks_whole_law": ks,
+        "ks_whole_law_paired_at_the_direct_points": float(np.max(np.abs(paired - direct_cdf))),
+        "direct_ks_noise_median": n_med,
+        "direct_ks_noise_95": float(np.quantile(boot_ks, 0.95)),
+        "ks_over_noise_median": ks / n_med,
+        "self_reported": {
+            k: law.info[k]
+            for k in ("ks_error", "jackknife_cdf_se", "cv_mixture_ks", "cv_ks", "resolved")
+        },
+        "fit_and_propagate_s": took,
+        "previous_method": {
+            "what": "one quantile-function regression over all sticking samples (before)",
+            "ks_whole_law": 0.13430985440526433,
+            "cv_ks_one_sample_law": 0.77,
+        },
+        "direct_mean_duration_given_stick_s": float(np.mean([np.mean(d) for d in sticking])),
     }
     out.write_text(json.dumps(result, indent=1))
-    print(json.dumps(result["stick_durations"]))
+    print(json.dumps(result["stick_durations"], indent=1))
+
+
+SOBOL_DIRECT_DB = Path("/work/study_dbs/nd_sobol_direct.h5")
+SOBOL_DIRECT_JSON = ROOT / "data" / "nd_sobol_direct.json"
+#: scalar QoIs of the direct Saltelli check
+SOBOL_QOIS = ("stick_slip", "sustained_stick_slip", "ssi", "mean_bit_speed")
+
+
+def saltelli_points(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """SALib's Saltelli design of the study law (base size ``n``, first-order and total
+    indices): ``(u, x)``, the unit-cube points (clipped as `sobol_indices` clips them) and
+    their images through the law's quantile functions. The first ``m (d + 2)`` rows of the
+    design of ``n`` are the design of ``m < n`` (its base Sobol sequence is a prefix)."""
+    from SALib.sample import sobol as sample
+
+    law = study_law()
+    problem = {"num_vars": law.dim, "names": list(law.names), "bounds": [[0.0, 1.0]] * law.dim}
+    u = sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
+    u = np.clip(u, 0.5 / (n * 1024), 1.0 - 0.5 / (n * 1024))
+    x = law.ppf(u)
+    lo = np.array([a[2] for a in AXES])
+    hi = np.array([a[3] for a in AXES])
+    return u, np.clip(x, lo, hi)  # the box holds all but ~1e-4 of the law's mass
+
+
+def sobol_direct_run(n: int, rows: int, workers: int) -> None:
+    """Simulate the first ``rows`` points of the Saltelli design of base size ``n`` into
+    ``SOBOL_DIRECT_DB`` (resumable: points already there are skipped), then write every run's
+    scalar QoIs, in design order, to ``SOBOL_DIRECT_JSON``."""
+    from uqdrill.params import paper_parameters
+    from uqdrill.sweep import run_sweep
+
+    _, x = saltelli_points(n)
+    rows = min(rows, x.shape[0])
+    SOBOL_DIRECT_DB.parent.mkdir(parents=True, exist_ok=True)
+    summary = run_sweep(
+        paper_parameters(),
+        study_space(),
+        x[:rows],
+        SOBOL_DIRECT_DB,
+        workers=workers,
+        store="compact",
+        command=" ".join(sys.argv),
+    )
+    print(summary, flush=True)
+    sobol_direct_export(n)
+
+
+def sobol_direct_export(n: int) -> None:
+    """Per-run QoIs of the direct Saltelli design (those simulated so far) as JSON."""
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq._propagate_nd import _scalar_values
+
+    _, x = saltelli_points(n)
+    db = SweepDatabase(SOBOL_DIRECT_DB)
+    pts = np.asarray(db.points)
+    values = {q: np.asarray(_scalar_values(db, q), float) for q in SOBOL_QOIS}
+    runs = []
+    for k, p in enumerate(x):
+        hit = np.flatnonzero(np.all(np.abs(pts - p) <= 1e-12 * np.abs(p), axis=1))
+        if hit.size == 0:
+            break  # design order: the first missing row ends the simulated prefix
+        i = int(hit[0])
+        runs.append({"row": k, "point": p.tolist(), **{q: float(values[q][i]) for q in SOBOL_QOIS}})
+    out = {
+        "what": "direct solver runs of SALib's Saltelli design (first-order and total "
+        "indices, scrambled Sobol, seed 0) of the study law, in design order; each run's "
+        "scalar QoIs (flags as 0/1, SSI, mean bit speed over the analysis window, rad/s)",
+        "command": " ".join(sys.argv),
+        "law": "a1 lognormal(mean 3.429e-3, variance 7.9474e-7); a5 U(1327.5, 1622.5) N m; "
+        "wob N(1e5, 5e3) N; independent",
+        "names": [a[0] for a in AXES],
+        "base_n": n,
+        "n_runs": len(runs),
+        "database": str(SOBOL_DIRECT_DB),
+        "runs": runs,
+    }
+    if SOBOL_DIRECT_JSON.exists():
+        old = json.loads(SOBOL_DIRECT_JSON.read_text())
+        if "comparison" in old:
+            out["comparison"] = old["comparison"]
+    SOBOL_DIRECT_JSON.write_text(json.dumps(out, indent=1))
+    print(json.dumps({"runs": len(runs), "written": str(SOBOL_DIRECT_JSON)}), flush=True)
+
+
+VARIANCE_DB = Path("/work/study_dbs/nd_sweep_variance.h5")
+STUDY_SOBOL_DB = Path("/work/study_dbs/nd_sweep_sobol.h5")
+VARIANCE_JSON = ROOT / "data" / "nd_variance_refinement.json"
+
+
+class _Points:
+    """The samples of a database at given points (a design's prefix, found by its points)."""
+
+    path = None
+
+    def __init__(self, db, points: np.ndarray) -> None:
+        pts = np.asarray(db.points)
+        idx = []
+        for p in points:
+            hit = np.flatnonzero(np.all(np.abs(pts - p) <= 1e-12 * np.abs(p), axis=1))
+            if hit.size == 0:
+                raise SystemExit(f"point {p} is not in {db.path}")
+            idx.append(int(hit[0]))
+        self._idx = np.array(idx)
+        self._db = db
+        self.space, self.t, self.channels = db.space, db.t, db.channels
+        self.points = pts[self._idx]
+
+    def __len__(self) -> int:
+        return int(self._idx.size)
+
+    def channel(self, name):
+        return self._db.channel(name)[self._idx]
+
+    def derived(self, name):
+        return self._db.derived(name)[self._idx]
+
+
+def variance_run(n_start: int, budget: int, batch: int, workers: int) -> None:
+    """The first ``n_start`` points of the study's Sobol sequence, then ``budget`` samples
+    chosen by ``refine_nd(criterion="variance:ssi")`` under the study law, into
+    ``VARIANCE_DB`` (not shipped; rebuilt by this command)."""
+    from uqdrill.params import paper_parameters
+    from uqdrill.space import qmc
+    from uqdrill.sweep import run_sweep
+    from uqdrill.uq._adaptive import refine_nd
+
+    start = qmc(study_space(), 256, seed=0)[:n_start]
+    VARIANCE_DB.parent.mkdir(parents=True, exist_ok=True)
+    run_sweep(
+        paper_parameters(),
+        study_space(),
+        start,
+        VARIANCE_DB,
+        workers=workers,
+        command=" ".join(sys.argv),
+    )
+    report = refine_nd(
+        paper_parameters(),
+        VARIANCE_DB,
+        study_law(),
+        budget=budget,
+        batch=batch,
+        criterion="variance:ssi",
+        workers=workers,
+        executor="thread",
+        command=" ".join(sys.argv),
+    )
+    VARIANCE_JSON.write_text(
+        json.dumps({"command": " ".join(sys.argv), "refinement": report.to_dict()}, indent=1)
+    )
+    print(report.to_dict(), flush=True)
+
+
+def variance_report(n_start: int) -> None:
+    """Paired errors (at the 300 direct runs' points) of the SSI and mean-bit-speed surrogates
+    of the variance-refined design against plain Sobol designs of the same and half the
+    size, and of P(stick-slip); written into ``VARIANCE_JSON``."""
+    from uqdrill.space import qmc
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+
+    with h5py.File(DIRECT, "r") as f:
+        ok = f["ok"][:]
+        points = f["points"][:][ok]
+        ssi = f["ssi"][:][ok]
+        flags = f["stick_slip"][:][ok]
+        speed = f["bit_speed"][:][ok].astype(float)
+        t = np.asarray(f.attrs["t"])
+    var_db = SweepDatabase(VARIANCE_DB)
+    sel = (t >= 20.0 - 1e-9) & (t <= 100.0 + 1e-9)  # the analysis window
+    mbs = speed[:, sel].mean(axis=1)
+    sob = SweepDatabase(STUDY_SOBOL_DB)
+    seq = qmc(study_space(), 256, seed=0)
+    n_total = len(var_db)
+    designs = {
+        f"sobol_{n_start}": _Points(sob, seq[:n_start]),
+        f"sobol_{n_total}": _Points(sob, seq[:n_total]),
+        f"sobol_{n_start}_plus_variance_{n_total - n_start}": var_db,
+    }
+    inside = np.all((points >= var_db.space.lower) & (points <= var_db.space.upper), axis=1)
+    u = var_db.space.to_unit(points[inside])
+    rows = {}
+    for label, db in designs.items():
+        out = {"n_samples": len(db)}
+        for q, truth in (("ssi", ssi), ("mean_bit_speed", mbs)):
+            model = fit_nd_surrogate(db, q)
+            pred = model.predict(u)[0]
+            out[q] = {
+                "mean_error": float(np.mean(pred) - np.mean(truth[inside])),
+                "rmse": float(np.sqrt(np.mean((pred - truth[inside]) ** 2))),
+                "cv_rmse": float(model.cv_rmse_),
+            }
+        clf = fit_nd_surrogate(db, "stick_slip")
+        out["p_stick_slip_error"] = float(np.mean(clf.predict_proba(u)) - flags[inside].mean())
+        rows[label] = out
+        print(label, out, flush=True)
+    result = json.loads(VARIANCE_JSON.read_text())
+    result["paired_at_the_direct_points"] = {
+        "command": " ".join(sys.argv),
+        "n_direct": int(inside.sum()),
+        "direct_mean_ssi": float(ssi[inside].mean()),
+        "direct_mean_bit_speed_rad_s": float(mbs[inside].mean()),
+        "designs": rows,
+    }
+    VARIANCE_JSON.write_text(json.dumps(result, indent=1))
+
+
+def _salib(y: np.ndarray, n_resamples: int = 1000, seed: int = 11) -> dict:
+    """SALib's first-order (Saltelli 2010) and total (Jansen) estimates with 95 % bootstrap
+    half-widths, from values in the order of `saltelli_points`."""
+    from SALib.analyze import sobol as analyze
+
+    names = [a[0] for a in AXES]
+    problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
+    res = analyze.analyze(
+        problem,
+        np.asarray(y, float),
+        calc_second_order=False,
+        num_resamples=n_resamples,
+        conf_level=0.95,
+        seed=seed,
+    )
+    return {
+        n: {
+            "first": float(res["S1"][i]),
+            "first_conf": float(res["S1_conf"][i]),
+            "total": float(res["ST"][i]),
+            "total_conf": float(res["ST_conf"][i]),
+        }
+        for i, n in enumerate(names)
+    }
+
+
+def _agree(a: dict, b: dict, floor: float = 0.01) -> dict:
+    """Per index: the difference, the combined 95 % half-width sqrt(c_a^2 + c_b^2) (at least
+    ``floor``, the indices' printed digits: an index that is 0 in every resample has a
+    half-width of 0), and whether the difference is within it."""
+    out = {}
+    for n in a:
+        for k in ("first", "total"):
+            d = a[n][k] - b[n][k]
+            half = max(floor, float(np.hypot(a[n][f"{k}_conf"], b[n][f"{k}_conf"])))
+            out[f"{n}.{k}"] = {"difference": d, "half_width": half, "agree": bool(abs(d) <= half)}
+    return out
+
+
+def sobol_compare(n_big: int = 4096) -> None:
+    """Sobol indices from the direct runs of the Saltelli design (``SOBOL_DIRECT_JSON``)
+    against the shipped database's surrogates: on the same design (the same N, so the same
+    estimator noise) and on a design of ``n_big``. Flags and SSI are compared twice: the
+    surrogate's mean function (P(x), the regime-mixed SSI: what `sobol` reports) and
+    "regime-sampled" (each evaluation draws its regime from p(x): the label of a real run
+    flips between neighbouring points in the band, which the direct estimator sees as
+    variance of every input; a mean function has none of it)."""
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+
+    rec = json.loads(SOBOL_DIRECT_JSON.read_text())
+    n = int(rec["base_n"])
+    runs = rec["runs"]
+    if len(runs) != n * (len(AXES) + 2):
+        raise SystemExit(f"{len(runs)} of {n * (len(AXES) + 2)} runs done; run sobol-direct")
+    db = SweepDatabase(ADAPTIVE_DB)
+    rng = np.random.default_rng(5)
+
+    def surrogate(q: str, x: np.ndarray, sampled: bool) -> np.ndarray:
+        u = db.space.to_unit(np.clip(x, db.space.lower, db.space.upper))
+        if q in ("stick_slip", "sustained_stick_slip"):
+            p = fit_nd_surrogate(db, q).predict_proba(u)
+            return (rng.random(p.size) < p).astype(float) if sampled else p
+        model = fit_nd_surrogate(db, q)
+        if not sampled:
+            return model.predict(u)[0]
+        g = rng.random(u.shape[0]) < model.classifier_.predict_proba(u)
+        m1, m0 = model.parts_[True].predict(u)[0], model.parts_[False].predict(u)[0]
+        return np.where(g, m1, m0)
+
+    _, x_small = saltelli_points(n)
+    _, x_big = saltelli_points(n_big)
+    out: dict = {}
+    for q in SOBOL_QOIS:
+        y = np.array([r[q] for r in runs])
+        direct_idx = _salib(y)
+        entry: dict = {"direct": direct_idx, "direct_mean": float(y.mean())}
+        for sampled in (False, True):
+            tag = "regime_sampled" if sampled else "mean_function"
+            same = _salib(surrogate(q, x_small, sampled))
+            big = _salib(surrogate(q, x_big, sampled), n_resamples=200)
+            entry[f"surrogate_{tag}_same_design"] = same
+            entry[f"surrogate_{tag}_n{n_big}"] = big
+            entry[f"agreement_{tag}_same_design"] = _agree(direct_idx, same)
+            entry[f"agreement_{tag}_n{n_big}"] = _agree(direct_idx, big)
+        out[q] = entry
+        print(
+            q, json.dumps({k: v for k, v in entry.items() if k.startswith("agreement")}), flush=True
+        )
+    summary = {
+        k: {q: int(sum(v["agree"] for v in out[q][k].values())) for q in out}
+        for k in out[SOBOL_QOIS[0]]
+        if k.startswith("agreement")
+    }
+    rec["comparison"] = {
+        "command": " ".join(sys.argv),
+        "database": str(ADAPTIVE_DB.relative_to(ROOT)),
+        "what": "SALib first-order (Saltelli 2010) and total (Jansen) indices with 95 % "
+        "bootstrap half-widths (1000 resamples; 200 at the large N); an index agrees when "
+        "|direct - surrogate| <= max(0.01, sqrt(half_direct^2 + half_surrogate^2)); flags: "
+        "the direct indices are those of the 0/1 flag of each run, the surrogate's mean function "
+        "is P(x) (same numerators Var(E[.|x_i]), a smaller variance), regime-sampled draws the "
+        "flag from P(x) per evaluation",
+        "n_direct_runs": len(runs),
+        "indices": out,
+        "agreeing_indices_of_6": summary,
+    }
+    SOBOL_DIRECT_JSON.write_text(json.dumps(rec, indent=1))
+    print(json.dumps(summary, indent=1))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -539,6 +908,19 @@ def main(argv: list[str] | None = None) -> None:
     du.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
     pl = sub.add_parser("plot")
     pl.add_argument("--out", type=Path, default=ROOT / "bench" / "nd_sample_efficiency.png")
+    sd = sub.add_parser("sobol-direct", help="direct solver runs of a Saltelli design")
+    sd.add_argument("--n", type=int, default=64, help="base size (n (d + 2) runs)")
+    sd.add_argument("--rows", type=int, default=10**9, help="simulate only the first rows")
+    sd.add_argument("--workers", type=int, default=2)
+    va = sub.add_parser("variance", help="32 Sobol + 32 variance-refined samples (solver)")
+    va.add_argument("--start", type=int, default=32)
+    va.add_argument("--budget", type=int, default=32)
+    va.add_argument("--batch", type=int, default=8)
+    va.add_argument("--workers", type=int, default=2)
+    vr = sub.add_parser("variance-report", help="paired errors of the variance design")
+    vr.add_argument("--start", type=int, default=32)
+    sc = sub.add_parser("sobol-compare", help="direct Saltelli indices vs the surrogate's")
+    sc.add_argument("--n-big", type=int, default=4096)
     rp = sub.add_parser("report")
     rp.add_argument("--out", type=Path, default=ROOT / "data" / "nd_accuracy_report.json")
     args = ap.parse_args(argv)
@@ -552,6 +934,14 @@ def main(argv: list[str] | None = None) -> None:
         durations(args.out)
     elif args.cmd == "plot":
         plot(ROOT / "data" / "nd_accuracy_report.json", args.out)
+    elif args.cmd == "sobol-direct":
+        sobol_direct_run(args.n, args.rows, args.workers)
+    elif args.cmd == "variance":
+        variance_run(args.start, args.budget, args.batch, args.workers)
+    elif args.cmd == "variance-report":
+        variance_report(args.start)
+    elif args.cmd == "sobol-compare":
+        sobol_compare(args.n_big)
     elif args.cmd == "noise":
         report(args.out, noise_only=True)
     elif args.cmd == "adaptive":

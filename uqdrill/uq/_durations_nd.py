@@ -9,13 +9,18 @@ no run has (that is what gave KS 0.13 against direct runs on the paper case). So
 
 1. groups the samples with stick phases into *duration classes*: the sorted median
    log-durations of the samples are split at every gap wider than ``log(gap)`` (a factor
-   `DURATION_GAP` by default) that leaves at least ``min_class`` samples on each side;
+   `DURATION_GAP` by default) that leaves at least ``min_class`` samples on each side; then,
+   as the 1-D pipeline's regimes by the number of stick phases, each class is split into the
+   samples with fewer stick phases than its median count and the others (`phase_split`): on
+   the paper case the samples right at the stick-slip threshold, where stick-slip starts late
+   and its phases are short;
 2. gives each point the probability of each class: ``1 - p_stick`` for "no stick phase" (a
    `RegimeClassifier`), then stick-breaking label GPs ``q_c = P(class c | class >= c)``, each
-   fitted on the samples of class ``>= c`` only;
-3. regresses, within each class, the *log*-duration quantile functions (a `QuantileSurrogate`
-   of the class's samples: principal components, a GP per component), which vary smoothly and
-   keep a positive duration positive.
+   fitted on the samples of class ``>= c`` only, from the largest class;
+3. within each class, a GP trend of the samples' median *log*-duration plus the K-fold
+   residuals of the neighbouring samples, pooled by kernel weights (`_PooledLaw`): where the
+   durations vary erratically between neighbours the law is the mixture of the neighbours'
+   laws, not their average.
 
 The output law at draws ``u`` of the input law is the mixture over draws and classes, with
 "no stick phase" as an atom at 0 s. Its error is reported two ways (`DurationSurrogate.errors`):
@@ -71,6 +76,28 @@ def duration_classes(
     edges = np.exp(np.array(cuts))
     cls[has] = np.searchsorted(np.array(cuts), logm)
     return cls, edges
+
+
+def phase_split(
+    durations: list[NDArray[np.float64]], classes: NDArray[np.int_], min_class: int = MIN_CLASS
+) -> tuple[NDArray[np.bool_], list[bool]]:
+    """Split each duration class by its number of stick phases, as the 1-D pipeline's regimes:
+    the samples with fewer phases than the class's median count (a late onset of stick-slip
+    right at the threshold, or a period too long for the window) form a sub-class when both
+    parts keep ``min_class`` samples. Returns which samples have fewer phases than their
+    class's median and, per duration class, whether it is split."""
+    count = np.array([len(d) for d in durations])
+    few = np.zeros(classes.size, bool)
+    split = []
+    for c in range(int(classes.max()) + 1):
+        sel = classes == c
+        typical = int(np.median(count[sel]))
+        f = sel & (count < typical)
+        ok = bool(f.sum() >= min_class and (sel & ~f).sum() >= min_class)
+        split.append(ok)
+        if ok:
+            few |= f
+    return few, split
 
 
 class _PooledLaw:
@@ -156,9 +183,11 @@ class DurationSurrogate:
     Attributes
     ----------
     classes_ : ndarray of int
-        Each training sample's class (-1: no stick phase).
+        Each training sample's class (-1: no stick phase; 0 the largest class).
     edges_ : ndarray
-        Median durations (s) between the classes.
+        Median durations (s) between the duration classes (before `phase_split`).
+    class_info_ : list of dict
+        Per class: its duration class, its stick-phase counts and its number of samples.
     """
 
     #: Version of the fitted model (part of the surrogate cache's key).
@@ -183,7 +212,7 @@ class DurationSurrogate:
         has_classifier: RegimeClassifier | None = None,
         estimate_error: bool = True,
         _kernels: dict | None = None,
-        _classes: NDArray | None = None,
+        _classes: tuple | None = None,
     ) -> DurationSurrogate:
         """Fit on ``(n, d)`` unit points and each sample's stick-phase durations (s; empty
         without stick phase). ``has_classifier``: a fitted classifier of "any stick phase"."""
@@ -197,21 +226,47 @@ class DurationSurrogate:
         self.u_, self.durations_ = u, durs
         kern = _kernels or {}
         if _classes is None:
-            self.classes_, self.edges_ = duration_classes(durs, self.gap, self.min_class)
+            self.gap_classes_, self.edges_ = duration_classes(durs, self.gap, self.min_class)
+            self.few_, self.split_ = phase_split(durs, self.gap_classes_, self.min_class)
         else:  # a fold of the K-fold checks keeps the full fit's classes
-            self.classes_, self.edges_ = _classes, np.empty(0)
-        self.n_classes_ = int(self.classes_.max()) + 1
+            self.gap_classes_, self.few_, self.split_ = _classes
+            self.edges_ = np.empty(0)
+        n_gap = len(self.split_)
+        # final classes: per duration class its samples with the typical phase count, then
+        # (when split) those with fewer
+        self.class_info_: list[dict[str, Any]] = []
+        self.classes_ = np.full(len(durs), -1)
+        for c in range(n_gap):
+            for few in (False, True) if self.split_[c] else (None,):
+                member = self.gap_classes_ == c
+                if few is not None:
+                    member &= self.few_ == few
+                self.classes_[member] = len(self.class_info_)
+                phases = "any" if few is None else ("fewer than typical" if few else "typical")
+                self.class_info_.append(
+                    {"duration_class": c, "stick_phases": phases, "n_samples": int(member.sum())}
+                )
+        self.n_classes_ = len(self.class_info_)
         self.has_clf_ = has_classifier or RegimeClassifier(
             self.random_state, kernel=kern.get("has")
         ).fit(u, has, estimate_error=estimate_error)
+        # P(duration class c | class >= c, stick), in increasing duration, then
+        # P(fewer phases | duration class c) where the class is split
         self.break_clf_: list[RegimeClassifier] = []
-        for c in range(self.n_classes_ - 1):
-            above = self.classes_ >= c
+        for c in range(n_gap - 1):
+            above = self.gap_classes_ >= c
             self.break_clf_.append(
                 RegimeClassifier(self.random_state, kernel=kern.get(("break", c))).fit(
-                    u[above], self.classes_[above] == c, estimate_error=False
+                    u[above], self.gap_classes_[above] == c, estimate_error=False
                 )
             )
+        self.few_clf_: dict[int, RegimeClassifier] = {}
+        for c in range(n_gap):
+            if self.split_[c]:
+                member = self.gap_classes_ == c
+                self.few_clf_[c] = RegimeClassifier(
+                    self.random_state, kernel=kern.get(("few", c))
+                ).fit(u[member], self.few_[member], estimate_error=False)
         self.parts_: list[_PooledLaw | None] = []
         for c in range(self.n_classes_):
             sel = np.flatnonzero(self.classes_ == c)
@@ -238,6 +293,9 @@ class DurationSurrogate:
         for c, clf in enumerate(self.break_clf_):
             if clf.model_ is not None:
                 out[("break", c)] = clf.model_.kernel_
+        for c, clf in self.few_clf_.items():
+            if clf.model_ is not None:
+                out[("few", c)] = clf.model_.kernel_
         for c, part in enumerate(self.parts_):
             if part is not None and part.trend_.const_ is None:
                 out[("part", c)] = part.trend_.model_.kernel_
@@ -250,10 +308,19 @@ class DurationSurrogate:
         out = np.empty((u.shape[0], 1 + self.n_classes_))
         out[:, 0] = 1.0 - p_stick
         rest = p_stick.copy()
-        for c in range(self.n_classes_):
-            q = self.break_clf_[c].predict_proba(u) if c < self.n_classes_ - 1 else 1.0
-            out[:, 1 + c] = rest * q
+        n_gap = len(self.split_)
+        k = 1
+        for c in range(n_gap):
+            q = self.break_clf_[c].predict_proba(u) if c < n_gap - 1 else 1.0
+            p_c = rest * q
             rest = rest * (1.0 - q)
+            if self.split_[c]:
+                f = self.few_clf_[c].predict_proba(u)
+                out[:, k], out[:, k + 1] = p_c * (1.0 - f), p_c * f
+                k += 2
+            else:
+                out[:, k] = p_c
+                k += 1
         return out
 
     def law(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -290,7 +357,7 @@ class DurationSurrogate:
             [self.durations_[i] for i in train],
             estimate_error=False,
             _kernels=self._fitted_kernels(),
-            _classes=self.classes_[train],
+            _classes=(self.gap_classes_[train], self.few_[train], self.split_),
         )
 
     def errors(self, u: ArrayLike, grid: ArrayLike | None = None) -> dict[str, Any]:

@@ -81,7 +81,10 @@ def test_pooled_bit_speed_law(adaptive_db):
     w = bit_speed(x)[:, 10:].ravel()  # t = 1:0.1:100 s
     grid = np.linspace(0.0, 3.5 * 100 * 2 * np.pi / 60, 3000)
     exact = np.searchsorted(np.sort(w), grid, side="right") / w.size
-    assert np.max(np.abs(out.cdf(grid) - exact)) <= ND_POOLED_KS
+    ks = np.max(np.abs(out.cdf(grid) - exact))
+    assert ks <= ND_POOLED_KS
+    # its own error covers the actual one, and says so
+    assert ks <= ND_ERROR_BAND_FACTOR * out.info["ks_error"] and out.info["resolved"]
     assert out.info["cv_ks"] > 0
 
 
@@ -164,4 +167,7 @@ def test_stick_duration_law_with_its_no_stick_atom(adaptive_db):
     # the whole law (atom + durations) against the exact mixture
     grid = np.linspace(0.0, np.nanmax(d) * 1.1, 2000)
     exact = np.searchsorted(np.sort(np.where(np.isfinite(d), d, 0.0)), grid, side="right") / d.size
-    assert np.max(np.abs(out.cdf(grid) - exact)) <= ND_POOLED_KS
+    ks = np.max(np.abs(out.cdf(grid) - exact))
+    assert ks <= ND_POOLED_KS
+    # its own error covers the actual one, and says so
+    assert ks <= ND_ERROR_BAND_FACTOR * out.info["ks_error"] and out.info["resolved"]

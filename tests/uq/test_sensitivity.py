@@ -50,7 +50,7 @@ def test_saltelli_intervals_cover_the_exact_indices():
 def test_saltelli_intervals_repeat_for_a_seed_whatever_numpys_global_state():
     runs = []
     for global_seed in (1, 2):
-        np.random.seed(global_seed)  # SALib falls back on the global state for a seed of 0
+        np.random.seed(global_seed)  # noqa: NPY002 (SALib falls back on the global state)
         runs.append(sobol_indices(ishigami, LAW, n=256, random_state=0, num_resamples=50))
     np.testing.assert_array_equal(runs[0].first_conf, runs[1].first_conf)
     np.testing.assert_array_equal(runs[0].total_conf, runs[1].total_conf)

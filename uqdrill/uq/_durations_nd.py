@@ -23,12 +23,15 @@ no run has (that is what gave KS 0.13 against direct runs on the paper case). So
    laws, not their average.
 
 The output law at draws ``u`` of the input law is the mixture over draws and classes, with
-"no stick phase" as an atom at 0 s. Its error is reported two ways (`DurationSurrogate.errors`):
-the delete-d jackknife of the output CDF over the K folds (every part refitted without the
-fold, kernels kept: how much the law moves when a fifth of the samples is left out) and the
-K-fold check of the whole pipeline on the held-out samples (the mixture of the held-out
-predictions against the mixture of the held-out samples' own laws). The larger is
-``ks_error``; ``resolved`` says whether it is at most `RESOLVED_KS`.
+"no stick phase" as an atom at 0 s. Its error (`DurationSurrogate.errors`) is the delete-d
+jackknife of the output CDF over the K folds, every part refitted without the fold (kernels
+kept): how much the law moves when a fifth of the samples is left out, as a standard error of
+the CDF at its worst point (``ks_error``); ``resolved`` says whether it is at most
+`RESOLVED_KS`. Also reported: the K-fold check of the whole pipeline on the held-out samples
+(``cv_mixture_ks``: the mixture of the held-out predictions against the held-out samples' own
+laws; a check at the design's points, which a boundary-refined design puts where the law is
+hardest, so no estimate of the error under the input law) and ``cv_ks``, one held-out sample's
+law.
 """
 
 from __future__ import annotations
@@ -362,8 +365,8 @@ class DurationSurrogate:
 
     def errors(self, u: ArrayLike, grid: ArrayLike | None = None) -> dict[str, Any]:
         """The law's own error at the input-law draws ``u`` (module docstring): the K-fold
-        jackknife's largest standard error of the output CDF (``jackknife_cdf_se``), the K-fold
-        pipeline check (``cv_mixture_ks``), their maximum ``ks_error`` and ``resolved``; also
+        jackknife's largest standard error of the output CDF (``jackknife_cdf_se``, also
+        ``ks_error``) and ``resolved``; the K-fold pipeline check (``cv_mixture_ks``); also
         ``cv_ks``, the mean K-fold KS of one held-out sample's law (which is near 1 for the
         nearly degenerate law of one run, whatever the mixture's accuracy)."""
         u = np.atleast_2d(np.asarray(u, dtype=float))
@@ -404,7 +407,7 @@ class DurationSurrogate:
             return _ks_cdf(grid, v, w, sum(p[2] for p in parts) / n_held)
 
         cv = float(np.max(np.abs(mix(held_pred) - mix(held_obs))))
-        err = max(se, cv)
+        err = se
         return {
             "jackknife_cdf_se": se,
             "cv_mixture_ks": cv,

@@ -339,9 +339,10 @@ def propagate_nd(
         ``probability`` with the same errors; for a pooled channel ``cv_ks`` (K-fold KS of one
         conditional law). For `StickDurations`: ``p_no_stick_phase`` and its error, the
         duration classes (``duration_classes``, ``class_edges_s``, ``class_probabilities``)
-        and the law's own error (`DurationSurrogate.errors`): ``jackknife_cdf_se``,
-        ``cv_mixture_ks``, ``ks_error`` (their maximum, a bound of the KS distance to the
-        true law to expect) and ``resolved`` (``ks_error <= RESOLVED_KS``, 0.05).
+        and the law's own error (`DurationSurrogate.errors`): ``ks_error`` (the K-fold
+        jackknife's standard error of the CDF at its worst point, ``jackknife_cdf_se``),
+        ``resolved`` (``ks_error <= RESOLVED_KS``, 0.05), and the K-fold checks
+        ``cv_mixture_ks`` and ``cv_ks``.
     """
     if isinstance(n_draws, bool) or not isinstance(n_draws, int) or n_draws < 10:
         raise ValueError(f"n_draws must be an integer >= 10, got {n_draws!r}")

@@ -57,3 +57,6 @@ ND_STUDY_DP = 0.02  # |P(stick-slip)| surrogate vs direct runs
 ND_DURATION_KS = 0.03  # KS of the N-D stick-duration law, two-branch stand-in, 64 samples
 MAP_QUANTILE_REL = 0.05  # map's pooled 5 % bit-speed quantile vs exact, / target speed (cells)
 MAP_QUANTILE_SHARE = 0.8  # share of cells within MAP_QUANTILE_REL (the field jumps at an atom)
+# N-D calibration (tests/calibrate/test_nd.py): linear-Gaussian stand-in vs the analytic posterior
+CALIBRATE_ND_MEAN_TOL = 0.1  # emcee mean, in units of the analytic posterior sd of each parameter
+CALIBRATE_ND_COV_RTOL = 0.15  # emcee sd (relative) and correlation (absolute) vs the analytic ones

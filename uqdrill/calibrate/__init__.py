@@ -58,7 +58,14 @@ from uqdrill.calibrate._stats import (
     record_statistics,
 )
 from uqdrill.calibrate._surrogate import RegimeInterpolant, SummarySurrogate, fit_database_surrogate
-from uqdrill.calibrate._twin import TwinNoise, coverage_experiment, twin_record
+from uqdrill.calibrate._twin import (
+    TwinNoise,
+    coverage_experiment,
+    coverage_experiment_nd,
+    noisy_record,
+    simulate_surface,
+    twin_record,
+)
 
 __all__ = [
     "DEFAULT_STATISTICS",
@@ -81,12 +88,14 @@ __all__ = [
     "calibrate",
     "check_params",
     "coverage_experiment",
+    "coverage_experiment_nd",
     "database_statistics",
     "database_window",
     "fit_database_surrogate",
     "fit_nd_surrogate",
     "friction_axes",
     "grid_posterior",
+    "noisy_record",
     "parse_noise",
     "parse_prior",
     "plot_coverage_figure",
@@ -101,6 +110,7 @@ __all__ = [
     "read_statistics_json",
     "record_statistics",
     "sample_posterior",
+    "simulate_surface",
     "split_rhat",
     "twin_record",
 ]

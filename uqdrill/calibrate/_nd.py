@@ -265,6 +265,19 @@ class NdSummarySurrogate:
         self.n_samples_ = int(u.shape[0])
         return self
 
+    def conditioned(self, fixed: Mapping[str, float]) -> NdSummarySurrogate:
+        """The same fitted surrogate conditioned on other values of the fixed axes (the
+        regressions are over the whole space, so nothing is refitted)."""
+        import copy
+
+        if set(fixed) != set(self.fixed):
+            raise ValueError(f"give values of {sorted(self.fixed)}, not {sorted(fixed)}")
+        probe = NdSummarySurrogate(self.space, infer=self.param_names, fixed=fixed)
+        out = copy.copy(self)
+        out.fixed = probe.fixed
+        out._base = probe._base
+        return out
+
     def unit(self, theta: ArrayLike) -> NDArray[np.float64]:
         """The unit-cube points of ``(theta, fixed)``, ``(m, D)``."""
         t = np.asarray(theta, dtype=float).reshape(-1, len(self.param_names))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -22,7 +22,14 @@ from uqdrill.calibrate._record import SurfaceRecord
 from uqdrill.calibrate._stats import DEFAULT_STATISTICS, database_statistics, database_window
 from uqdrill.calibrate._surrogate import fit_database_surrogate
 
-__all__ = ["TwinNoise", "coverage_experiment", "twin_record"]
+__all__ = [
+    "TwinNoise",
+    "coverage_experiment",
+    "coverage_experiment_nd",
+    "noisy_record",
+    "simulate_surface",
+    "twin_record",
+]
 
 
 @dataclass(frozen=True)
@@ -100,19 +107,62 @@ def twin_record(
     keep = (t >= start - 1e-9) & (t <= stop + 1e-9)
     torque = np.asarray(db.channel("top_torque")[index], dtype=float)[keep]
     speed = np.asarray(db.channel("top_speed")[index], dtype=float)[keep]
-    tt = t[keep]
+    return noisy_record(
+        t[keep],
+        torque,
+        speed,
+        noise,
+        rng,
+        source=f"twin of sample {index} (a1 = {float(db.a1[index]):.6g} m/s)",
+    )
+
+
+def noisy_record(
+    t: Any,
+    torque: Any,
+    speed: Any,
+    noise: TwinNoise,
+    rng: np.random.Generator,
+    *,
+    source: str = "",
+) -> SurfaceRecord:
+    """A record of the noise-free channels ``torque`` (N m) and ``speed`` (rad/s) at times ``t``
+    (s, regular) with the sensor errors ``noise`` (a gain per channel, white noise, drops)."""
+    tt = np.asarray(t, dtype=float)
     n = tt.size
-    torque = torque * rng.normal(1.0, noise.torque_gain_sd) + rng.normal(0.0, noise.white_torque, n)
-    speed = speed * rng.normal(1.0, noise.speed_gain_sd) + rng.normal(0.0, noise.white_speed, n)
+    torque = np.asarray(torque, dtype=float) * rng.normal(1.0, noise.torque_gain_sd)
+    torque = torque + rng.normal(0.0, noise.white_torque, n)
+    speed = np.asarray(speed, dtype=float) * rng.normal(1.0, noise.speed_gain_sd)
+    speed = speed + rng.normal(0.0, noise.white_speed, n)
     kept = rng.random(n) >= noise.drop_fraction
     kept[[0, -1]] = True
     return SurfaceRecord.from_arrays(
-        tt[kept],
-        speed[kept],
-        torque[kept],
-        dt=float(np.median(np.diff(tt))),
-        source=f"twin of sample {index} (a1 = {float(db.a1[index]):.6g} m/s)",
+        tt[kept], speed[kept], torque[kept], dt=float(np.median(np.diff(tt))), source=source
     )
+
+
+def simulate_surface(db: Any, point: Any) -> dict[str, Any]:
+    """Run the solver at ``point`` (SI, the database's axes) with the database's parameters.
+
+    Returns the top-drive channels over the database's analysis window (``t``,
+    ``top_torque``, ``top_speed``), the run's ``stick_slip`` flag and its wall time: a new
+    simulation, for twin experiments at points the database does not hold.
+    """
+    from uqdrill.simulation import simulate
+
+    params = db.space.apply(db.params, np.asarray(point, dtype=float))
+    start = time.perf_counter()
+    result = simulate(params)
+    wall = time.perf_counter() - start
+    t = np.asarray(result.t, dtype=float)
+    keep = t >= params.analysis.analysis_start - 1e-9
+    return {
+        "t": t[keep],
+        "top_torque": np.asarray(result.channels["top_torque"], dtype=float)[keep],
+        "top_speed": np.asarray(result.channels["top_speed"], dtype=float)[keep],
+        "stick_slip": bool(result.stick.stick_slip),
+        "wall_time_s": wall,
+    }
 
 
 def coverage_experiment(
@@ -203,4 +253,117 @@ def coverage_experiment(
         "rows": rows,
         "wall_time_s": time.perf_counter() - started,
         "finite": all(math.isfinite(r["mean"]) for r in rows),
+    }
+
+
+def coverage_experiment_nd(
+    db: Any,
+    truths: Any,
+    runs: Sequence[Mapping[str, Any]],
+    *,
+    infer: Sequence[str],
+    noise: TwinNoise | None = None,
+    statistics: Sequence[str] = DEFAULT_STATISTICS,
+    n_steps: int = 1000,
+    random_state: int = 0,
+    surrogate: Any = None,
+) -> dict[str, Any]:
+    """Coverage of the 90 % credible intervals of N-D twins: records simulated at ``truths``.
+
+    ``truths (n, D)`` are points of the database's space (SI) the database does not hold,
+    ``runs`` the matching :func:`simulate_surface` outputs. Each record gets the sensor errors
+    ``noise`` and is calibrated on the whole database, inferring ``infer`` and conditioned on
+    the true values of the other axes (what the driller knows). Returns one row per twin and,
+    per parameter, the coverage, the median interval width and the ratio of the posterior to
+    the prior standard deviation.
+    """
+    from uqdrill.calibrate._calibrate import calibrate
+    from uqdrill.calibrate._nd import fit_nd_surrogate
+
+    noise = TwinNoise() if noise is None else noise
+    truths = np.atleast_2d(np.asarray(truths, dtype=float))
+    space = db.space
+    infer = tuple(infer)
+    rng = np.random.default_rng(random_state)
+    started = time.perf_counter()
+    window = database_window(db, None)
+    if surrogate is None:
+        first = {n: float(truths[0, space.names.index(n)]) for n in space.names if n not in infer}
+        surrogate = fit_nd_surrogate(db, statistics, infer=infer, fixed=first, window=window)
+    fit_time = time.perf_counter() - started
+    rows = []
+    for i, (truth, run) in enumerate(zip(truths, runs, strict=True)):
+        fixed = {n: float(truth[space.names.index(n)]) for n in space.names if n not in infer}
+        sur = surrogate.conditioned(fixed)
+        rec = noisy_record(run["t"], run["top_torque"], run["top_speed"], noise, rng)
+        t0 = time.perf_counter()
+        res = calibrate(
+            db,
+            rec,
+            noise=noise.noise_model(),
+            surrogate=sur,
+            statistics=statistics,
+            n_steps=n_steps,
+            grid=False,
+            random_state=int(rng.integers(2**31)),
+            allow_outside=True,  # a refusal would be a miss; it is counted as flagged
+        )
+        summary = res.summary()
+        post = summary["posterior"]
+        true = {n: float(truth[space.names.index(n)]) for n in infer}
+        rows.append(
+            {
+                "index": i,
+                "true": true,
+                "conditioned_on": fixed,
+                "stick_slip": bool(run["stick_slip"]),
+                "mean": {n: post[n]["mean"] for n in infer},
+                "sd": {n: post[n]["sd"] for n in infer},
+                "ci90": {n: post[n]["ci90"] for n in infer},
+                "covered": {
+                    n: bool(post[n]["ci90"][0] <= true[n] <= post[n]["ci90"][1]) for n in infer
+                },
+                "covered_all": all(
+                    post[n]["ci90"][0] <= true[n] <= post[n]["ci90"][1] for n in infer
+                ),
+                "sd_over_prior_sd": summary.get("posterior_sd_over_prior_sd", {}),
+                "correlation": post.get("correlation"),
+                "rhat": res.mcmc.rhat.tolist(),
+                "ess": res.mcmc.ess.tolist(),
+                "acceptance": res.mcmc.acceptance,
+                "fit_p_value": res.fit_p_value,
+                "flagged": bool(res.warnings),
+                "warnings": list(res.warnings),
+                "calibration_s": time.perf_counter() - t0,
+            }
+        )
+    per = {}
+    for n in infer:
+        widths = [r["ci90"][n][1] - r["ci90"][n][0] for r in rows]
+        per[n] = {
+            "coverage_90": float(np.mean([r["covered"][n] for r in rows])),
+            "median_ci90_width": float(np.median(widths)),
+            "median_sd_over_prior_sd": float(
+                np.median([r["sd_over_prior_sd"].get(n, math.nan) for r in rows])
+            ),
+            "unit": str(space.axis(n).units),
+        }
+    return {
+        "parameters": list(infer),
+        "conditioned_on": [n for n in space.names if n not in infer],
+        "twin_noise": asdict(noise),
+        "noise_model": noise.noise_model().as_dict(),
+        "statistics": list(statistics),
+        "n_steps": n_steps,
+        "random_state": random_state,
+        "n_twins": len(rows),
+        "per_parameter": per,
+        "coverage_all_90": float(np.mean([r["covered_all"] for r in rows])),
+        "n_flagged": int(sum(r["flagged"] for r in rows)),
+        "max_rhat": float(max(max(r["rhat"]) for r in rows)),
+        "min_ess": float(min(min(r["ess"]) for r in rows)),
+        "surrogate": surrogate.describe(),
+        "surrogate_fit_s": fit_time,
+        "rows": rows,
+        "wall_time_s": time.perf_counter() - started,
     }

@@ -347,6 +347,11 @@ def run(args: argparse.Namespace) -> int:
                 describe(exc).replace("=...", "=VALUE"),
                 "fix those axes with --at NAME=VALUE, or name them in --params to infer them",
             ) from exc
+        # the prior is read before the (slow) surrogate fit, so a wrong one fails at once
+        import numpy as np
+
+        box = np.array([[space.axis(n).lo, space.axis(n).hi] for n in infer_t])
+        prior = _prior_nd(args.prior, space, infer_t, box)
     with usage_errors(
         "choose statistics among torque_mean, torque_std, speed_mean, speed_std, period",
         errors=(ValueError,),
@@ -357,9 +362,7 @@ def run(args: argparse.Namespace) -> int:
             )
         else:
             surrogate = fit_database_surrogate(db, stat_names, window=db_window)
-    if nd:
-        prior = _prior_nd(args.prior, space, infer_t, surrogate.bounds)
-    else:
+    if not nd:
         prior = _prior_1d(args, db, surrogate)
     try:
         result = calibrate(

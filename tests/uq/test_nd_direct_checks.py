@@ -1,0 +1,60 @@
+"""The committed direct-simulation checks of the N-D study (bench/nd_study.py): the Saltelli
+design run on the solver (data/nd_sobol_direct.json) and the stick-duration law of the shipped
+database against the 300 direct runs (data/nd_accuracy_report.json)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SOBOL = json.loads((ROOT / "data" / "nd_sobol_direct.json").read_text())
+REPORT = json.loads((ROOT / "data" / "nd_accuracy_report.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def study():
+    sys.path.insert(0, str(ROOT / "bench"))
+    try:
+        import nd_study
+    finally:
+        sys.path.remove(str(ROOT / "bench"))
+    return nd_study
+
+
+def test_the_runs_are_the_saltelli_design_in_order(study):
+    n, names = SOBOL["base_n"], SOBOL["names"]
+    assert SOBOL["n_runs"] == len(SOBOL["runs"]) == n * (len(names) + 2)
+    _, x = study.saltelli_points(n)
+    pts = np.array([r["point"] for r in SOBOL["runs"]])
+    np.testing.assert_allclose(pts, x, rtol=1e-12)
+    flags = np.array([r["stick_slip"] for r in SOBOL["runs"]])
+    assert set(np.unique(flags)) <= {0.0, 1.0} and 0.2 < flags.mean() < 0.8
+
+
+@pytest.mark.parametrize("qoi", ["stick_slip", "sustained_stick_slip", "ssi", "mean_bit_speed"])
+def test_the_direct_indices_follow_from_the_stored_runs(study, qoi):
+    y = np.array([r[qoi] for r in SOBOL["runs"]])
+    again = study._salib(y)
+    stored = SOBOL["comparison"]["indices"][qoi]["direct"]
+    for name in SOBOL["names"]:
+        for key in ("first", "total", "first_conf", "total_conf"):
+            assert again[name][key] == pytest.approx(stored[name][key], abs=1e-12)
+
+
+def test_the_surrogate_indices_agree_with_the_direct_ones():
+    comp = SOBOL["comparison"]
+    counts = comp["agreeing_indices_of_6"]["agreement_mean_function_same_design"]
+    assert all(c == 6 for c in counts.values())
+    for q, entry in comp["indices"].items():
+        for key, ok in entry["agreement_mean_function_same_design"].items():
+            name, kind = key.split(".")
+            d = (
+                entry["direct"][name][kind]
+                - entry["surrogate_mean_function_same_design"][name][kind]
+            )
+            assert ok["agree"] == (abs(d) <= ok["half_width"]), (q, key)

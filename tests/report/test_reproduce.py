@@ -54,6 +54,22 @@ def test_figures_next_to_report(summary):
             assert f"]({fig})" in text
 
 
+def test_calibration_section_from_the_shipped_twins(summary):
+    text = summary.report_path.read_text()
+    assert "calibrating the friction law on surface records" in text
+    cal = summary.calibration
+    assert cal["available"] and "calibration_coverage.png" in cal["figures"]
+    for fig in cal["figures"]:
+        assert (summary.out_dir / fig).stat().st_size > 1000 and f"]({fig})" in text
+    one = cal["one_d"]
+    assert 0.8 <= one["coverage_90"] <= 1.0 and one["n_twins"] >= 20
+    assert f"{one['coverage_90']:.0%} of {one['n_twins']} twins" in text
+    assert summary.wall_times["calibration (shipped twins)"] < 10.0
+    if "nd" in cal:
+        for p, q in cal["nd"]["cases"]["nominal"]["per_parameter"].items():
+            assert 0.8 <= q["coverage_90"] <= 1.0, p
+
+
 def test_summary_table(summary):
     laws = [row["law"] for row in summary.table]
     assert any(law.startswith("uniform") for law in laws)
@@ -76,8 +92,10 @@ def test_html_report_is_self_contained(summary):
     page = summary.html_path.read_text(encoding="utf-8")
     assert summary.html_path.name == "report.html"
     sources = re.findall(r'(?:src|href)="([^"]*)"', page)
-    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES) + len(
-        summary.beyond.get("figures", [])
+    n_figures = (
+        sum(len(summary.results[name]["figures"]) for name in STUDIES)
+        + len(summary.beyond.get("figures", []))
+        + len(summary.calibration.get("figures", []))
     )
     assert len(sources) == n_figures > 0
     assert all(s.startswith("data:image/png;base64,") for s in sources), "nothing fetched"
@@ -97,8 +115,10 @@ def _require_browser():
 def test_html_report_renders_in_a_browser(summary, tmp_path):
     _require_browser()
     check = check_page(summary.html_path, tmp_path)
-    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES) + len(
-        summary.beyond.get("figures", [])
+    n_figures = (
+        sum(len(summary.results[name]["figures"]) for name in STUDIES)
+        + len(summary.beyond.get("figures", []))
+        + len(summary.calibration.get("figures", []))
     )
     assert len(check.images) == n_figures
     for img in check.images:

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from uqdrill.report._beyond import beyond_blocks, run_beyond
+from uqdrill.report._calibration import calibration_blocks, run_calibration
 from uqdrill.report._io import jsonable, open_database, write_json
 from uqdrill.report._paths import recompute_database_name
 from uqdrill.report._statements import check_statements
@@ -68,6 +69,9 @@ class ReproduceSummary:
     beyond : dict
         What the "beyond the paper" section's stability-map study returned (its ``figures``
         are in the report too); empty when the section was not made.
+    calibration : dict
+        What the calibration section read from the shipped twin experiments (its ``figures``
+        are in the report too); empty when the section was not made.
     """
 
     out_dir: Path
@@ -79,6 +83,7 @@ class ReproduceSummary:
     statements: list[dict[str, Any]]
     wall_times: dict[str, float] = field(default_factory=dict)
     beyond: dict[str, Any] = field(default_factory=dict)
+    calibration: dict[str, Any] = field(default_factory=dict)
 
     def format_table(self) -> str:
         """The summary table as aligned plain text."""
@@ -183,6 +188,7 @@ def reproduce(
     accuracy_report: str | os.PathLike[str] | None = None,
     progress: bool = False,
     envelope: Any = None,
+    calibration: bool = True,
 ) -> ReproduceSummary:
     """Run every study from the cached sweep and write ``report.md`` with its figures.
 
@@ -209,6 +215,9 @@ def reproduce(
         The N-D envelope database of the "beyond the paper" section (the stochastic
         stability map; default the shipped ``data/envelope_sweep.h5``); False leaves the
         section out.
+    calibration : bool
+        Add the calibration section: the twin experiments of ``uqdrill calibrate``, read from
+        the shipped ``data/calibration_coverage*.json`` (no simulation; False leaves it out).
 
     Returns
     -------
@@ -254,10 +263,16 @@ def reproduce(
     )
     if envelope is not False:
         blocks[-2:-2] = beyond_blocks(beyond)  # before the run times
+    cal: dict[str, Any] = {}
+    if calibration:
+        t0 = time.perf_counter()
+        cal = run_calibration(out)
+        wall["calibration (shipped twins)"] = time.perf_counter() - t0
+        blocks[-2:-2] = calibration_blocks(cal)
     report_path = write_markdown(out, blocks)
     html_path = write_html(out, blocks)
     summary = ReproduceSummary(
-        out, report_path, html_path, database, results, table, statements, wall, beyond
+        out, report_path, html_path, database, results, table, statements, wall, beyond, cal
     )
     write_json(
         {
@@ -267,6 +282,7 @@ def reproduce(
             "wall_times": wall,
             "results": jsonable(results),
             "beyond_the_paper": jsonable(beyond),
+            "calibration": jsonable(cal),
         },
         out / "summary.json",
     )

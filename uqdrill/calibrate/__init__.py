@@ -1,10 +1,18 @@
 """Calibration: infer the friction law from surface measurements, then predict with it.
 
-Pipeline stage above ``uq`` and below ``report``: a surface record (top-drive speed and torque)
-is reduced to summary statistics; a surrogate of the same statistics over the cached sweep, with
-its own leave-one-out error, gives a Gaussian likelihood; emcee samples the posterior of ``a1``
-(in 1-D it is also computed on a grid); the posterior, as a chaospy law, goes through the
-existing propagation for the posterior predictive. No new simulation is needed.
+Pipeline stage above ``uq`` and below ``report``: a surface record (top-drive speed and torque,
+CSV or HDF5) is reduced to summary statistics; a surrogate of the same statistics over the
+cached sweep, with its own error, gives a Gaussian likelihood; emcee samples the posterior; the
+posterior goes through the existing propagation for the posterior predictive. No new
+simulation is needed.
+
+- 1-D database (``a1``): a regime-wise PCHIP surrogate with leave-one-out errors; the posterior
+  is also computed on a grid.
+- N-D database (``uqdrill.space``): several friction parameters inferred jointly, every other
+  axis conditioned on the value the record was taken at (:func:`resolve_roles`); regime-split
+  Gaussian processes whose standard deviation is scaled by a K-fold check
+  (:class:`NdSummarySurrogate`), a likelihood that mixes the two regimes by the probability of
+  stick-slip, and the posterior predictive through ``propagate_nd``.
 
 Examples
 --------

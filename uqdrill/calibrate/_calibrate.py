@@ -402,15 +402,21 @@ EDGE_SHARE = 0.25
 
 
 def _edge_warnings(
-    samples: NDArray[np.float64], bounds: NDArray, names: Sequence[str]
+    samples: NDArray[np.float64], bounds: NDArray, names: Sequence[str], space: Any = None
 ) -> list[str]:
     out = []
     for j, n in enumerate(names):
         lo, hi = bounds[j]
-        band = 0.02 * (hi - lo)
+        x = samples[:, j]
+        log = space is not None and n in space.names and space.axis(n).scale == "log"
+        if log and lo > 0:  # the outer 2 % of a log axis in log units
+            x, lo_t, hi_t = np.log(np.maximum(x, lo)), math.log(lo), math.log(hi)
+        else:
+            lo_t, hi_t = lo, hi
+        band = 0.02 * (hi_t - lo_t)
         for side, share in (
-            ("lower", float(np.mean(samples[:, j] < lo + band))),
-            ("upper", float(np.mean(samples[:, j] > hi - band))),
+            ("lower", float(np.mean(x < lo_t + band))),
+            ("upper", float(np.mean(x > hi_t - band))),
         ):
             if share > EDGE_SHARE:
                 out.append(
@@ -498,6 +504,15 @@ def calibrate(
                 raise
             warnings.append(str(exc))
     db_window = None
+    if getattr(db, "store", "full") == "compact":
+        t = np.asarray(db.t, dtype=float)
+        span = float(t[-1]) - float(db.params.analysis.analysis_start)
+        if math.isfinite(observed.duration) and observed.duration < 0.9 * span:
+            warnings.append(
+                f"the database is a compact store: its statistics cover the whole analysis "
+                f"window ({span:g} s of each run), the record only {observed.duration:g} s; "
+                "where oscillations still decay the two differ"
+            )
     if surrogate is None:
         names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
         db_window = database_window(db, observed.duration)
@@ -565,7 +580,9 @@ def calibrate(
         warnings.append(message)
     if mcmc is None:
         mcmc = sample_posterior(log_post, prior, n_walkers=n_walkers, n_steps=n_steps, rng=rng)
-    warnings += _edge_warnings(mcmc.samples, prior.bounds, sur.param_names)
+    warnings += _edge_warnings(
+        mcmc.samples, prior.bounds, sur.param_names, getattr(sur, "space", None)
+    )
     return CalibrationResult(
         names, observed, like, prior, mcmc, gp, best, p_value, warnings, db_window
     )

@@ -24,7 +24,9 @@ from numpy.typing import NDArray
 from uqdrill.calibrate._record import RecordError, SurfaceRecord, _registry
 
 __all__ = [
+    "COMPACT_STATISTICS",
     "DEFAULT_STATISTICS",
+    "compact_statistics",
     "STATISTICS",
     "SummaryStatistics",
     "database_statistics",
@@ -191,7 +193,8 @@ def database_window(db: Any, duration: float | None = None) -> tuple[float, floa
     t = np.asarray(db.t, dtype=float)
     t0 = float(db.params.analysis.analysis_start) if hasattr(db, "params") else float(t[0])
     t1 = float(t[-1])
-    if duration is None or not math.isfinite(duration) or duration >= t1 - t0:
+    compact = getattr(db, "store", "full") == "compact"  # quantiles over the whole window only
+    if compact or duration is None or not math.isfinite(duration) or duration >= t1 - t0:
         return t0, t1
     return t1 - float(duration), t1
 
@@ -206,6 +209,8 @@ def database_statistics(
     exactly as for a record. A
     period that cannot be measured (fewer than three cycles) is ``nan``.
     """
+    if getattr(db, "store", "full") == "compact":
+        return compact_statistics(db, names)
     t = np.asarray(db.t, dtype=float)
     if window is None:
         window = database_window(db)
@@ -219,6 +224,43 @@ def database_statistics(
         if "period" in names:
             m["period"] = _crossing_period(speed[i], dt)
         out[i] = [m[n][0] for n in names]
+    return out
+
+
+#: The statistics a compact store's channel quantiles give (no time series: no period).
+COMPACT_STATISTICS = ("torque_mean", "torque_std", "speed_mean", "speed_std")
+
+
+def compact_statistics(db: Any, names: Sequence[str]) -> NDArray[np.float64]:
+    """Statistics ``names`` of every sample of a *compact* database, from its quantiles.
+
+    A compact store keeps, per sample, quantiles of each channel over the whole analysis
+    window (``db.quantile_levels``, e.g. 201 levels from 0 to 1), not the time series. The
+    time average and the standard deviation over the window are integrals of the quantile
+    function, ``mean = int_0^1 Q(p) dp`` and ``var = int_0^1 Q(p)^2 dp - mean^2``, computed by
+    the trapezoidal rule on the stored levels (an error far below any sensor's). The period
+    needs the time series and is not available; the window is always the whole analysis
+    window.
+    """
+    bad = [n for n in names if n not in COMPACT_STATISTICS]
+    if bad:
+        raise ValueError(
+            f"a compact database stores quantiles, not time series: {bad} cannot be computed "
+            f"from it; use {list(COMPACT_STATISTICS)}"
+        )
+    levels = np.asarray(db.quantile_levels, dtype=float)
+    if levels[0] > 1e-12 or levels[-1] < 1.0 - 1e-12:
+        raise ValueError("the database's quantile levels do not span [0, 1]")
+    out = np.full((np.asarray(db.points).shape[0], len(names)), np.nan)
+    for prefix, channel in (("torque", "top_torque"), ("speed", "top_speed")):
+        wanted = [n for n in names if n.startswith(prefix)]
+        if not wanted:
+            continue
+        q = np.asarray(db.quantiles(channel), dtype=float)
+        mean = np.trapezoid(q, levels, axis=1)
+        var = np.maximum(np.trapezoid(q * q, levels, axis=1) - mean**2, 0.0)
+        for n in wanted:
+            out[:, list(names).index(n)] = mean if n.endswith("_mean") else np.sqrt(var)
     return out
 
 

@@ -314,10 +314,20 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--db: {describe(exc)}", "give a database written by `uqdrill sweep`"
         ) from exc
-    if "top_torque" not in db.channels or "top_speed" not in db.channels:
+    compact = getattr(db, "store", "full") == "compact"
+    if compact:
+        try:
+            db.quantiles("top_torque"), db.quantiles("top_speed")
+        except Exception as exc:
+            raise UsageError(
+                f"--db: the compact database keeps no quantiles of top_torque/top_speed "
+                f"({describe(exc)})",
+                "calibrate on a database swept with store='full'",
+            ) from exc
+    elif "top_torque" not in db.channels or "top_speed" not in db.channels:
         raise UsageError(
-            "--db: the database stores no top_torque/top_speed channels (a compact store)",
-            "calibrate on a database swept with store='full'",
+            "--db: the database stores no top_torque/top_speed channels",
+            "calibrate on a database swept with the default store (store='full')",
         )
     space = db.space
     nd = space.dim > 1

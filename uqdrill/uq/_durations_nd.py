@@ -194,7 +194,7 @@ class DurationSurrogate:
     """
 
     #: Version of the fitted model (part of the surrogate cache's key).
-    FORMAT = 2
+    FORMAT = 3
 
     def __init__(
         self,

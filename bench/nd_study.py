@@ -533,6 +533,30 @@ def durations(out: Path, n_boot: int = 200) -> None:
                 "direct_probability": float(member.mean()),
             }
         )
+    other = []
+    for label, path in (
+        ("law_spread_128", Path("/work/study_dbs/nd_sweep_lawspread.h5")),
+        ("sobol_256", STUDY_SOBOL_DB),
+    ):
+        if not path.exists():
+            continue
+        o_db = SweepDatabase(path)
+        o_law = propagate_nd(o_db, study_law(), StickDurations(), random_state=1)
+        o_model = fit_nd_surrogate(o_db, StickDurations())
+        o_pair = _ks_cdf(grid, *o_model.law(o_db.space.to_unit(points[inside])))
+        other.append(
+            {
+                "design": label,
+                "database": str(path),
+                "n_samples": len(o_db),
+                "n_samples_with_stick_phases": int(np.sum(o_model.classes_ >= 0)),
+                "ks_whole_law": float(np.max(np.abs(o_law.cdf(grid) - direct_cdf))),
+                "ks_paired": float(np.max(np.abs(o_pair - direct_cdf))),
+                "ks_error": o_law.info["ks_error"],
+                "resolved": o_law.info["resolved"],
+            }
+        )
+        print(other[-1], flush=True)
     result = json.loads(out.read_text())
     result["stick_durations"] = {
         "command": " ".join(sys.argv),
@@ -559,6 +583,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
             for k in ("ks_error", "jackknife_cdf_se", "cv_mixture_ks", "cv_ks", "resolved")
         },
         "fit_and_propagate_s": took,
+        "other_designs_not_shipped": other,
         "previous_method": {
             "what": "one quantile-function regression over all sticking samples (before)",
             "ks_whole_law": 0.13430985440526433,

@@ -1,10 +1,18 @@
 """Calibration: infer the friction law from surface measurements, then predict with it.
 
-Pipeline stage above ``uq`` and below ``report``: a surface record (top-drive speed and torque)
-is reduced to summary statistics; a surrogate of the same statistics over the cached sweep, with
-its own leave-one-out error, gives a Gaussian likelihood; emcee samples the posterior of ``a1``
-(in 1-D it is also computed on a grid); the posterior, as a chaospy law, goes through the
-existing propagation for the posterior predictive. No new simulation is needed.
+Pipeline stage above ``uq`` and below ``report``: a surface record (top-drive speed and torque,
+CSV or HDF5) is reduced to summary statistics; a surrogate of the same statistics over the
+cached sweep, with its own error, gives a Gaussian likelihood; emcee samples the posterior; the
+posterior goes through the existing propagation for the posterior predictive. No new
+simulation is needed.
+
+- 1-D database (``a1``): a regime-wise PCHIP surrogate with leave-one-out errors; the posterior
+  is also computed on a grid.
+- N-D database (``uqdrill.space``): several friction parameters inferred jointly, every other
+  axis conditioned on the value the record was taken at (:func:`resolve_roles`); regime-split
+  Gaussian processes whose standard deviation is scaled by a K-fold check
+  (:class:`NdSummarySurrogate`), a likelihood that mixes the two regimes by the probability of
+  stick-slip, and the posterior predictive through ``propagate_nd``.
 
 Examples
 --------
@@ -22,11 +30,15 @@ from uqdrill.calibrate._calibrate import (
     RecordOutsideDatabase,
     calibrate,
     check_params,
+    posterior_joint_law,
     posterior_law,
     predictive,
+    resolve_roles,
 )
 from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel, parse_noise
+from uqdrill.calibrate._nd import NdSummarySurrogate, fit_nd_surrogate, friction_axes
 from uqdrill.calibrate._plots import plot_coverage as plot_coverage_figure
+from uqdrill.calibrate._plots import plot_coverage_nd as plot_coverage_nd_figure
 from uqdrill.calibrate._posterior import (
     GridPosterior,
     McmcPosterior,
@@ -36,7 +48,14 @@ from uqdrill.calibrate._posterior import (
     sample_posterior,
     split_rhat,
 )
-from uqdrill.calibrate._record import RECORD_COLUMNS, RecordError, SurfaceRecord, read_record_csv
+from uqdrill.calibrate._record import (
+    RECORD_COLUMNS,
+    RecordError,
+    SurfaceRecord,
+    read_record,
+    read_record_csv,
+    read_record_h5,
+)
 from uqdrill.calibrate._stats import (
     DEFAULT_STATISTICS,
     STATISTICS,
@@ -47,7 +66,14 @@ from uqdrill.calibrate._stats import (
     record_statistics,
 )
 from uqdrill.calibrate._surrogate import RegimeInterpolant, SummarySurrogate, fit_database_surrogate
-from uqdrill.calibrate._twin import TwinNoise, coverage_experiment, twin_record
+from uqdrill.calibrate._twin import (
+    TwinNoise,
+    coverage_experiment,
+    coverage_experiment_nd,
+    noisy_record,
+    simulate_surface,
+    twin_record,
+)
 
 __all__ = [
     "DEFAULT_STATISTICS",
@@ -56,6 +82,7 @@ __all__ = [
     "CalibrationResult",
     "GaussianSummaryLikelihood",
     "GridPosterior",
+    "NdSummarySurrogate",
     "McmcPosterior",
     "NoiseModel",
     "Prior",
@@ -69,19 +96,29 @@ __all__ = [
     "calibrate",
     "check_params",
     "coverage_experiment",
+    "coverage_experiment_nd",
     "database_statistics",
     "database_window",
     "fit_database_surrogate",
+    "fit_nd_surrogate",
+    "friction_axes",
     "grid_posterior",
+    "noisy_record",
     "parse_noise",
     "parse_prior",
     "plot_coverage_figure",
+    "plot_coverage_nd_figure",
+    "posterior_joint_law",
     "posterior_law",
     "predictive",
+    "read_record",
     "read_record_csv",
+    "read_record_h5",
+    "resolve_roles",
     "read_statistics_json",
     "record_statistics",
     "sample_posterior",
+    "simulate_surface",
     "split_rhat",
     "twin_record",
 ]

@@ -55,6 +55,7 @@ MAP_BOUNDARY_RPM = 4.0  # deterministic boundary vs the analytic one, rpm (grid 
 ND_STUDY_KS = 0.03  # KS of the pooled bit speed, surrogate vs direct runs
 ND_STUDY_DP = 0.02  # |P(stick-slip)| surrogate vs direct runs
 ND_DURATION_KS = 0.03  # KS of the N-D stick-duration law, two-branch stand-in, 64 samples
+ND_DURATION_STUDY_KS = 0.07  # stick-duration law of the shipped N-D database vs 300 direct runs
 MAP_QUANTILE_REL = 0.05  # map's pooled 5 % bit-speed quantile vs exact, / target speed (cells)
 MAP_QUANTILE_SHARE = 0.8  # share of cells within MAP_QUANTILE_REL (the field jumps at an atom)
 # N-D calibration (tests/calibrate/test_nd.py): linear-Gaussian stand-in vs the analytic posterior

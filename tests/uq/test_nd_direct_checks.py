@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import ND_DURATION_STUDY_KS, ND_ERROR_BAND_FACTOR
 
 ROOT = Path(__file__).resolve().parents[2]
 SOBOL = json.loads((ROOT / "data" / "nd_sobol_direct.json").read_text())
@@ -58,3 +59,20 @@ def test_the_surrogate_indices_agree_with_the_direct_ones():
                 - entry["surrogate_mean_function_same_design"][name][kind]
             )
             assert ok["agree"] == (abs(d) <= ok["half_width"]), (q, key)
+
+
+def test_the_stick_duration_law_is_near_the_direct_runs_noise_and_says_how_sure_it_is():
+    from uqdrill.uq._durations_nd import RESOLVED_KS
+
+    dur = REPORT["stick_durations"]
+    assert dur["ks_whole_law"] <= ND_DURATION_STUDY_KS
+    assert dur["ks_whole_law"] <= 1.1 * dur["direct_ks_noise_95"]
+    assert dur["ks_whole_law"] < 0.6 * dur["previous_method"]["ks_whole_law"]
+    own = dur["self_reported"]
+    # the stated error covers the surrogate's own error (paired: without the runs' noise)
+    assert dur["ks_whole_law_paired_at_the_direct_points"] <= ND_ERROR_BAND_FACTOR * own["ks_error"]
+    assert own["resolved"] == (own["ks_error"] <= RESOLVED_KS)
+    dp = dur["surrogate_p_no_stick_phase"] - dur["direct_p_no_stick_phase"]
+    assert abs(dp) <= 3 * dur["p_no_stick_phase_bootstrap_sd"]
+    total = sum(c["surrogate_probability"] for c in dur["classes"])
+    assert total + dur["surrogate_p_no_stick_phase"] == pytest.approx(1.0, abs=1e-9)

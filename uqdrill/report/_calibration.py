@@ -28,6 +28,9 @@ CALIBRATION_CAPTIONS = {
     "(a1, a5, WOB) of the box, none of them a database sample, with the same sensor errors; "
     "a1 and a5 inferred jointly, conditioned on the true WOB. Posterior mean and 90 % "
     "interval of each parameter against its true value (red: the truth outside the interval).",
+    "calibration_coverage_nd_a1_and_wob.png": "N-D twins, the same simulations: a1 and the WOB "
+    "inferred jointly (for a rig whose weight on bit is not trusted), conditioned on the true "
+    "a5; posterior mean and 90 % interval against the truth.",
 }
 
 
@@ -78,6 +81,22 @@ def run_calibration(out: Path, data: Path | None = None) -> dict[str, Any]:
             f"the 90 % intervals: {cover}",
         )
         res["figures"].append(Path(fig).name)
+        wob_case = nd["cases"].get("a1_and_wob")
+        if wob_case is not None:
+            names = wob_case["parameters"]
+            units = [wob_case["per_parameter"][n]["unit"] for n in names]
+            cover = ", ".join(
+                f"{n} {wob_case['per_parameter'][n]['coverage_90']:.0%}" for n in names
+            )
+            fig = plot_coverage_nd_figure(
+                wob_case["rows"],
+                names,
+                units,
+                out / "calibration_coverage_nd_a1_and_wob.png",
+                f"{wob_case['n_twins']} N-D twins, a1 and WOB inferred (a5 known); coverage of "
+                f"the 90 % intervals: {cover}",
+            )
+            res["figures"].append(Path(fig).name)
         res["nd"] = {
             "command": nd["command"],
             "axes": nd["axes"],
@@ -171,19 +190,34 @@ def calibration_blocks(res: dict[str, Any]) -> list[tuple[Any, ...]]:
             )
             for name, c in nd["cases"].items()
         )
-        blocks.append(
-            (
-                "p",
-                f"**Two friction parameters at once** (a1 and a5 over the a1 × a5 × WOB "
-                f"database, conditioned on the WOB the driller set): {nominal['n_twins']} "
-                "records simulated anew with the solver at hidden points, calibrated with the "
-                "nominal sensor errors and with a precise torque sensor (gain error 0.5 % "
-                "instead of 3 %). a5, a constant torque on the bit, moves the mean torque by "
-                "only a few per cent over its range, which a torque gain error of a few per "
-                "cent hides; the median ratio of posterior to prior standard deviation says "
-                f"how much each record resolves ({ratios}). Command: `{nd['command']}`.",
-            )
+        text = (
+            f"**Two parameters at once** (over the a1 × a5 × WOB database): "
+            f"{nominal['n_twins']} records simulated anew with the solver at hidden points, "
+            "calibrated for a1 and a5 conditioned on the WOB the driller set (nominal sensor "
+            "errors, and a precise torque sensor with a 0.5 % gain error instead of 3 %), and "
+            "for a1 and the WOB conditioned on a5. The median ratio of posterior to prior "
+            f"standard deviation says how much a record resolves ({ratios})."
         )
+        a5 = [
+            c["per_parameter"]["a5"]["median_sd_over_prior_sd"]
+            for c in nd["cases"].values()
+            if "a5" in c["parameters"]
+        ]
+        if a5 and min(a5) > 0.8:
+            text += (
+                " **a5 is not resolved** by these statistics: its posterior stays its prior, "
+                "so its coverage is that of the prior and says nothing. a5 adds a constant "
+                "torque at the bit, which the mean torque sees together with a1's far larger "
+                "effect and with the record-length error of the mean torque (hundreds of N m in "
+                "stick-slip over an 80-s record)."
+            )
+        a1 = [c["per_parameter"]["a1"]["median_sd_over_prior_sd"] for c in nd["cases"].values()]
+        if a1 and max(a1) < 0.3:
+            text += (
+                f" a1 is resolved in every case (its posterior sd at most {max(a1):.2f} of the "
+                "prior's)."
+            )
+        blocks.append(("p", text + f" Command: `{nd['command']}`."))
         blocks.append(
             (
                 "table",
@@ -198,12 +232,8 @@ def calibration_blocks(res: dict[str, Any]) -> list[tuple[Any, ...]]:
                 rows,
             )
         )
-        blocks.append(
-            (
-                "figure",
-                "calibration_coverage_nd.png",
-                CALIBRATION_CAPTIONS["calibration_coverage_nd.png"],
-            )
-        )
+        for fig in res["figures"]:
+            if fig.startswith("calibration_coverage_nd"):
+                blocks.append(("figure", fig, CALIBRATION_CAPTIONS.get(fig, fig)))
     blocks.append(("p", "Numbers behind it: `data/calibration_coverage*.json`."))
     return blocks

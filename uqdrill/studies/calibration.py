@@ -17,12 +17,13 @@ N-D (``--nd``): twins of the three-axis database ``data/nd_sweep_adaptive.h5`` (
 Each record is a *new simulation* with the real solver at a hidden point of the box (a
 scrambled Sobol design over its inner 90 %, none of them a database sample), with sensor
 errors; ``a1`` and ``a5`` are inferred jointly, conditioned on the true WOB (the driller knows
-it). Two noise cases share the simulations: the nominal twin noise (torque gain 3 %) and a
-precise torque sensor (gain 0.5 %), which shows how far ``a5``, a constant torque offset of
-a few per cent, can be resolved. The runs are cached in ``DIR/nd_twin_runs.npz`` (a rerun
-simulates only the missing ones; ``--simulate-only`` stops after them, to run the
-simulations in short batches). Writes ``calibration_coverage_nd.json`` and
-``calibration_coverage_nd.png``; the shipped ``data/calibration_coverage_nd.json`` is
+it). Three cases share the simulations: the nominal twin noise (torque gain 3 %), a precise
+torque sensor (gain 0.5 %), which shows how far ``a5``, a constant torque offset of a few per
+cent, can be resolved, and ``a1`` with the WOB inferred jointly (conditioned on the true
+``a5``), for a rig whose weight on bit is not trusted. The runs are cached in
+``DIR/nd_twin_runs.npz`` (a rerun simulates only the missing ones; ``--simulate-only`` stops
+after them, to run the simulations in short batches). Writes ``calibration_coverage_nd.json``
+and ``calibration_coverage_nd*.png``; the shipped ``data/calibration_coverage_nd.json`` is
 ``--nd --out <folder> --json data/calibration_coverage_nd.json``.
 """
 
@@ -117,17 +118,18 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
 
 #: The N-D database of the twins.
 ND_DATABASE = "nd_sweep_adaptive.h5"
-#: Parameters inferred in the N-D twins (the rest conditioned on).
+#: Parameters inferred in the main N-D twins (the rest conditioned on).
 ND_INFER = ("a1", "a5")
 #: Number of N-D twins, the seed of their Sobol design, the share of each axis' range kept
 #: away from its ends.
 ND_TWINS = 24
 ND_SEED = 12
 ND_MARGIN = 0.05
-#: The N-D noise cases (name -> twin noise).
+#: The N-D cases: name -> (twin noise, parameters inferred).
 ND_CASES = {
-    "nominal": TwinNoise(),
-    "precise_torque": TwinNoise(torque_gain_sd=0.005),
+    "nominal": (TwinNoise(), ND_INFER),
+    "precise_torque": (TwinNoise(torque_gain_sd=0.005), ND_INFER),
+    "a1_and_wob": (TwinNoise(), ("a1", "wob")),
 }
 
 
@@ -212,17 +214,18 @@ def main_nd(
     if simulate_only or len(runs) < n_twins:
         return {"simulated": len(runs), "of": n_twins}
     space = db.space
-    infer = ND_INFER
-    first = {n: float(truths[0, space.names.index(n)]) for n in space.names if n not in infer}
-    surrogate = fit_nd_surrogate(
-        db,
-        ("torque_mean", "torque_std", "speed_mean", "speed_std"),
-        infer=infer,
-        fixed=first,
-        window=database_window(db, None),
-    )
+    stats = ("torque_mean", "torque_std", "speed_mean", "speed_std")
+    surrogates: dict[tuple[str, ...], Any] = {}
     cases = {}
-    for k, (name, noise) in enumerate(ND_CASES.items()):
+    figures = []
+    for k, (name, (noise, infer)) in enumerate(ND_CASES.items()):
+        if infer not in surrogates:
+            first = {
+                n: float(truths[0, space.names.index(n)]) for n in space.names if n not in infer
+            }
+            surrogates[infer] = fit_nd_surrogate(
+                db, stats, infer=infer, fixed=first, window=database_window(db, None)
+            )
         cases[name] = coverage_experiment_nd(
             db,
             truths,
@@ -231,19 +234,26 @@ def main_nd(
             noise=noise,
             n_steps=n_steps,
             random_state=10 + k,
-            surrogate=surrogate,
+            surrogate=surrogates[infer],
         )
-    nominal = cases["nominal"]
-    units = [str(space.axis(n).units) for n in infer]
-    cover = ", ".join(f"{n} {nominal['per_parameter'][n]['coverage_90']:.0%}" for n in infer)
-    fig = plot_coverage_nd_figure(
-        nominal["rows"],
-        list(infer),
-        units,
-        out / "calibration_coverage_nd.png",
-        f"{nominal['n_twins']} N-D twins (new simulations), nominal noise; coverage of the "
-        f"90 % intervals: {cover}",
-    )
+        print(name, {n: v["coverage_90"] for n, v in cases[name]["per_parameter"].items()})
+        if name == "precise_torque":
+            continue
+        case = cases[name]
+        units = [str(space.axis(n).units) for n in infer]
+        cover = ", ".join(f"{n} {case['per_parameter'][n]['coverage_90']:.0%}" for n in infer)
+        fixed = ", ".join(case["conditioned_on"])
+        stem = "calibration_coverage_nd" + ("" if name == "nominal" else f"_{name}")
+        figures.append(
+            plot_coverage_nd_figure(
+                case["rows"],
+                list(infer),
+                units,
+                out / f"{stem}.png",
+                f"{case['n_twins']} N-D twins (new simulations), nominal noise, conditioned on "
+                f"{fixed}; coverage of the 90 % intervals: {cover}",
+            )
+        )
     result = {
         "command": "python -m uqdrill.studies.calibration --nd --out DIR",
         "database": str(getattr(db, "path", "")),
@@ -252,7 +262,7 @@ def main_nd(
         "simulation_wall_time_s": [r["wall_time_s"] for r in runs],
         "twin_stick_slip": [r["stick_slip"] for r in runs],
         "cases": cases,
-        "figures": [Path(fig).name],
+        "figures": [Path(f).name for f in figures],
     }
     write_json(result, out / "calibration_coverage_nd.json")
     return result

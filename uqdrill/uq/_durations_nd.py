@@ -14,9 +14,11 @@ no run has (that is what gave KS 0.13 against direct runs on the paper case). So
    samples with fewer stick phases than its median count and the others (`phase_split`): on
    the paper case the samples right at the stick-slip threshold, where stick-slip starts late
    and its phases are short;
-2. gives each point the probability of each class: ``1 - p_stick`` for "no stick phase" (a
-   `RegimeClassifier`), then stick-breaking label GPs ``q_c = P(class c | class >= c)``, each
-   fitted on the samples of class ``>= c`` only, from the largest class;
+2. gives each point the probability of each class, hierarchically: ``1 - p_stick`` for "no
+   stick phase" (a `RegimeClassifier`); then stick-breaking label GPs
+   ``q_c = P(duration class c | class >= c)`` in increasing duration, each fitted on the
+   samples of class ``>= c`` only; then, in a split class, a label GP of "fewer phases"
+   fitted on that class's samples;
 3. within each class, a GP trend of the samples' median *log*-duration plus the K-fold
    residuals of the neighbouring samples, pooled by kernel weights (`_PooledLaw`): where the
    durations vary erratically between neighbours the law is the mixture of the neighbours'
@@ -186,7 +188,8 @@ class DurationSurrogate:
     Attributes
     ----------
     classes_ : ndarray of int
-        Each training sample's class (-1: no stick phase; 0 the largest class).
+        Each training sample's class (-1: no stick phase; then per duration class, in
+        increasing duration, its typical phase count and, when split, its fewer phases).
     edges_ : ndarray
         Median durations (s) between the duration classes (before `phase_split`).
     class_info_ : list of dict

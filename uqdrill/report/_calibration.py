@@ -111,12 +111,21 @@ def run_calibration(out: Path, data: Path | None = None) -> dict[str, Any]:
                     "min_ess": c["min_ess"],
                     "n_flagged": c["n_flagged"],
                     "twin_noise": c["twin_noise"],
+                    "median_correlation": _median_correlation(c["rows"]),
                 }
                 for k, c in nd["cases"].items()
             },
         }
         res["available"] = True
     return res
+
+
+def _median_correlation(rows: list[dict[str, Any]]) -> float | None:
+    """Median posterior correlation of the first two parameters over the twins."""
+    import numpy as np
+
+    values = [r["correlation"][0][1] for r in rows if r.get("correlation")]
+    return float(np.median(values)) if values else None
 
 
 def _width(value: float, unit: str) -> str:
@@ -211,10 +220,18 @@ def calibration_blocks(res: dict[str, Any]) -> list[tuple[Any, ...]]:
                 "effect and with the record-length error of the mean torque (hundreds of N m in "
                 "stick-slip over an 80-s record)."
             )
+        wob = nd["cases"].get("a1_and_wob")
+        if wob is not None and wob["median_correlation"] is not None:
+            text += (
+                f" Inferred together, a1 and the WOB are confounded (median posterior "
+                f"correlation {wob['median_correlation']:.2f}): the law's Stribeck term holds "
+                "a2 F - a1, so a record fixes mostly that combination, and the WOB the driller "
+                "knows is what pins a1 down."
+            )
         a1 = [c["per_parameter"]["a1"]["median_sd_over_prior_sd"] for c in nd["cases"].values()]
         if a1 and max(a1) < 0.3:
             text += (
-                f" a1 is resolved in every case (its posterior sd at most {max(a1):.2f} of the "
+                f" a1 is narrowed in every case (its posterior sd at most {max(a1):.2f} of the "
                 "prior's)."
             )
         blocks.append(("p", text + f" Command: `{nd['command']}`."))
@@ -222,7 +239,7 @@ def calibration_blocks(res: dict[str, Any]) -> list[tuple[Any, ...]]:
             (
                 "table",
                 [
-                    "noise case",
+                    "case",
                     "parameter",
                     "90 % coverage",
                     "median 90 % width",

@@ -6,6 +6,7 @@ import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -225,7 +226,8 @@ class GaussianSummaryLikelihood:
         """Log weights ``(2, m)`` and per-regime ``(2, m, k)`` means and total sds, for a
         surrogate with ``predict_regimes`` (row 0 without, row 1 with stick-slip). The
         weights include the downhole flag when the record has one."""
-        p, mean, std = self.surrogate.predict_regimes(theta)
+        sur: Any = self.surrogate
+        p, mean, std = sur.predict_regimes(theta)
         mu = np.empty((2, mean.shape[1], self.index.size))
         sd = np.empty_like(mu)
         for g in (0, 1):

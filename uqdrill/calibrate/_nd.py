@@ -289,7 +289,7 @@ class NdSummarySurrogate:
         """Probability of stick-slip at ``theta (m, d)``: ``(m,)``."""
         u = self.unit(theta)
         if self._clf is None:
-            return np.full(u.shape[0], float(self._clf_constant))
+            return np.full(u.shape[0], float(self._clf_constant or 0.0))
         return np.clip(0.5 * (self._clf.mean(u) + 1.0), 0.0, 1.0)
 
     def predict_regimes(
@@ -298,7 +298,7 @@ class NdSummarySurrogate:
         """``(p (m,), mean (2, m, k), std (2, m, k))``: row 0 without, row 1 with stick-slip."""
         u = self.unit(theta)
         p = (
-            np.full(u.shape[0], float(self._clf_constant))
+            np.full(u.shape[0], float(self._clf_constant or 0.0))
             if self._clf is None
             else np.clip(0.5 * (self._clf.mean(u) + 1.0), 0.0, 1.0)
         )

@@ -161,7 +161,7 @@ def plot_pairs(result: Any, path: Path, truth: Any = None) -> Path:
                 ax.axis("off")
                 continue
             if i == j:
-                bins = np.linspace(*bounds[i], 50)
+                bins = np.linspace(bounds[i][0], bounds[i][1], 50)
                 ax.hist(
                     prior[:, i],
                     bins=bins,

@@ -55,7 +55,7 @@ class Prior:
                     hasattr(m, a) for a in ("logpdf", "cdf", "ppf")
                 ):
                     raise TypeError(f"a prior marginal must be a chaospy or scipy law, not {m!r}")
-            self.dist = tuple(self._marginals)
+            self.dist: Any = tuple(self._marginals)
             self._scipy = False
             inside = self._mass_inside()
             if inside <= 0.0:

@@ -366,6 +366,7 @@ def run(args: argparse.Namespace) -> int:
         "choose statistics among torque_mean, torque_std, speed_mean, speed_std, period",
         errors=(ValueError,),
     ):
+        surrogate: Any
         if nd:
             surrogate = fit_nd_surrogate(
                 db, stat_names, infer=infer_t, fixed=fixed, window=db_window

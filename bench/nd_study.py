@@ -518,7 +518,6 @@ def durations(out: Path, n_boot: int = 200) -> None:
         lo = model.edges_[dc - 1] if dc > 0 else 0.0
         hi = model.edges_[dc] if dc < len(model.edges_) else np.inf
         member = (med >= lo) & (med < hi)
-        sub = model.classes_ == c
         if desc["stick_phases"] != "any":  # the class's typical count, from its samples
             n_sweep = np.array([len(d) for d in db.stick_durations])
             typical = int(np.median(n_sweep[model.gap_classes_ == dc]))
@@ -527,8 +526,8 @@ def durations(out: Path, n_boot: int = 200) -> None:
         classes.append(
             {
                 **desc,
-                "median_duration_range_s": [float(lo), float(hi)],
-                "n_sweep_samples": int(sub.sum()),
+                # the upper end of the last class is open: null
+                "median_duration_range_s": [float(lo), float(hi) if np.isfinite(hi) else None],
                 "surrogate_probability": law.info["class_probabilities"][c],
                 "direct_probability": float(member.mean()),
             }

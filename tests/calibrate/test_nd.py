@@ -213,3 +213,16 @@ def test_product_prior_is_truncated_to_the_box_and_sampled_exactly():
     assert draws[:, 1].mean() == pytest.approx(1475.0, rel=0.005)
     lp = prior.logpdf(np.array([[3e-3, 1400.0], [9e-3, 1400.0]]))
     assert np.isfinite(lp[0]) and lp[1] == -np.inf
+
+
+def test_stated_parameters_other_than_the_swept_axes_are_checked():
+    from uqdrill.calibrate import check_params
+    from uqdrill.params import paper_parameters
+
+    db_params = paper_parameters()
+    swept = ("bit_torque.a1", "bit_torque.a5", "bit_torque.wob")
+    check_params(db_params, {"bit_torque": {"a5": 1400.0, "wob": 9.0e4}}, swept=swept)
+    with pytest.raises(RecordOutsideDatabase, match=r"bit_torque.a2 = .*database"):
+        check_params(db_params, {"bit_torque": {"a2": 6.0e-8, "wob": 9.0e4}}, swept=swept)
+    with pytest.raises(RecordOutsideDatabase, match="bit_torque.wob"):
+        check_params(db_params, {"bit_torque": {"wob": 9.0e4}})  # a 1-D database: wob fixed

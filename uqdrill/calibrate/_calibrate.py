@@ -98,7 +98,7 @@ def check_params(db_params: Any, stated: Any, swept: Sequence[str] = ()) -> None
         a = getattr(getattr(db_params, section), key)
         b = getattr(getattr(record, section), key)
         same = (
-            np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=1e-9)
+            np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=1e-9, atol=0.0)
             if isinstance(a, int | float | tuple | list) and not isinstance(a, bool)
             else a == b
         )

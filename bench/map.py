@@ -1,9 +1,11 @@
 """Stochastic stability maps on the paper case: the shipped envelope database, its checks, timing.
 
-    python bench/map.py build --workers 2          # data/envelope_sweep.h5 (Sobol + refinement)
-    python bench/map.py validate --n 100 --workers 2   # direct runs at 6 design points
-    python bench/map.py bisect --workers 2         # deterministic boundary by bisection
-    python bench/map.py time                       # 60 x 60 map timing -> bench/results_map.json
+    python bench/map.py build --workers 2            # data/envelope_sweep.h5 (Sobol + refinement)
+    python bench/map.py refine-slice --workers 2     # + boundary samples at the nominal a1
+    python bench/map.py direct --n 100 --workers 2 --at 100:100 ...  # direct runs, per-run QoIs
+    python bench/map.py validate                     # every map field against the direct runs
+    python bench/map.py bisect --workers 2           # deterministic boundary by bisection
+    python bench/map.py time                         # 60 x 60 map timing -> bench/results_map.json
 
 The envelope space: ``a1`` (uncertain, log scale) over [4e-4, 1.6e-2] m/s, which holds all but
 ~1e-3 of the paper's lognormal with four times its variance; WOB (``bit_torque.wob``, design)
@@ -24,8 +26,10 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 ROOT = Path(__file__).resolve().parents[1]
 DB = ROOT / "data" / "envelope_sweep.h5"
@@ -42,6 +46,11 @@ N_START = 128
 BUDGET_SUSTAINED = 384
 BUDGET_ANY = 128
 BATCH = 48
+#: Levels of the per-run bit-speed quantile functions kept with the direct runs.
+RUN_LEVELS = np.linspace(0.0, 1.0, 41)
+#: Relative half-width of the band about the target speed (the map's default).
+BAND = 0.1
+DIRECT = ROOT / "data" / "map_direct_runs.json"
 
 
 def envelope_space():
@@ -109,101 +118,357 @@ def build(workers: int, n_start: int, budget_sustained: int, budget_any: int) ->
     print(json.dumps({"n_samples": len(db), "wall_s": log["wall_s"]}), flush=True)
 
 
+def refine_law(workers: int, budget: int, batch: int, variance_factor: float) -> None:
+    """More AK-MCS boundary refinement of the sustained stick-slip regime
+    (`uqdrill.uq._adaptive.refine_nd`), candidates from the a1 law with ``variance_factor``
+    times the paper's variance; the report is appended to ``data/envelope_build.json``."""
+    from uqdrill.params import paper_parameters
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq._adaptive import refine_nd
+
+    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    t0 = time.perf_counter()
+    rep = refine_nd(
+        paper_parameters(),
+        DB,
+        a1_law(variance_factor),
+        budget=budget,
+        batch=batch,
+        criterion="boundary",
+        regime="sustained_stick_slip",
+        tol=1e-3,
+        workers=workers,
+        command=command,
+        random_state=1,
+    )
+    out = DB.with_name("envelope_build.json")
+    log = json.loads(out.read_text())
+    log["refinement"].append(
+        {
+            "command": command,
+            "regime": "sustained_stick_slip",
+            "law_variance_factor": variance_factor,
+            **rep.to_dict(),
+            "wall_s": time.perf_counter() - t0,
+        }
+    )
+    db = SweepDatabase(DB)
+    log["n_samples"] = len(db)
+    log["n_failed"] = len(db.failed)
+    out.write_text(json.dumps(log, indent=1))
+    print(json.dumps(log["refinement"][-1]), flush=True)
+
+
+def refine_slice(workers: int, budget: int, batch: int, min_dist: float) -> None:
+    """Boundary refinement on the nominal-a1 slice: the deterministic boundary of the map is
+    the zero contour of the sustained stick-slip classifier at ``a1 = PAPER_MEAN``, which the
+    law-driven refinement (draws of a1 spread over its law) leaves to samples off the slice.
+
+    Each round fits the classifier (hyperparameters by maximum likelihood) on the database,
+    scores a 121 x 121 (WOB, speed) candidate grid on the slice by AK-MCS's ``U = |mu| / sigma``
+    and runs the ``batch`` lowest, ``min_dist`` (unit cube) apart
+    (`uqdrill.uq._adaptive.select_batch`); ``budget`` samples in all. The rounds are appended
+    to ``data/envelope_build.json``."""
+    from uqdrill.params import paper_parameters
+    from uqdrill.sweep import SweepDatabase, run_sweep
+    from uqdrill.uq import PAPER_MEAN
+    from uqdrill.uq._adaptive import select_batch
+    from uqdrill.uq._nd import RegimeClassifier
+
+    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    t0 = time.perf_counter()
+    space = envelope_space()
+    params = paper_parameters()
+    g = np.linspace(0.0, 1.0, 121)
+    gw, gr = np.meshgrid(g, g, indexing="ij")
+    a1u = float(space.to_unit(np.array([[PAPER_MEAN, 1e5, 100 * RPM]]))[0, 0])
+    cand = np.column_stack([np.full(gw.size, a1u), gw.ravel(), gr.ravel()])
+    rounds, added = [], 0
+    while added < budget:
+        db = SweepDatabase(DB)
+        u = space.to_unit(db.points)
+        flags = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
+        clf = RegimeClassifier(0).fit(u, flags, estimate_error=False)
+        mu, sigma = clf.latent(cand)
+        score = np.abs(mu) / sigma
+        idx = select_batch(score, cand, u, min(batch, budget - added), min_dist)
+        entry = {
+            "n_samples": len(db),
+            "slice_misclassified_mass": float(np.mean(clf.misclassification(cand))),
+            "added": int(idx.size),
+        }
+        rounds.append(entry)
+        print(json.dumps(entry), flush=True)
+        if idx.size == 0:
+            break
+        pts = space.from_unit(cand[idx])
+        pts[:, 0] = PAPER_MEAN  # exactly the nominal a1 (no round trip through the log map)
+        run_sweep(
+            params,
+            space,
+            pts,
+            DB,
+            store="compact",
+            dtype="float32",
+            workers=workers,
+            command=command,
+        )
+        added += int(idx.size)
+    out = DB.with_name("envelope_build.json")
+    log = json.loads(out.read_text())
+    log.setdefault("slice_refinement", []).append(
+        {
+            "command": command,
+            "a1": PAPER_MEAN,
+            "criterion": "U = |mu| / sigma of the sustained stick-slip classifier on the slice",
+            "min_dist_unit": min_dist,
+            "n_added": added,
+            "rounds": rounds,
+            "wall_s": time.perf_counter() - t0,
+        }
+    )
+    db = SweepDatabase(DB)
+    log["n_samples"] = len(db)
+    log["n_failed"] = len(db.failed)
+    out.write_text(json.dumps(log, indent=1))
+
+
 # ---------------------------------------------------------------- direct runs (validation)
 
 
 def _run(point: np.ndarray) -> dict:
+    """One direct run at ``point`` (a1, WOB, omega_target; SI), reduced as a sweep sample is
+    (`uqdrill.sweep._sample.to_sample`): regime flags, SSI, the bit-speed quantile function
+    over the analysis window at `RUN_LEVELS`, its 5 % quantile and the time fraction within
+    +-10 % of the target speed."""
     from uqdrill.params import paper_parameters
     from uqdrill.simulation import simulate
-    from uqdrill.sweep._schema import sustained_stick_slip
+    from uqdrill.sweep._sample import to_sample
+    from uqdrill.sweep._schema import pooled_quantiles, sustained_stick_slip
 
     params = envelope_space().apply(paper_parameters(), point)
     try:
-        res = simulate(params)
+        s = to_sample(simulate(params), float(point[0]), tuple(point))
     except Exception as exc:  # a failed run is recorded, never dropped silently
         return {"point": point.tolist(), "ok": False, "message": f"{type(exc).__name__}: {exc}"}
-    st = res.stick
-    window = tuple(float(w) for w in st.window)
+    t = np.asarray(s.t)
+    inside = (t >= s.window[0]) & (t <= s.window[1])
+    speed = np.asarray(s.channels["bit_speed"])[inside]
+    target = float(point[2])
+    q = pooled_quantiles(s, RUN_LEVELS)["bit_speed"]
     return {
-        "point": point.tolist(),
+        "a1": float(point[0]),
         "ok": True,
-        "stick_slip": bool(st.stick_slip),
+        "stick_slip": bool(s.stick_slip),
         "sustained_stick_slip": bool(
-            sustained_stick_slip(np.asarray(st.starts), np.asarray(st.durations), window)
+            sustained_stick_slip(s.stick_starts, s.stick_durations, s.window)
         ),
+        "ssi": float(s.ssi),
+        "q05_bit_speed": float(np.quantile(speed, 0.05)),
+        "time_in_band": float(np.mean(np.abs(speed - target) <= BAND * target)),
+        "bit_speed_quantiles": [float(f"{v:.6g}") for v in q],
     }
 
 
-def validate(n: int, workers: int, wob_rpm: list[tuple[float, float]]) -> None:
-    """``n`` i.i.d. draws of the paper's a1 law at each design point, simulated directly,
-    against the map's P(sustained stick-slip) and its band."""
+def direct(n: int, workers: int, wob_rpm: list[tuple[float, float]]) -> None:
+    """``n`` i.i.d. draws of the paper's a1 law at each design point, simulated directly; every
+    run's QoIs (see `_run`) are kept in ``data/map_validation.json`` under ``direct_runs`` so
+    that `validate` never reruns them (points already there with ``>= n`` runs are skipped)."""
+    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    law = a1_law(1.0)
+    data = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
+    store = data.get("direct_runs", {})
+    points = {(p["wob_kN"], p["rpm"]): p for p in store.get("points", [])}
+    start = time.perf_counter()
+    for wob_kn, rpm in wob_rpm:
+        old = points.get((wob_kn, rpm))
+        if old is not None and len(old["runs"]) >= n:
+            continue
+        seed = _seed(wob_kn, rpm)
+        a1 = law.rvs(n, random_state=seed)[:, 0]
+        pts = np.column_stack([a1, np.full(n, wob_kn * 1e3), np.full(n, rpm * RPM)])
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(workers) as pool:
+            runs = list(pool.map(_run, pts))
+        points[(wob_kn, rpm)] = {
+            "wob_kN": wob_kn,
+            "rpm": rpm,
+            "seed": seed,
+            "wall_s": time.perf_counter() - t0,
+            "runs": runs,
+        }
+        store = {
+            "command": command,
+            "law": LAW_TEXT,
+            "description": "direct simulations at each design point: a1 drawn i.i.d. from the "
+            "law (numpy seed `seed`), WOB and top-drive speed fixed; per run the regime flags, "
+            "SSI, 5 % quantile of the bit speed over the analysis window (rad/s), time "
+            "fraction within +-10 % of the target speed, and the bit-speed quantile function "
+            "at `levels` (rad/s)",
+            "levels": RUN_LEVELS.tolist(),
+            "points": list(points.values()),
+        }
+        data = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
+        data["direct_runs"] = store
+        VALIDATION.write_text(json.dumps(data, indent=1))
+        ok = [r for r in runs if r["ok"]]
+        p = np.mean([r["sustained_stick_slip"] for r in ok])
+        print(
+            f"{wob_kn} kN {rpm} rpm: {len(ok)}/{n} ok, P(sustained) {p:.3f}, "
+            f"{time.perf_counter() - start:.0f} s",
+            flush=True,
+        )
+
+
+#: Seeds of the direct runs (those of the first validation: 1000 + the point's index).
+SEEDS = {(100.0, 100.0): 1000, (60.0, 160.0): 1001, (110.0, 140.0): 1002}
+SEEDS.update({(80.0, 80.0): 1003, (120.0, 80.0): 1004, (90.0, 120.0): 1005})
+LAW_TEXT = "a1 lognormal(mean 3.429e-3 m/s, variance 7.9474e-7 m^2/s^2)"
+N_BOOT = 4000
+
+
+def _seed(wob_kn: float, rpm: float) -> int:
+    return SEEDS.get((wob_kn, rpm), 2000 + int(round(wob_kn)) * 1000 + int(round(rpm)))
+
+
+def _pooled_quantile(quantiles: NDArray, levels: NDArray, level: float) -> float:
+    """The ``level`` quantile of the equal-weight mixture of the runs' laws, each given by its
+    quantile function at ``levels`` (linear between them): the root of mean_i F_i(x) = level."""
+    from scipy.optimize import brentq
+
+    def cdf(x: float) -> float:
+        return float(np.mean([np.interp(x, q, levels) for q in quantiles]))
+
+    lo, hi = float(quantiles[:, 0].min()), float(quantiles[:, -1].max())
+    if cdf(lo) >= level:
+        return lo
+    return float(brentq(lambda x: cdf(x) - level, lo, hi, xtol=1e-9))
+
+
+def _direct_estimates(runs: list[dict], levels: NDArray, low_level: float) -> dict[str, float]:
+    q = np.array([r["bit_speed_quantiles"] for r in runs])
+    return {
+        "p_sustained": float(np.mean([r["sustained_stick_slip"] for r in runs])),
+        "p_stick": float(np.mean([r["stick_slip"] for r in runs])),
+        "mean_ssi": float(np.mean([r["ssi"] for r in runs])),
+        "p_in_band": float(np.mean([r["time_in_band"] for r in runs])),
+        "low_bit_speed": _pooled_quantile(q, levels, low_level),
+    }
+
+
+def validate(low_level: float = 0.05) -> None:
+    """The map at each design point of the stored direct runs against their estimates, every
+    field, with the direct estimate's Monte Carlo noise from a bootstrap over its runs."""
     import uqdrill
+    from uqdrill.maps import MAP_FIELDS
     from uqdrill.sweep import SweepDatabase
 
     command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    data = json.loads(VALIDATION.read_text())
+    store = data["direct_runs"]
+    levels = np.asarray(store["levels"], dtype=float)
     law = a1_law(1.0)
     db = SweepDatabase(DB)
+    rng = np.random.default_rng(0)
     rows = []
-    done = json.loads(VALIDATION.read_text()).get("points", []) if VALIDATION.exists() else []
-    cached = {(r["wob_kN"], r["rpm"]): r for r in done if r.get("n_runs", 0) >= n}
-    start = time.perf_counter()
-    for k, (wob_kn, rpm) in enumerate(wob_rpm):
-        if (wob_kn, rpm) in cached:
-            rows.append(cached[(wob_kn, rpm)])
-            continue
-        a1 = law.rvs(n, random_state=1000 + k)[:, 0]
-        pts = np.column_stack([a1, np.full(n, wob_kn * 1e3), np.full(n, rpm * RPM)])
-        with ProcessPoolExecutor(workers) as pool:
-            outs = list(pool.map(_run, pts))
-        ok = [o for o in outs if o["ok"]]
-        sus = np.array([o["sustained_stick_slip"] for o in ok], float)
-        anyf = np.array([o["stick_slip"] for o in ok], float)
+    cover = {f: [0, 0] for f in MAP_FIELDS}
+    for pt in store["points"]:
+        runs = [r for r in pt["runs"] if r["ok"]]
+        wob_kn, rpm = pt["wob_kN"], pt["rpm"]
+        est = _direct_estimates(runs, levels, low_level)
+        boot = _bootstrap(runs, levels, low_level, rng)
         m = uqdrill.stability_map(
-            db, law, grid={"wob": [wob_kn * 1e3], "omega_target": [rpm * RPM]}
+            db,
+            law,
+            grid={"wob": [wob_kn * 1e3], "omega_target": [rpm * RPM]},
+            low_level=low_level,
         )
-        p_map = float(m.p_sustained[0, 0])
-        band = float(m.p_sustained_error[0, 0])
-        p_dir = float(sus.mean())
-        mc_se = float(np.sqrt(max(p_dir * (1 - p_dir), 1.0 / len(ok)) / len(ok)))
-        rows.append(
-            {
-                "wob_kN": wob_kn,
-                "rpm": rpm,
-                "n_runs": len(ok),
-                "n_failed": len(outs) - len(ok),
-                "seed": 1000 + k,
-                "p_sustained_direct": p_dir,
-                "p_sustained_direct_se": mc_se,
-                "p_any_stick_direct": float(anyf.mean()),
-                "p_sustained_map": p_map,
-                "p_sustained_map_band": band,
-                "p_any_stick_map": float(m.p_stick[0, 0]),
-                "abs_error": abs(p_map - p_dir),
-                "inside_band": bool(abs(p_map - p_dir) <= band),
-                "inside_band_with_mc_noise": bool(
-                    abs(p_map - p_dir) <= math.hypot(band, 2 * mc_se)
-                ),
+        row = {
+            "wob_kN": wob_kn,
+            "rpm": rpm,
+            "n_runs": len(runs),
+            "n_failed": len(pt["runs"]) - len(runs),
+            "seed": pt["seed"],
+        }
+        for f in MAP_FIELDS:
+            value = float(m.fields[f][0, 0])
+            band = float(m.fields[f + "_error"][0, 0])
+            se = float(np.std(boot[f], ddof=1))
+            err = abs(value - est[f])
+            row[f] = {
+                "direct": est[f],
+                "direct_bootstrap_se": se,
+                "map": value,
+                "map_band": band,
+                "abs_error": err,
+                "inside_band": bool(err <= band),
+                "inside_band_with_mc_noise": bool(err <= math.hypot(band, 2.0 * se)),
             }
+            cover[f][0] += int(row[f]["inside_band"])
+            cover[f][1] += int(row[f]["inside_band_with_mc_noise"])
+        rows.append(row)
+        print(
+            json.dumps(
+                {
+                    k: (v if not isinstance(v, dict) else round(v["abs_error"], 4))
+                    for k, v in row.items()
+                }
+            ),
+            flush=True,
         )
-        print(json.dumps(rows[-1]), f"{time.perf_counter() - start:.0f} s", flush=True)
-        _write_validation(command, rows, n)
-    _write_validation(command, rows, n)
-
-
-def _write_validation(command: str, rows: list[dict], n: int) -> None:
-    prev = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
-    prev.update(
+    n = len(rows)
+    data.update(
         {
             "command": command,
-            "law": "a1 lognormal(mean 3.429e-3 m/s, variance 7.9474e-7 m^2/s^2)",
+            "law": LAW_TEXT,
             "database": "data/envelope_sweep.h5",
-            "runs_per_point": n,
+            "database_samples": len(db),
+            "runs_per_point": min(r["n_runs"] for r in rows),
+            "bootstrap": f"{N_BOOT} resamples of the runs at each point (numpy seed 0)",
+            "band": "the map's stated band (2 x sqrt(surrogate^2 + finite-node^2)); "
+            "'with_mc_noise' adds two bootstrap standard errors of the direct estimate in "
+            "quadrature",
+            "low_bit_speed": f"{low_level:g} quantile of the pooled (mixture) law of the bit "
+            "speed over the runs' analysis windows, rad/s",
             "points": rows,
-            "n_abs_error_le_0.05": int(sum(r["abs_error"] <= 0.05 for r in rows)),
-            "n_inside_band": int(sum(r["inside_band"] for r in rows)),
+            "summary": {
+                f: {
+                    "max_abs_error": max(r[f]["abs_error"] for r in rows),
+                    "inside_band": f"{cover[f][0]} of {n}",
+                    "inside_band_with_mc_noise": f"{cover[f][1]} of {n}",
+                }
+                for f in MAP_FIELDS
+            },
+            "n_abs_error_le_0.05": int(sum(r["p_sustained"]["abs_error"] <= 0.05 for r in rows)),
+            "n_inside_band": cover["p_sustained"][0],
         }
     )
-    VALIDATION.write_text(json.dumps(prev, indent=1))
+    VALIDATION.write_text(json.dumps(data, indent=1))
+    print(json.dumps(data["summary"], indent=1))
+
+
+def _bootstrap(runs: list[dict], levels: NDArray, low_level: float, rng: Any) -> dict:
+    """Bootstrap replicates of every direct estimate (resampling the runs)."""
+    sus = np.array([r["sustained_stick_slip"] for r in runs], float)
+    stk = np.array([r["stick_slip"] for r in runs], float)
+    ssi = np.array([r["ssi"] for r in runs])
+    band = np.array([r["time_in_band"] for r in runs])
+    q = np.array([r["bit_speed_quantiles"] for r in runs])
+    idx = rng.integers(0, len(runs), (N_BOOT, len(runs)))
+    out = {
+        "p_sustained": sus[idx].mean(axis=1),
+        "p_stick": stk[idx].mean(axis=1),
+        "mean_ssi": ssi[idx].mean(axis=1),
+        "p_in_band": band[idx].mean(axis=1),
+    }
+    # the pooled quantile is costlier: fewer replicates suffice for its standard error
+    out["low_bit_speed"] = np.array(
+        [_pooled_quantile(q[i], levels, low_level) for i in idx[:N_BOOT_QUANTILE]]
+    )
+    return out
+
+
+N_BOOT_QUANTILE = 400
 
 
 def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
@@ -261,20 +526,32 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
                 mid = 0.5 * sum(r["bracket_rpm"])
                 half = 0.5 * (r["bracket_rpm"][1] - r["bracket_rpm"][0])
                 r["abs_difference_rpm"] = abs(b / RPM - mid)
-                r["agrees_along_rpm"] = bool(abs(b / RPM - mid) <= half + rpm_step)
-                # the boundary is steep in WOB here: the distance to the map's boundary
-                # curve in grid cells (either direction), the map's own resolution
-                cells = _cells_to_boundary(m, r["wob_kN"] * 1e3, mid * RPM)
-                r["distance_to_map_boundary_cells"] = cells
-                r["agrees_within_resolution"] = bool(cells <= 1.0 + half / rpm_step)
+                # the resolution: one cell of the default 60 x 60 grid along the speed axis,
+                # plus the half-width of the bisection's own bracket
+                r["agrees_within_resolution"] = bool(abs(b / RPM - mid) <= half + rpm_step)
+                # for reference: the distance to the map's boundary curve in grid cells of
+                # both axes (the boundary is steep in WOB)
+                r["distance_to_map_boundary_cells"] = _cells_to_boundary(
+                    m, r["wob_kN"] * 1e3, mid * RPM
+                )
+            else:
+                r["agrees_within_resolution"] = bool(
+                    r["bracket_rpm"] is None and b is None
+                )  # no crossing in either
             rows.append(r)
             print(json.dumps(r), flush=True)
     prev = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
     prev["deterministic_boundary"] = {
         "command": command,
         "a1": PAPER_MEAN,
+        "map_nominal_a1": m.nominal["a1"],
+        "database_samples": len(db),
         "map_resolution_rpm": rpm_step,
+        "agreement": "|map boundary - bisection midpoint| <= half the bracket + one cell of "
+        "the default 60 x 60 grid along the speed axis (map_resolution_rpm)",
         "rows": rows,
+        "n_agree": int(sum(r["agrees_within_resolution"] for r in rows)),
+        "n_wob": len(rows),
     }
     VALIDATION.write_text(json.dumps(prev, indent=1))
 
@@ -351,10 +628,21 @@ def main(argv: list[str] | None = None) -> None:
     b.add_argument("--start", type=int, default=N_START)
     b.add_argument("--budget-sustained", type=int, default=BUDGET_SUSTAINED)
     b.add_argument("--budget-any", type=int, default=BUDGET_ANY)
-    v = sub.add_parser("validate")
-    v.add_argument("--n", type=int, default=100)
-    v.add_argument("--workers", type=int, default=2)
-    v.add_argument("--at", nargs="+", required=True, help="WOB_kN:RPM pairs")
+    d = sub.add_parser("direct")
+    d.add_argument("--n", type=int, default=100)
+    d.add_argument("--workers", type=int, default=2)
+    d.add_argument("--at", nargs="+", required=True, help="WOB_kN:RPM pairs")
+    sub.add_parser("validate")
+    rl = sub.add_parser("refine-law")
+    rl.add_argument("--workers", type=int, default=2)
+    rl.add_argument("--budget", type=int, default=96)
+    rl.add_argument("--batch", type=int, default=48)
+    rl.add_argument("--variance-factor", type=float, default=1.0)
+    rs = sub.add_parser("refine-slice")
+    rs.add_argument("--workers", type=int, default=2)
+    rs.add_argument("--budget", type=int, default=96)
+    rs.add_argument("--batch", type=int, default=16)
+    rs.add_argument("--min-dist", type=float, default=0.02)
     bi = sub.add_parser("bisect")
     bi.add_argument("--workers", type=int, default=2)
     bi.add_argument("--wob", nargs="+", type=float, default=[70.0, 85.0, 100.0, 115.0, 130.0])
@@ -365,9 +653,15 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.cmd == "build":
         build(args.workers, args.start, args.budget_sustained, args.budget_any)
-    elif args.cmd == "validate":
+    elif args.cmd == "direct":
         pairs = [tuple(float(x) for x in s.split(":")) for s in args.at]
-        validate(args.n, args.workers, pairs)
+        direct(args.n, args.workers, pairs)
+    elif args.cmd == "validate":
+        validate()
+    elif args.cmd == "refine-law":
+        refine_law(args.workers, args.budget, args.batch, args.variance_factor)
+    elif args.cmd == "refine-slice":
+        refine_slice(args.workers, args.budget, args.batch, args.min_dist)
     elif args.cmd == "bisect":
         bisect(args.workers, args.wob, args.rpm, args.steps)
     elif args.cmd == "time":

@@ -236,3 +236,24 @@ def test_standin_design_is_valid(standin_db):
     assert db.derived("sustained_stick_slip").mean() == pytest.approx(
         np.mean(db.points[:, 0] < boundary(db.points[:, 1], db.points[:, 2]))
     )
+
+
+def test_find_slice_takes_only_a_designed_slice():
+    from uqdrill.maps._models import MIN_SLICE, find_slice
+
+    rng = np.random.default_rng(0)
+    pts = SPACE.from_unit(rng.random((64, 3)))
+    mask, values, cols = find_slice(SPACE, pts)
+    assert not mask.any() and values == {} and cols == [1, 2]  # draws never repeat exactly
+    on = SPACE.from_unit(rng.random((MIN_SLICE, 3)))
+    on[:, 0] = PAPER_MEAN
+    mask, values, cols = find_slice(SPACE, np.vstack([pts, on]))
+    assert mask.sum() == MIN_SLICE and not mask[:64].any()
+    assert values == {"a1": PAPER_MEAN} and cols == [1, 2]
+    mask, _, _ = find_slice(SPACE, np.vstack([pts, on[:-1]]))  # one too few: no slice
+    assert not mask.any()
+
+
+def test_a_map_without_a_slice_says_where_its_boundary_comes_from(paper_map):
+    assert paper_map.info["n_law_samples"] == paper_map.info["n_samples"]
+    assert "law's samples" in paper_map.info["deterministic_boundary_from"]

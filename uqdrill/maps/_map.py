@@ -88,6 +88,8 @@ FIELD_LABELS = {
 GRID_N = 60
 #: Design points per axis at which the surrogates are evaluated before interpolation.
 COARSE_N = 20
+#: The pooled bit-speed quantile is evaluated on a grid this many times coarser.
+QUANTILE_COARSEN = 2
 #: Default quadrature nodes of the input law.
 N_NODES = 32
 #: Standard errors in a band.
@@ -156,7 +158,10 @@ class StabilityMap:
         Latent mean of the sustained stick-slip classifier at the nominal point of the law
         (each uncertain axis at its law's mean, or ``nominal``): positive where the
         deterministic model at nominal friction predicts sustained stick-slip; its zero
-        contour is the classic stability map's boundary.
+        contour is the classic stability map's boundary. When the database holds a designed
+        slice at that point (`uqdrill.maps._models.find_slice`: samples sharing their
+        uncertain coordinates, within ``SLICE_RTOL``), the latent of its own classifier over
+        the design axes (``info["deterministic_boundary_from"]`` says which).
     nominal : dict of str -> float
     design_point : dict of str -> float
         Values of the other axes.
@@ -678,11 +683,22 @@ def stability_map(
     scalars = {"mean_ssi": "ssi", "p_in_band": "time_in_band"}
     todo = [f for f in scalars if f in wanted]
     if "low_bit_speed" in wanted:
-        scale = target_speed(space, getattr(db, "params", None), pts.reshape(-1, space.dim))
-        q, q_err = _pooled_low_quantile(models.bit_speed, u, scale, shape, w, low_level)
-        fields["low_bit_speed"] = np.maximum(_spline_to(q, crs, fine, k=1), 0.0)
+        # the quantile surrogate (a GP per principal component and regime) is the costliest:
+        # it is evaluated on a coarser grid and interpolated linearly
+        cq = [_coarse(v, max(4, int(coarse) // QUANTILE_COARSEN)) for v in fine]
+        pq = points(cq[0], cq[1], nodes)
+        scale = target_speed(space, getattr(db, "params", None), pq.reshape(-1, space.dim))
+        q, q_err = _pooled_low_quantile(
+            models.bit_speed,
+            space.to_unit(pq.reshape(-1, space.dim)),
+            scale,
+            pq.shape[:3],
+            w,
+            low_level,
+        )
+        fields["low_bit_speed"] = np.maximum(_spline_to(q, cq, fine, k=1), 0.0)
         fields["low_bit_speed_error"] = BAND_SIGMAS * np.maximum(
-            _spline_to(q_err, crs, fine, k=1), 0.0
+            _spline_to(q_err, cq, fine, k=1), 0.0
         )
     if todo:
         p_regime = classifier_proba(models.stick, u)
@@ -698,15 +714,26 @@ def stability_map(
             fields[name] = e
             fields[name + "_error"] = BAND_SIGMAS * np.hypot(sur, np.abs(e - e_half))
     nom_nodes = np.array([[nominal_point[n] for n in law.names]])
+    at_nominal = {
+        n: (nominal_point[n] if n in law.names else fixed.get(n, nominal_point.get(n, np.nan)))
+        for n in space.uncertain
+    }
+    on_slice = models.slice is not None and models.slice.matches(at_nominal)
+
+    def nominal_latents(uu: NDArray) -> NDArray:
+        if on_slice:  # the deterministic model's own samples at this point of the law
+            return classifier_latents(models.slice.classifier, uu[:, models.slice.columns])[0]
+        return classifier_latents(models.sustained, uu)[0]
+
     nu = space.to_unit(points(crs[0], crs[1], nom_nodes).reshape(-1, space.dim))
-    nom = classifier_latents(models.sustained, nu)[0].reshape(crs[0].size, crs[1].size, 1)
+    nom = nominal_latents(nu).reshape(crs[0].size, crs[1].size, 1)
     nominal_latent = _spline_to(nom, crs, fine)[..., 0]
 
     def boundary_fn(axis: str, value: float, line: NDArray) -> NDArray:
         cx = np.array([value]) if axis == names[0] else line
         cy = line if axis == names[0] else np.array([value])
         uu = space.to_unit(points(cx, cy, nom_nodes).reshape(-1, space.dim))
-        return classifier_latents(models.sustained, uu)[0]
+        return nominal_latents(uu)
 
     ax0, ax1 = space.axis(names[0]), space.axis(names[1])
     info = {
@@ -721,6 +748,13 @@ def stability_map(
         "low_level": low_level,
         "band": band,
         "n_samples": len(db),
+        "n_law_samples": models.n_law_samples,
+        "deterministic_boundary_from": (
+            f"the classifier of the {models.slice.n} samples on the designed slice "
+            f"{models.slice.values}"
+            if on_slice
+            else "the classifier of the law's samples at the nominal point"
+        ),
         "kernels_from": models.kernels_from,
         "surrogate_cv": models.cv,
     }

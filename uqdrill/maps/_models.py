@@ -16,6 +16,15 @@ factorisation. `fit_map_models` therefore stores the fitted kernels (their log-h
 database by a hash of its points and flags; a later call conditions on them. The K-fold models
 of the classifiers (the jackknife error of a probability) are conditioned on the full fit's
 kernel too.
+
+A *designed slice* — at least `MIN_SLICE` samples sharing their uncertain coordinates exactly,
+e.g. the boundary samples that ``bench/map.py refine-slice`` runs at the nominal ``a1`` — is a
+deterministic experiment of its own: it gets its own classifier of sustained stick-slip over
+the other axes (the deterministic boundary at that point of the law), and it is left out of
+the surrogates of the law (a stationary Gaussian process fitted to a plane sampled far more
+densely than its neighbourhood pins the regime boundary of nearby ``a1`` values to the
+plane's; on the paper case it moved P(sustained stick-slip) at 110 kN, 140 rpm from 0.44 to
+0.36 against 0.43 from direct runs, `data/map_validation.json`).
 """
 
 from __future__ import annotations
@@ -34,7 +43,9 @@ from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate,
 
 __all__ = [
     "MapModels",
+    "SliceModel",
     "bit_speed_rows",
+    "find_slice",
     "fit_map_models",
     "sample_speed_stats",
     "target_speed",
@@ -44,6 +55,10 @@ __all__ = [
 MAP_SCALARS = {"ssi": "1", "time_in_band": "1"}
 #: Levels ``(k + 1/2) / N`` of the per-sample bit-speed quantile functions of a map.
 N_SPEED_LEVELS = 100
+#: Least samples sharing their uncertain coordinates exactly that make a designed slice.
+MIN_SLICE = 16
+#: Relative tolerance within which a nominal point is on the slice.
+SLICE_RTOL = 1e-3
 _FORMAT = "uqdrill-map-hyperparameters"
 _CACHE: dict[tuple, MapModels] = {}
 
@@ -75,6 +90,36 @@ class MapModels:
     band: float
     kernels_from: str = "fit"
     cv: dict[str, float] = field(default_factory=dict)
+    slice: SliceModel | None = None
+    n_law_samples: int = 0
+
+
+@dataclass
+class SliceModel:
+    """Sustained stick-slip on a designed slice of the database.
+
+    Attributes
+    ----------
+    values : dict of str -> float
+        The uncertain axes' values the slice's samples share (SI).
+    columns : list of int
+        Columns of the space (the other axes) the classifier is fitted over, unit cube.
+    classifier : RegimeClassifier
+    n : int
+        Samples on the slice.
+    """
+
+    values: dict[str, float]
+    columns: list[int]
+    classifier: RegimeClassifier
+    n: int
+
+    def matches(self, point: dict[str, float], rtol: float = SLICE_RTOL) -> bool:
+        """Whether ``point`` (uncertain axis -> value) is the slice's (relative ``rtol``)."""
+        return all(
+            name in point and abs(point[name] - v) <= rtol * max(abs(v), 1e-300)
+            for name, v in self.values.items()
+        )
 
 
 def _db_key(db: Any) -> tuple:
@@ -90,7 +135,7 @@ def _fingerprint(db: Any, band: float) -> str:
     h.update(np.ascontiguousarray(np.asarray(db.points, dtype=float)).tobytes())
     for name in ("sustained_stick_slip", "stick_slip"):
         h.update(np.asarray(db.derived(name), dtype=bool).tobytes())
-    h.update(f"{band!r} {N_SPEED_LEVELS}".encode())
+    h.update(f"{band!r} {N_SPEED_LEVELS} {MIN_SLICE}".encode())
     return h.hexdigest()
 
 
@@ -171,6 +216,27 @@ def bit_speed_rows(db: Any, n_levels: int = N_SPEED_LEVELS) -> NDArray[np.float6
     return np.array([np.interp(target, levels, row) for row in q])
 
 
+def find_slice(
+    space: Any, points: NDArray[np.float64]
+) -> tuple[NDArray[np.bool_], dict[str, float], list[int]]:
+    """The database's designed slice: ``(mask of its samples, the uncertain axes' shared
+    values, the other axes' columns)``; an empty mask when no ``MIN_SLICE`` samples share
+    their uncertain coordinates exactly (draws of a continuous law never do)."""
+    unc = [space.names.index(n) for n in space.uncertain]
+    others = [j for j in range(space.dim) if j not in unc]
+    none = np.zeros(points.shape[0], dtype=bool)
+    if not unc or not others or points.shape[0] == 0:
+        return none, {}, others
+    keys, inverse, counts = np.unique(
+        points[:, unc], axis=0, return_inverse=True, return_counts=True
+    )
+    j = int(np.argmax(counts))
+    if counts[j] < MIN_SLICE:
+        return none, {}, others
+    mask = np.asarray(inverse).reshape(-1) == j
+    return mask, {space.names[c]: float(keys[j, k]) for k, c in enumerate(unc)}, others
+
+
 def _hyper_path(db: Any) -> Path | None:
     path = getattr(db, "path", None)
     return None if path is None else Path(str(path) + ".map.json")
@@ -231,12 +297,16 @@ def fit_map_models(
     if key in _CACHE:
         return _CACHE[key]
     dim = db.space.dim
-    u = db.space.to_unit(db.points)
-    sus = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
-    stk = np.asarray(db.derived("stick_slip"), dtype=bool)
+    u_all = db.space.to_unit(db.points)
+    sus_all = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
+    on_slice, slice_values, columns = find_slice(db.space, np.asarray(db.points, dtype=float))
+    keep = ~on_slice
+    u, sus = u_all[keep], sus_all[keep]
+    stk = np.asarray(db.derived("stick_slip"), dtype=bool)[keep]
     _, frac = sample_speed_stats(db, band=band)
-    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float), "time_in_band": frac}
-    rows = bit_speed_rows(db) / _target_speed(db)[:, None]
+    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float)[keep], "time_in_band": frac[keep]}
+    rows = (bit_speed_rows(db) / _target_speed(db)[:, None])[keep]
+    u_slice, sus_slice = u_all[on_slice][:, columns], sus_all[on_slice]
     path: Path | None
     if hyperparameters is True:
         path = _hyper_path(db)
@@ -262,6 +332,9 @@ def fit_map_models(
             u, rows, sus, classifier=clf_s, estimate_error=False
         )
         thetas["bit_speed"] = _quantile_thetas(speed)
+        if on_slice.any():
+            clf_sl = RegimeClassifier(random_state).fit(u_slice, sus_slice, estimate_error=False)
+            thetas["sustained_slice"] = _theta(clf_sl.model_)
         source = "fit"
     else:
         thetas, source = stored, "file"
@@ -282,7 +355,17 @@ def fit_map_models(
         **{f"{n}_rmse": float(s.cv_rmse_) for n, s in scalars.items()},
         "bit_speed_law_ks": float(bit_speed.cv_ks_),
     }
-    models = MapModels(sustained, stick, scalars, bit_speed, band, source, cv)
+    slice_model = None
+    if on_slice.any():
+        theta = thetas.get("sustained_slice")
+        clf = RegimeClassifier(random_state, kernel=_kernel(theta, len(columns)))
+        slice_model = SliceModel(
+            slice_values, columns, clf.fit(u_slice, sus_slice), int(on_slice.sum())
+        )
+        cv["slice_sustained_misclassification"] = float(slice_model.classifier.cv_error_)
+    models = MapModels(
+        sustained, stick, scalars, bit_speed, band, source, cv, slice_model, int(keep.sum())
+    )
     if stored is None and path is not None:
         _write_hyper(path, fingerprint, thetas, len(db))
     _CACHE[key] = models

@@ -100,9 +100,10 @@ class _GPEval:
     def _k(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.matern is None:
             return np.asarray(self.kernel(u, self.x), dtype=float)
+        from scipy.spatial.distance import cdist
+
         c, ls, _ = self.matern
-        diff = (u / ls)[:, None, :] - self.xs[None, :, :]
-        r = math.sqrt(5.0) * np.sqrt(np.einsum("mnd,mnd->mn", diff, diff))
+        r = math.sqrt(5.0) * cdist(u / ls, self.xs)
         return c * (1.0 + r + r * r / 3.0) * np.exp(-r)
 
     def _diag(self, u: NDArray[np.float64]) -> NDArray[np.float64]:

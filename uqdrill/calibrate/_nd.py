@@ -100,9 +100,10 @@ class _GPEval:
     def _k(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.matern is None:
             return np.asarray(self.kernel(u, self.x), dtype=float)
+        from scipy.spatial.distance import cdist
+
         c, ls, _ = self.matern
-        diff = (u / ls)[:, None, :] - self.xs[None, :, :]
-        r = math.sqrt(5.0) * np.sqrt(np.einsum("mnd,mnd->mn", diff, diff))
+        r = math.sqrt(5.0) * cdist(u / ls, self.xs)
         return c * (1.0 + r + r * r / 3.0) * np.exp(-r)
 
     def _diag(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -289,7 +290,7 @@ class NdSummarySurrogate:
         """Probability of stick-slip at ``theta (m, d)``: ``(m,)``."""
         u = self.unit(theta)
         if self._clf is None:
-            return np.full(u.shape[0], float(self._clf_constant))
+            return np.full(u.shape[0], float(self._clf_constant or 0.0))
         return np.clip(0.5 * (self._clf.mean(u) + 1.0), 0.0, 1.0)
 
     def predict_regimes(
@@ -298,7 +299,7 @@ class NdSummarySurrogate:
         """``(p (m,), mean (2, m, k), std (2, m, k))``: row 0 without, row 1 with stick-slip."""
         u = self.unit(theta)
         p = (
-            np.full(u.shape[0], float(self._clf_constant))
+            np.full(u.shape[0], float(self._clf_constant or 0.0))
             if self._clf is None
             else np.clip(0.5 * (self._clf.mean(u) + 1.0), 0.0, 1.0)
         )

@@ -323,7 +323,14 @@ def _slow_case(**numerics):
                 "wall_friction": 0.3,
                 "friction_regularisation": 1e-4,
             },
-            numerics={"t_end": 10.0, "imperfection_amplitude": 5e-7, **numerics},
+            # with newton_tol 1e-8 the steps crawl (with the default 1e-7 the run stops at
+            # dt_min instead, which is not what these budget tests are about)
+            numerics={
+                "t_end": 10.0,
+                "imperfection_amplitude": 5e-7,
+                "newton_tol": 1e-8,
+                **numerics,
+            },
             analysis={"analysis_start": 0.0},
         )
 

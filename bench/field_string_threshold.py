@@ -5,7 +5,8 @@
 For each string, bisection of direct 100-s simulations on the package's stick-slip flag (a
 stick phase after start-up, `StickStats.stick_slip`), from a bracket checked at both ends,
 until the bracket is narrower than 0.2 % of a1. Prints and writes JSON; the model-sensitivity
-study of `uqdrill reproduce` reads the file.
+study of `uqdrill reproduce` reads the file. The runs use the numerics of the shipped
+databases (`DATABASE_NUMERICS`) unless ``--numerics default``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import sys
 import time
 from pathlib import Path
 
-from uqdrill.params import field_string_parameters, paper_parameters
+from uqdrill.params import DATABASE_NUMERICS, field_string_parameters, paper_parameters
 from uqdrill.simulation import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,8 +30,10 @@ STRINGS = {
 }
 
 
-def bisect(make, lo: float, hi: float, rtol: float = 2e-3) -> dict:
+def bisect(make, lo: float, hi: float, rtol: float = 2e-3, numerics: str = "database") -> dict:
     params = make()
+    if numerics == "database":  # as the shipped sweep it is compared with
+        params = params.replace(numerics=DATABASE_NUMERICS)
     runs = []
 
     def flag(a1: float) -> bool:
@@ -60,10 +63,17 @@ def bisect(make, lo: float, hi: float, rtol: float = 2e-3) -> dict:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "data" / "field_string_threshold.json")
+    ap.add_argument(
+        "--numerics",
+        choices=("database", "default"),
+        default="database",
+        help="database: DATABASE_NUMERICS, as the shipped sweep it is compared with (the "
+        "committed file); default: the current NumericsParams defaults",
+    )
     args = ap.parse_args(argv)
-    result = {"command": " ".join(sys.argv)}
+    result = {"command": " ".join(sys.argv), "numerics": args.numerics}
     for name, (make, (lo, hi)) in STRINGS.items():
-        result[name] = bisect(make, lo, hi)
+        result[name] = bisect(make, lo, hi, numerics=args.numerics)
         print(name, result[name]["threshold_a1"], result[name]["bracket"], flush=True)
     args.out.write_text(json.dumps(result, indent=1))
     print(json.dumps({"written": str(args.out)}))

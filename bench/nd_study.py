@@ -34,12 +34,19 @@ AXES = (
 )
 
 
+def study_parameters():
+    """The paper set with the numerics the study's databases were run with
+    (`uqdrill.params.DATABASE_NUMERICS`), so new runs compare with and extend them."""
+    from uqdrill.params import DATABASE_NUMERICS, paper_parameters
+
+    return paper_parameters().replace(numerics=DATABASE_NUMERICS)
+
+
 def study_space():
-    from uqdrill.params import paper_parameters
     from uqdrill.space import Axis, ParameterSpace
 
     axes = [Axis(name=n, path=p, lo=lo, hi=hi, units=u) for n, p, lo, hi, u in AXES]
-    return ParameterSpace(axes, params=paper_parameters())
+    return ParameterSpace(axes, params=study_parameters())
 
 
 def study_law():
@@ -59,10 +66,9 @@ def study_law():
 
 
 def _run(point: np.ndarray) -> dict:
-    from uqdrill.params import paper_parameters
     from uqdrill.simulation import simulate
 
-    params = study_space().apply(paper_parameters(), point)
+    params = study_space().apply(study_parameters(), point)
     t0 = time.perf_counter()
     try:
         res = simulate(params)
@@ -137,14 +143,13 @@ SOBOL_DB = ROOT / "data" / "nd_sweep_sobol.h5"
 def sweep(n: int, workers: int, path: Path = SOBOL_DB) -> None:
     """The first ``n`` points of the study's scrambled Sobol sequence (seed 0, 256 points: its
     prefixes of 2^m points are themselves balanced designs) into ``path``."""
-    from uqdrill.params import paper_parameters
     from uqdrill.space import qmc
     from uqdrill.sweep import run_sweep
 
     space = study_space()
     points = qmc(space, 256, seed=0)[:n]
     summary = run_sweep(
-        paper_parameters(), space, points, path, workers=workers, command=" ".join(sys.argv)
+        study_parameters(), space, points, path, workers=workers, command=" ".join(sys.argv)
     )
     print(summary)
 
@@ -162,7 +167,6 @@ def adaptive(n_start: int, budget: int, batch: int, workers: int) -> None:
     import json as _json
     import shutil
 
-    from uqdrill.params import paper_parameters
     from uqdrill.space import qmc
     from uqdrill.sweep import SweepDatabase, run_sweep
     from uqdrill.uq._adaptive import refine_nd
@@ -180,9 +184,9 @@ def adaptive(n_start: int, budget: int, batch: int, workers: int) -> None:
         if len(SweepDatabase(ADAPTIVE_DB)) != n_start:
             raise SystemExit(f"the Sobol journal does not hold its first {n_start} samples")
         # nothing to compute: the copy holds the start design (this also consolidates it)
-        run_sweep(paper_parameters(), study_space(), start, ADAPTIVE_DB, workers=workers)
+        run_sweep(study_parameters(), study_space(), start, ADAPTIVE_DB, workers=workers)
     report = refine_nd(
-        paper_parameters(),
+        study_parameters(),
         ADAPTIVE_DB,
         study_law(),
         budget=budget,
@@ -621,14 +625,13 @@ def sobol_direct_run(n: int, rows: int, workers: int) -> None:
     """Simulate the first ``rows`` points of the Saltelli design of base size ``n`` into
     ``SOBOL_DIRECT_DB`` (resumable: points already there are skipped), then write every run's
     scalar QoIs, in design order, to ``SOBOL_DIRECT_JSON``."""
-    from uqdrill.params import paper_parameters
     from uqdrill.sweep import run_sweep
 
     _, x = saltelli_points(n)
     rows = min(rows, x.shape[0])
     SOBOL_DIRECT_DB.parent.mkdir(parents=True, exist_ok=True)
     summary = run_sweep(
-        paper_parameters(),
+        study_parameters(),
         study_space(),
         x[:rows],
         SOBOL_DIRECT_DB,
@@ -714,7 +717,6 @@ def variance_run(n_start: int, budget: int, batch: int, workers: int) -> None:
     """The first ``n_start`` points of the study's Sobol sequence, then ``budget`` samples
     chosen by ``refine_nd(criterion="variance:ssi")`` under the study law, into
     ``VARIANCE_DB`` (not shipped; rebuilt by this command)."""
-    from uqdrill.params import paper_parameters
     from uqdrill.space import qmc
     from uqdrill.sweep import run_sweep
     from uqdrill.uq._adaptive import refine_nd
@@ -722,7 +724,7 @@ def variance_run(n_start: int, budget: int, batch: int, workers: int) -> None:
     start = qmc(study_space(), 256, seed=0)[:n_start]
     VARIANCE_DB.parent.mkdir(parents=True, exist_ok=True)
     run_sweep(
-        paper_parameters(),
+        study_parameters(),
         study_space(),
         start,
         VARIANCE_DB,
@@ -730,7 +732,7 @@ def variance_run(n_start: int, budget: int, batch: int, workers: int) -> None:
         command=" ".join(sys.argv),
     )
     report = refine_nd(
-        paper_parameters(),
+        study_parameters(),
         VARIANCE_DB,
         study_law(),
         budget=budget,

@@ -405,6 +405,22 @@ def test_propagate_the_pooled_bit_speed_with_a_law_from_samples(nd_db, tmp_path,
     assert results[0]["unit"] == "rad/s" and results[0]["info"]["cv_ks"] >= 0
 
 
+def test_propagate_the_stick_durations_matches_the_library(nd_db, capsys):
+    from uqdrill.sweep import SweepDatabase
+    from uqdrill.uq import StickDurations, lognormal_from_moments, propagate_nd
+
+    argv = ["propagate", "--db", nd_db, "--law", LOGNORMAL, "--law", WOB, "--truncate"]
+    code, captured = _run([*argv, "--qoi", "stick_duration", "--draws", "400", "--json"], capsys)
+    assert code == 0, captured.err
+    out = json.loads(captured.out)
+    law = _law(a1=lognormal_from_moments(3.429e-3, 7.9474e-7), wob=stats.norm(1e5, 5e3))
+    ref = propagate_nd(SweepDatabase(nd_db), law, StickDurations(), n_draws=400, truncate=True)
+    assert out["unit"] == "s" and out["mean"] == pytest.approx(ref.mean, rel=1e-12)
+    assert "ks_error" in out["info"] and "resolved" in out["info"]
+    code, captured = _run([*argv, "--qoi", "stick_duration", "--draws", "400"], capsys)
+    assert code == 0 and "KS distance of the whole law" in captured.out
+
+
 def test_propagate_a_law_through_a_version_1_database(v1_db, capsys):
     argv = ["propagate", "--db", v1_db, "--law", "a1=gamma:mean=4e-3,variance=5e-7"]
     code, captured = _run([*argv, "--qoi", "stick_slip", "--json"], capsys)
@@ -447,7 +463,6 @@ def test_propagate_with_a_gaussian_copula(nd_db, capsys):
         (["--law", LOGNORMAL, "--law", WOB, "--at", "wob=100kN"], ["both"]),
         (["--law", LOGNORMAL, "--at", "wob"], ["NAME=VALUE"]),
         (["--law", LOGNORMAL, "--law", WOB, "--method", "interpolate"], ["gp, pce"]),
-        (["--law", LOGNORMAL, "--law", WOB, "--qoi", "stick_duration"], ["mean_stick_duration"]),
         (["--law", LOGNORMAL, "--law", WOB, "--dist", "gamma"], ["--dist", "1-D form"]),
         (["--law", LOGNORMAL, "--law", WOB, "--draws", "3"], ["--draws"]),
         (["--law", "a1=samples:{tmp}/none.csv", "--law", WOB], ["no CSV file", "none.csv"]),
@@ -581,7 +596,7 @@ def test_cli_names_match_the_library():
     from uqdrill.uq._nd import ND_METHODS, SCALAR_QOIS
     from uqdrill.uq._sensitivity import SOBOL_METHODS
 
-    assert set(_propagate.ND_QOIS) == {"bit_speed", *SCALAR_QOIS}
+    assert set(_propagate.ND_QOIS) == {"bit_speed", "stick_duration", *SCALAR_QOIS}
     assert tuple(_propagate.ND_METHODS) == tuple(ND_METHODS)
     assert set(_sensitivity.QOIS) == set(SCALAR_QOIS)
     assert tuple(_sensitivity.METHODS) == tuple(SOBOL_METHODS)

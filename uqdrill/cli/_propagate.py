@@ -24,11 +24,12 @@ from uqdrill.cli._common import (
 from uqdrill.cli._laws import LAW_FAMILIES, build_law, open_database
 
 _QOIS = ("bit_speed", "stick_duration", "ssi", "stick_fraction", "stick_slip")
-#: QoIs of the ``--law`` form: the pooled bit speed and the scalar QoIs of
-#: ``uqdrill.uq._nd.SCALAR_QOIS`` (spelled out so that the parser does not import the UQ stack;
-#: a test keeps them in sync).
+#: QoIs of the ``--law`` form: the pooled bit speed, the stick-phase durations and the scalar
+#: QoIs of ``uqdrill.uq._nd.SCALAR_QOIS`` (spelled out so that the parser does not import the
+#: UQ stack; a test keeps them in sync).
 ND_QOIS = (
     "bit_speed",
+    "stick_duration",
     "mean_bit_speed",
     "ssi",
     "stick_fraction",
@@ -387,7 +388,13 @@ def _nd_sentences(
             )
         q05, q95 = law.quantile([0.05, 0.95])
         lines.append(f"{mean}; 5-95 % range [{_fmt(q05)}, {_fmt(q95)}]{unit}.")
-        if "cv_ks" in info:
+        if "ks_error" in info:
+            verdict = "resolved" if info.get("resolved") else "NOT resolved by the database"
+            lines.append(
+                f"  surrogate error: KS distance of the whole law about {_fmt(info['ks_error'])}"
+                f" (K-fold jackknife of its CDF): {verdict}."
+            )
+        elif "cv_ks" in info:
             lines.append(
                 f"  surrogate error: cross-validated KS distance {_fmt(info['cv_ks'])} of one "
                 "sample's conditional law."
@@ -437,10 +444,12 @@ def _run_nd(args: argparse.Namespace) -> int:
     )
     out = _check_out(args.out) if args.out else None  # inputs first, then the outputs
     plot = check_output_file(args.plot, "--plot") if args.plot else None
-    from uqdrill.uq import PooledChannel
+    from uqdrill.uq import PooledChannel, StickDurations
     from uqdrill.uq._propagate_nd import propagate_nd
 
-    qoi: Any = PooledChannel("bit_speed") if args.qoi == "bit_speed" else args.qoi
+    qoi: Any = {"bit_speed": PooledChannel("bit_speed"), "stick_duration": StickDurations()}.get(
+        args.qoi, args.qoi
+    )
     options = dict(
         method=method,
         design_point=fixed,

@@ -7,8 +7,11 @@ Prints one JSON object, all figures from this one run on this machine:
 - ``stick_slip_case``: the same convergence check at a1 = 2e-3 m/s, where the string
   stick-slips (the harder case for the step control);
 - ``finite_difference_matrix``: the paper case with the Newton matrix by finite differences
-  and the numerics of the shipped databases (dt_max = 0.01 s, newton_tol = 1e-8: the previous
-  solver's method), and the speed-up over it;
+  (the previous solver's method) and the same numerics, and the speed-up over it;
+- ``large_steps``: the paper case with dt_max = 0.04 s and newton_tol = 1e-7 (time and
+  convergence), and what those steps do to the field string at a1 = 4.5e-3 m/s (its SSI and
+  stick-slip flag against a run at dt_max = 0.0025 s): the numerical damping of
+  generalized-alpha at large steps;
 - ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
   simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
   simulated second, which is constant if the cost is linear;
@@ -32,10 +35,12 @@ from typing import Any
 import numpy as np
 
 from uqdrill import __version__
-from uqdrill.params import DATABASE_NUMERICS, DrillStringParams, paper_parameters
+from uqdrill.params import DrillStringParams, field_string_parameters, paper_parameters
 from uqdrill.simulation import SimulationResult, build_info, simulate
 
 STICK_SLIP_A1 = 2.0e-3
+LARGE_STEPS = {"dt_max": 0.04, "newton_tol": 1e-7}
+FIELD_A1 = 4.5e-3
 
 
 def _timed(
@@ -171,14 +176,39 @@ def main() -> None:
         **_counters(ss),
         "convergence": _convergence(params, ss, STICK_SLIP_A1, te),
     }
-    fd_params = params.replace(numerics=DATABASE_NUMERICS)
+    fd_params = params
     fd, fd_timing = _repeat(fd_params, 3, overrides={"newton_matrix": 1}, t_end=te)
     fdm = {
         "numerics": "Newton matrix by finite differences (core_overrides newton_matrix = 1), "
-        "dt_max = 0.01 s, newton_tol = 1e-8 (DATABASE_NUMERICS): the previous solver's method",
+        "the default numerics otherwise: the previous solver's method",
         **fd_timing,
         **_counters(fd),
         "speed_up_of_default": fd_timing["wall_time_s_median"] / median,
+    }
+    large = params.replace(numerics=LARGE_STEPS)
+    lg, lg_timing = _repeat(large, args.repeat, t_end=te)
+    field = field_string_parameters()
+    field_runs = {}
+    for label, numerics in (
+        ("dt_max 0.0025 s (reference)", {"dt_max": 0.0025}),
+        ("default", {}),
+        ("dt_max 0.04 s, newton_tol 1e-7", LARGE_STEPS),
+    ):
+        r, w, _ = _timed(field.replace(numerics=numerics) if numerics else field, a1=FIELD_A1)
+        field_runs[label] = {
+            "ssi": float(r.stick.ssi),
+            "stick_slip": bool(r.stick.stick_slip),
+            "wall_time_s": w,
+            "steps": r.n_steps,
+        }
+    large_steps = {
+        "numerics": LARGE_STEPS,
+        "paper_case": {
+            **lg_timing,
+            **_counters(lg),
+            "convergence": _convergence(large, lg, None, te),
+        },
+        "field_string_at_a1_4.5e-3": field_runs,
     }
     result: dict[str, Any] = {
         "benchmark": "solver_paper_case",
@@ -198,6 +228,7 @@ def main() -> None:
         "paper_case": paper,
         "stick_slip_case": stick,
         "finite_difference_matrix": fdm,
+        "large_steps": large_steps,
     }
     if not args.no_scaling:
         result["scaling"] = _scaling(params, te)
@@ -222,7 +253,7 @@ def main() -> None:
         except ImportError as exc:
             result["pyelastica"] = {"skipped": f"pyelastica not importable: {exc}"}
     result["target"] = {"wall_time_s": 0.5, "stretch_wall_time_s": 0.3, "converged_rpm": 1.0}
-    result["meets_target"] = bool(
+    result["meets_target_default_numerics"] = bool(
         median <= 0.5
         and paper["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
         and stick["convergence"]["max_bit_speed_difference_rpm"] <= 1.0

@@ -22,12 +22,11 @@ def test_budgets_do_not_change_the_hash_but_model_values_do():
 
 
 def test_the_shipped_database_keeps_its_identity():
-    """A database written before the budget fields existed, and before the default dt_max
-    and newton_tol became 0.04 s and 1e-7, still matches its own parameters (the paper set
-    with DATABASE_NUMERICS), so it can be resumed and extended with them (the sweep
-    command's default for an existing database)."""
+    """A database written before the budget fields existed still matches the paper set and
+    its own parameters (the paper set with DATABASE_NUMERICS), so it can be resumed and
+    extended with them (the sweep command's default for an existing database)."""
     with h5py.File(SHIPPED, "r") as f:
         stored = str(f.attrs["params_hash"])
     assert stored == params_hash(paper_parameters().replace(numerics=DATABASE_NUMERICS))
     assert stored == params_hash(SweepDatabase(SHIPPED).params)
-    assert stored != params_hash(paper_parameters())
+    assert stored == params_hash(paper_parameters())

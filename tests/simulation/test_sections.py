@@ -416,3 +416,20 @@ def test_the_core_refuses_non_physical_element_properties(column, value, match):
     elements[3, column] = value
     with pytest.raises(ValueError, match=match):
         _core.Rod(_core_config(p), elements, nodes, stab_nodes, stabilisers)
+
+
+def test_default_steps_keep_the_field_string_stick_slip():
+    """The default dt_max resolves the field string's stick-slip at a1 = 4.5e-3 m/s; the SSI
+    is within 10 % of a converged run (the benchmark's dt_max = 0.0025 s run). Larger steps
+    lose it to generalized-alpha's numerical damping (bench/README.md), which is why the
+    default stays small."""
+    import json
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[2] / "bench" / "results_solver_analytic.json"
+    runs = json.loads(bench.read_text())["large_steps"]["field_string_at_a1_4.5e-3"]
+    ref = runs["dt_max 0.0025 s (reference)"]
+    assert ref["stick_slip"]
+    res = simulate(field_string_parameters(), a1=4.5e-3)
+    assert res.stick.stick_slip
+    assert abs(res.stick.ssi - ref["ssi"]) <= tol.FIELD_STRING_SSI_RTOL * ref["ssi"]

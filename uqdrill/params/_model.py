@@ -732,11 +732,12 @@ class NumericsParams:
         Absolute tolerance on rotations (rad), > 0.
     dt_initial, dt_min, dt_max : float
         Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
-        The default ``dt_max = 0.04 s`` keeps the paper case converged to about 0.6 rpm in bit
-        speed (against a run with dt_max and the tolerances divided by 4, with or without
-        stick-slip; ``bench/solver.py``); the databases shipped in ``data/`` were computed
-        with 0.01 s (about 0.12 rpm) and keep it: their stored parameters are the ones used
-        (``uqdrill.params.DATABASE_NUMERICS``).
+        The default ``dt_max = 0.01 s`` keeps the paper case converged to about 0.12 rpm in bit
+        speed. Larger steps are faster (0.04 s: 0.35 s per 100-s run, 0.6 rpm for the paper's
+        uniform pipe) but generalized-alpha's numerical damping (``rho_inf = 0.6``) then
+        suppresses the stick-slip of stiffer strings: the field string
+        (``field_string_parameters``) at a1 = 4.5e-3 m/s stick-slips (SSI 1.21 at 0.0025 s,
+        1.14 at 0.01 s) but not at 0.02 or 0.04 s (SSI 0.3); see ``bench/README.md``.
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int
@@ -744,8 +745,7 @@ class NumericsParams:
     newton_tol : float
         Newton convergence threshold, > 0: the largest component of the increment correction
         (m for positions, rad for rotations), or its estimated remaining error from the
-        observed contraction rate, must fall below it. The default 1e-7 is a thousandth of the
-        step control's absolute tolerances (the shipped databases were run with 1e-8).
+        observed contraction rate, must fall below it.
     t_end : float
         Simulated time (s), > 0.
     output_dt : float
@@ -779,10 +779,10 @@ class NumericsParams:
     atol_rotation: float = 1e-4
     dt_initial: float = 1e-3
     dt_min: float = 1e-7
-    dt_max: float = 4e-2
+    dt_max: float = 1e-2
     explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
-    newton_tol: float = 1e-7
+    newton_tol: float = 1e-8
     t_end: float = 100.0
     output_dt: float = 0.1
     monitor_depths: tuple[float, ...] = (500.0, 1500.0, 2500.0, 2900.0)

@@ -20,11 +20,11 @@ from uqdrill.params._model import (
 
 __all__ = ["DATABASE_NUMERICS", "field_string_parameters", "paper_parameters"]
 
-#: The numerics the databases shipped in ``data/`` were computed with (solver 0.1: the largest
-#: step and the Newton tolerance were then 0.01 s and 1e-8; the defaults are now 0.04 s and
-#: 1e-7, see :class:`NumericsParams`). ``paper_parameters().replace(numerics=DATABASE_NUMERICS)``
-#: gives the parameter set of ``data/paper_sweep.h5`` (its hash), so studies that compare direct
-#: runs with the shipped databases, or extend them, use the same numerics as their samples.
+#: The numerics the databases shipped in ``data/`` were computed with (the defaults of
+#: :class:`NumericsParams` today). ``paper_parameters().replace(numerics=DATABASE_NUMERICS)``
+#: gives the parameter set of ``data/paper_sweep.h5`` (its hash) whatever the defaults become,
+#: so the studies that compare direct runs with the shipped databases, or extend them, keep
+#: the numerics of their samples.
 DATABASE_NUMERICS = {"dt_max": 0.01, "newton_tol": 1e-8}
 
 _INCH = 0.0254  # m

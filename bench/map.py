@@ -606,7 +606,8 @@ def timing(repeats: int) -> None:
         "command": " ".join(["python", "bench/map.py", *sys.argv[1:]]),
         "database": "data/envelope_sweep.h5",
         "n_samples": len(db),
-        "grid": "60 x 60 (wob x omega_target), 32 law nodes, surrogates on 20 x 20 x 32",
+        "grid": "60 x 60 (wob x omega_target), 32 law nodes, surrogates on 20 x 20 x 32 "
+        "(the pooled quantile on 10 x 10 x 32)",
         "kernels_from": first.info["kernels_from"],
         "map_with_kernels_file_s": cold,
         "map_new_law_median_s": float(np.median(times)),

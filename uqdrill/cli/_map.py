@@ -35,11 +35,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
             "database, under an input law of its uncertain axes (the friction coefficient a1): "
             "P(sustained stick-slip), P(any stick phase after start-up), E[SSI], the "
             "5 % quantile of the pooled bit-speed law and P(bit speed within 10 % of the "
-            "target), each with a two-standard-error band (surrogate + finite quadrature); the deterministic "
-            "boundary at the law's mean and the recommended window (the largest WOB x speed "
-            "rectangle where P(sustained stick-slip) plus its band stays below --risk). "
-            "Writes map.png (risk and band), one PNG per other field, map.npz and map.json "
-            "into --out."
+            "target), each with a two-standard-error band (surrogate + finite quadrature); "
+            "the deterministic boundary at the law's mean and the recommended window (the "
+            "largest WOB x speed rectangle where P(sustained stick-slip) plus its band stays "
+            "below --risk). Writes map.png (risk and band), one PNG per other field, map.npz "
+            "and map.json into --out."
         ),
         epilog=_EPILOG,
     )

@@ -257,3 +257,36 @@ def test_find_slice_takes_only_a_designed_slice():
 def test_a_map_without_a_slice_says_where_its_boundary_comes_from(paper_map):
     assert paper_map.info["n_law_samples"] == paper_map.info["n_samples"]
     assert "law's samples" in paper_map.info["deterministic_boundary_from"]
+
+
+def test_a_designed_slice_gives_the_deterministic_boundary(tmp_path):
+    """Samples at exactly the nominal a1 straddling the boundary: the map's deterministic
+    boundary comes from their own classifier, the law's surrogates from the other samples."""
+    from _map_standin import StandInMap
+
+    from uqdrill.space import qmc
+
+    wob = np.linspace(7e4, 1.3e5, 8)
+    exact = OMEGA0 * (3.3e-3 * wob / 1e5 / PAPER_MEAN) ** (1 / 0.7)
+    on = [
+        (PAPER_MEAN, w, o * f)
+        for w, o in zip(wob, exact, strict=True)
+        for f in (0.9, 0.97, 1.03, 1.1)
+    ]
+    on = np.array(
+        [p for p in on if SPACE.axis("omega_target").lo <= p[2] <= SPACE.axis("omega_target").hi]
+    )
+    db = StandInMap(np.vstack([qmc(SPACE, 64, seed=3), on]))
+    m = stability_map(
+        db,
+        {"a1": lognormal()},
+        grid={"wob": 12, "omega_target": 12},
+        nominal={"a1": PAPER_MEAN},
+        hyperparameters=tmp_path / "k.json",
+    )
+    assert m.info["n_law_samples"] == 64
+    assert "designed slice" in m.info["deterministic_boundary_from"]
+    for w, o in zip(wob, exact, strict=True):
+        if SPACE.axis("omega_target").lo < o < SPACE.axis("omega_target").hi:
+            got = m.deterministic_boundary_at("wob", w)
+            assert got is not None and abs(got - o) / RPM <= MAP_BOUNDARY_RPM

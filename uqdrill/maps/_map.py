@@ -718,11 +718,12 @@ def stability_map(
         n: (nominal_point[n] if n in law.names else fixed.get(n, nominal_point.get(n, np.nan)))
         for n in space.uncertain
     }
-    on_slice = models.slice is not None and models.slice.matches(at_nominal)
+    slice_model = models.slice if models.slice and models.slice.matches(at_nominal) else None
 
     def nominal_latents(uu: NDArray) -> NDArray:
-        if on_slice:  # the deterministic model's own samples at this point of the law
-            return classifier_latents(models.slice.classifier, uu[:, models.slice.columns])[0]
+        if slice_model is not None:  # the deterministic model's own samples at this point
+            cols = np.asarray(slice_model.columns, dtype=int)
+            return classifier_latents(slice_model.classifier, uu[:, cols])[0]
         return classifier_latents(models.sustained, uu)[0]
 
     nu = space.to_unit(points(crs[0], crs[1], nom_nodes).reshape(-1, space.dim))
@@ -750,9 +751,9 @@ def stability_map(
         "n_samples": len(db),
         "n_law_samples": models.n_law_samples,
         "deterministic_boundary_from": (
-            f"the classifier of the {models.slice.n} samples on the designed slice "
-            f"{models.slice.values}"
-            if on_slice
+            f"the classifier of the {slice_model.n} samples on the designed slice "
+            f"{slice_model.values}"
+            if slice_model is not None
             else "the classifier of the law's samples at the nominal point"
         ),
         "kernels_from": models.kernels_from,

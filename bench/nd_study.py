@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -24,6 +25,8 @@ import h5py
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+#: where the study's databases that are not shipped go (rebuilt by the subcommands below)
+STUDY_DBS = Path(os.environ.get("UQDRILL_STUDY_DBS", ROOT / "study_dbs"))
 DIRECT = ROOT / "data" / "nd_direct_mc.h5"
 SEED = 2026
 #: (name, path, lo, hi, units): the box of the study's sweep
@@ -538,7 +541,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
         )
     other = []
     for label, path in (
-        ("law_spread_128", Path("/work/study_dbs/nd_sweep_lawspread.h5")),
+        ("law_spread_128", STUDY_DBS / "nd_sweep_lawspread.h5"),
         ("sobol_256", STUDY_SOBOL_DB),
     ):
         if not path.exists():
@@ -598,7 +601,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
     print(json.dumps(result["stick_durations"], indent=1))
 
 
-SOBOL_DIRECT_DB = Path("/work/study_dbs/nd_sobol_direct.h5")
+SOBOL_DIRECT_DB = STUDY_DBS / "nd_sobol_direct.h5"
 SOBOL_DIRECT_JSON = ROOT / "data" / "nd_sobol_direct.json"
 #: scalar QoIs of the direct Saltelli check
 SOBOL_QOIS = ("stick_slip", "sustained_stick_slip", "ssi", "mean_bit_speed")
@@ -680,8 +683,8 @@ def sobol_direct_export(n: int) -> None:
     print(json.dumps({"runs": len(runs), "written": str(SOBOL_DIRECT_JSON)}), flush=True)
 
 
-VARIANCE_DB = Path("/work/study_dbs/nd_sweep_variance.h5")
-STUDY_SOBOL_DB = Path("/work/study_dbs/nd_sweep_sobol.h5")
+VARIANCE_DB = STUDY_DBS / "nd_sweep_variance.h5"
+STUDY_SOBOL_DB = STUDY_DBS / "nd_sweep_sobol.h5"
 VARIANCE_JSON = ROOT / "data" / "nd_variance_refinement.json"
 
 

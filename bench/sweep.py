@@ -31,6 +31,9 @@ def main() -> None:
     )
     parser.add_argument("--repeat", type=int, default=3, help="measurements per worker count")
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument(
+        "--dt-max", type=float, default=None, help="numerics.dt_max, s (default: the default)"
+    )
     args = parser.parse_args()
     try:
         from uqdrill.simulation import build_info
@@ -47,6 +50,8 @@ def main() -> None:
 
     params = paper_parameters()
     numerics = dataclasses.replace(params.numerics, t_end=args.t_end)
+    if args.dt_max is not None:
+        numerics = dataclasses.replace(numerics, dt_max=args.dt_max)
     params = dataclasses.replace(
         params,
         numerics=numerics,
@@ -83,6 +88,7 @@ def main() -> None:
         "build_info": build,
         "n_sims": args.n,
         "t_end_s": args.t_end,
+        "dt_max_s": numerics.dt_max,
         "n_elements": params.string.n_elements,
         "repeat": args.repeat,
         "workers": results,

@@ -57,13 +57,7 @@ class Prior:
                     raise TypeError(f"a prior marginal must be a chaospy or scipy law, not {m!r}")
             self.dist: Any = tuple(self._marginals)
             self._scipy = False
-            inside = self._mass_inside()
-            if inside <= 0.0:
-                raise ValueError(
-                    f"the prior puts no probability on the range the database covers "
-                    f"{self.bounds.tolist()}; choose a prior that overlaps it"
-                )
-            self.mass_outside = 1.0 - inside
+            self._set_mass_outside()
             return
         if dist is None:
             dist = chaospy.J(*(chaospy.Uniform(lo, hi) for lo, hi in self.bounds))
@@ -79,6 +73,15 @@ class Prior:
                 f"the prior has {len(dist)} dimensions, the surrogate {len(self.bounds)}"
             )
         self.dist = dist
+        self._set_mass_outside()
+
+    def _cdf_box(self, j: int) -> tuple[float, float]:
+        """CDF of marginal ``j`` at its box's two ends."""
+        m = self._marginals[j]  # type: ignore[index]
+        lo, hi = np.ravel(np.asarray(m.cdf(self.bounds[j]), dtype=float))
+        return float(lo), float(hi)
+
+    def _set_mass_outside(self) -> None:
         inside = self._mass_inside()
         if inside <= 0.0:
             raise ValueError(
@@ -87,12 +90,6 @@ class Prior:
             )
         #: Prior probability outside the database's range (cut off: no fit is possible there).
         self.mass_outside = 1.0 - inside
-
-    def _cdf_box(self, j: int) -> tuple[float, float]:
-        """CDF of marginal ``j`` at its box's two ends."""
-        m = self._marginals[j]  # type: ignore[index]
-        lo, hi = np.ravel(np.asarray(m.cdf(self.bounds[j]), dtype=float))
-        return float(lo), float(hi)
 
     def _mass_inside(self) -> float:
         if self._marginals is not None:

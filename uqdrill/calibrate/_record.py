@@ -46,6 +46,17 @@ class RecordError(ValueError):
     """A surface record that cannot be used as given (the message says what to change)."""
 
 
+def _refuse_nan(values: np.ndarray, what: str, kind: str, position: str, offset: int) -> None:
+    """Refuse NaN values of a record's column or dataset, naming the first one's position."""
+    if np.isnan(values).any():
+        first = int(np.flatnonzero(np.isnan(values))[0])
+        rows = "rows" if position == "row" else "samples"
+        raise RecordError(
+            f"{what} has {int(np.isnan(values).sum())} {kind} (the first at {position} "
+            f"{first + offset}); remove those {rows} or fill them"
+        )
+
+
 @functools.cache
 def _registry() -> Any:
     import pint
@@ -275,12 +286,7 @@ def read_record_csv(
                 f"{path}: column {name!r} has no unit; write it in the header "
                 f"('{name} [{RECORD_COLUMNS[name]}]') or give it on the command line"
             )
-        if np.isnan(values).any():
-            first = int(np.flatnonzero(np.isnan(values))[0])
-            raise RecordError(
-                f"{path}: column {name!r} has {int(np.isnan(values).sum())} empty or NaN "
-                f"values (the first at row {first + 2}); remove those rows or fill them"
-            )
+        _refuse_nan(values, f"{path}: column {name!r}", "empty or NaN values", "row", 2)
         data[name] = to_si(values, unit, name)
     flag: bool | None = None
     if "stick_slip" in data:
@@ -376,12 +382,7 @@ def read_record_h5(
                     f"units='{RECORD_COLUMNS[name]}') or give the unit on the command line"
                 )
             values = np.asarray(ds[()], dtype=float)
-            if np.isnan(values).any():
-                first = int(np.flatnonzero(np.isnan(values))[0])
-                raise RecordError(
-                    f"{path}: dataset {name!r} has {int(np.isnan(values).sum())} NaN values "
-                    f"(the first at index {first}); remove those samples or fill them"
-                )
+            _refuse_nan(values, f"{path}: dataset {name!r}", "NaN values", "index", 0)
             data[name] = to_si(values, unit, name)
         flag: bool | None = None
         if "stick_slip" in present:

@@ -102,15 +102,15 @@ def _repeat(params: DrillStringParams, n: int, **kw: Any) -> tuple[SimulationRes
     }
 
 
+def _median_of_3(params: DrillStringParams, t_end: float) -> tuple[SimulationResult, float]:
+    runs = [_timed(params, t_end=t_end) for _ in range(3)]
+    return runs[0][0], statistics.median(w for _, w, _ in runs)
+
+
 def _scaling(params: DrillStringParams, t_end: float) -> dict[str, Any]:
     elements = []
     for n in (50, 150, 300, 600):
-        p = params.replace(string={"n_elements": n})
-        walls = []
-        for _ in range(3):
-            r, w, _ = _timed(p, t_end=t_end)
-            walls.append(w)
-        wall = statistics.median(walls)
+        r, wall = _median_of_3(params.replace(string={"n_elements": n}), t_end)
         elements.append(
             {
                 "n_elements": n,
@@ -122,11 +122,7 @@ def _scaling(params: DrillStringParams, t_end: float) -> dict[str, Any]:
         )
     times = []
     for te in (25.0, 50.0, 100.0, 200.0):
-        walls = []
-        for _ in range(3):
-            r, w, _ = _timed(params, t_end=te)
-            walls.append(w)
-        wall = statistics.median(walls)
+        r, wall = _median_of_3(params, te)
         times.append(
             {
                 "n_elements": params.string.n_elements,

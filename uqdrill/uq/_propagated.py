@@ -210,7 +210,7 @@ class PropagatedDistribution:
         if bins is None and self._hist is not None:
             return self._hist
         xc, wc = self._xc, self._wc
-        if xc.size == 0:
+        if xc.size == 0 or not np.any(wc > 0):  # no continuous part (all mass in atoms)
             out = np.array([0.0, 1.0]), np.zeros(1)
         else:
             chosen = bins if bins is not None else self.bins

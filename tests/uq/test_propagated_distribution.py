@@ -63,12 +63,16 @@ def test_masses_and_pdf(law):
     assert law.probabilities.sum() == pytest.approx(1.0)
 
 
-def test_a_law_all_in_its_atoms_has_a_zero_density():
-    # continuous points of zero weight (found by hypothesis): no 0/0 in the default bins
-    law = PropagatedDistribution.from_mixture(np.array([1.0, 2.0]), np.zeros(2), [0.0], [1.0])
+@pytest.mark.parametrize("weight", [0.0, 1e-200, 5e-324])
+def test_a_law_all_in_its_atoms_has_a_zero_density(weight):
+    # continuous points of zero or underflowing weight (found by hypothesis): no 0/0 in the
+    # default number of bins
+    law = PropagatedDistribution.from_mixture(
+        np.array([1.0, 2.0]), np.full(2, weight), [0.0], [1.0]
+    )
     edges, density = law.histogram()
-    assert law.continuous_mass == 0.0 and np.all(density == 0.0)
-    assert law.pdf(1.5) == 0.0
+    assert np.sum(density * np.diff(edges)) == pytest.approx(law.continuous_mass, abs=1e-12)
+    assert law.pdf(1.5) <= 1e-12
 
 
 def test_atoms_separate_from_density():

@@ -215,7 +215,8 @@ class PropagatedDistribution:
         else:
             chosen = bins if bins is not None else self.bins
             if chosen is None:
-                n_eff = wc.sum() ** 2 / np.sum(wc**2)
+                w = wc / wc.max()  # scaled so that tiny weights do not underflow to 0/0
+                n_eff = w.sum() ** 2 / np.sum(w**2)
                 chosen = int(np.clip(np.sqrt(n_eff), 10, 200))
             lo, hi = xc[0], xc[-1]
             if hi <= lo:

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from scipy import stats as sps
 
 from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel
-from uqdrill.calibrate._nd import fit_nd_surrogate, friction_axes
+from uqdrill.calibrate._nd import fit_nd_surrogate, friction_axes, inside_axis
 from uqdrill.calibrate._posterior import (
     GridPosterior,
     McmcPosterior,
@@ -368,8 +368,7 @@ def resolve_roles(
         raise RecordError(f"the database has no axis {unknown}; its axes are {names}: name those")
     for n, v in fixed.items():
         axis = space.axis(n)
-        span = axis.hi - axis.lo
-        if not (math.isfinite(v) and axis.lo - 1e-9 * span <= v <= axis.hi + 1e-9 * span):
+        if not inside_axis(axis, v):
             raise RecordOutsideDatabase(
                 f"the record was taken at {n} = {v:g} {axis.units}, outside the database's "
                 f"range [{axis.lo:g}, {axis.hi:g}] {axis.units}; calibrate on a database "

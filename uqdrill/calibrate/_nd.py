@@ -39,6 +39,12 @@ __all__ = ["NdSummarySurrogate", "fit_nd_surrogate", "friction_axes"]
 CV_FOLDS = 5
 
 
+def inside_axis(axis: Any, value: float) -> bool:
+    """Whether ``value`` lies in the axis's range (to round-off of its span)."""
+    span = axis.hi - axis.lo
+    return math.isfinite(value) and axis.lo - 1e-9 * span <= value <= axis.hi + 1e-9 * span
+
+
 def friction_axes(space: Any) -> tuple[str, ...]:
     """The axes of ``space`` that are friction-law coefficients (``bit_torque.a1`` .. ``a5``)."""
     return tuple(
@@ -186,8 +192,7 @@ class NdSummarySurrogate:
             raise ValueError("nothing to infer: name at least one parameter")
         for n, v in fixed.items():
             axis = space.axis(n)
-            span = axis.hi - axis.lo
-            if not (math.isfinite(v) and axis.lo - 1e-9 * span <= v <= axis.hi + 1e-9 * span):
+            if not inside_axis(axis, v):
                 raise ValueError(
                     f"{n} = {v:g} {axis.units} lies outside the database's range "
                     f"[{axis.lo:g}, {axis.hi:g}] {axis.units}"

@@ -203,17 +203,16 @@ def adaptive(n_start: int, budget: int, batch: int, workers: int) -> None:
     print(report.to_dict())
 
 
-class _Subset:
-    """The first ``n`` samples of a database in completion order (a smaller design)."""
+class _Rows:
+    """A view of some samples of a database (a smaller design), as the surrogates read it."""
 
     path = None
 
-    def __init__(self, db, n: int) -> None:
-        seq = np.asarray(db.info("seq"))
-        self._idx = np.sort(np.argsort(seq, kind="stable")[:n])
+    def __init__(self, db, idx) -> None:
+        self._idx = np.asarray(idx, dtype=int)
         self._db = db
         self.space, self.t, self.channels = db.space, db.t, db.channels
-        self.points = db.points[self._idx]
+        self.points = np.asarray(db.points)[self._idx]
 
     def __len__(self) -> int:
         return int(self._idx.size)
@@ -223,6 +222,12 @@ class _Subset:
 
     def derived(self, name):
         return self._db.derived(name)[self._idx]
+
+
+def _first_samples(db, n: int) -> _Rows:
+    """The first ``n`` samples of a database in completion order."""
+    seq = np.asarray(db.info("seq"))
+    return _Rows(db, np.sort(np.argsort(seq, kind="stable")[:n]))
 
 
 def _pooled(rows: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -335,7 +340,7 @@ def report(out: Path, n_boot: int = 200, noise_only: bool = False) -> None:
         if label != "sobol":  # the first 64 are the Sobol design's
             sizes = [n for n in sizes if n > 64]
         for n in sizes:
-            sub = _Subset(db, n)
+            sub = _first_samples(db, n)
             t0 = time.perf_counter()
             pout = propagate_nd(sub, law, "stick_slip", n_draws=8000, random_state=1)
             dist = propagate_nd(sub, law, PooledChannel("bit_speed"), random_state=1)
@@ -688,32 +693,16 @@ STUDY_SOBOL_DB = STUDY_DBS / "nd_sweep_sobol.h5"
 VARIANCE_JSON = ROOT / "data" / "nd_variance_refinement.json"
 
 
-class _Points:
+def _at_points(db, points: np.ndarray) -> _Rows:
     """The samples of a database at given points (a design's prefix, found by its points)."""
-
-    path = None
-
-    def __init__(self, db, points: np.ndarray) -> None:
-        pts = np.asarray(db.points)
-        idx = []
-        for p in points:
-            hit = np.flatnonzero(np.all(np.abs(pts - p) <= 1e-12 * np.abs(p), axis=1))
-            if hit.size == 0:
-                raise SystemExit(f"point {p} is not in {db.path}")
-            idx.append(int(hit[0]))
-        self._idx = np.array(idx)
-        self._db = db
-        self.space, self.t, self.channels = db.space, db.t, db.channels
-        self.points = pts[self._idx]
-
-    def __len__(self) -> int:
-        return int(self._idx.size)
-
-    def channel(self, name):
-        return self._db.channel(name)[self._idx]
-
-    def derived(self, name):
-        return self._db.derived(name)[self._idx]
+    pts = np.asarray(db.points)
+    idx = []
+    for p in points:
+        hit = np.flatnonzero(np.all(np.abs(pts - p) <= 1e-12 * np.abs(p), axis=1))
+        if hit.size == 0:
+            raise SystemExit(f"point {p} is not in {db.path}")
+        idx.append(int(hit[0]))
+    return _Rows(db, idx)
 
 
 def variance_run(n_start: int, budget: int, batch: int, workers: int) -> None:
@@ -773,8 +762,8 @@ def variance_report(n_start: int) -> None:
     seq = qmc(study_space(), 256, seed=0)
     n_total = len(var_db)
     designs = {
-        f"sobol_{n_start}": _Points(sob, seq[:n_start]),
-        f"sobol_{n_total}": _Points(sob, seq[:n_total]),
+        f"sobol_{n_start}": _at_points(sob, seq[:n_start]),
+        f"sobol_{n_total}": _at_points(sob, seq[:n_total]),
         f"sobol_{n_start}_plus_variance_{n_total - n_start}": var_db,
     }
     inside = np.all((points >= var_db.space.lower) & (points <= var_db.space.upper), axis=1)

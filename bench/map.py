@@ -53,6 +53,16 @@ BAND = 0.1
 DIRECT = ROOT / "data" / "map_direct_runs.json"
 
 
+def _write_build_log(log: dict, out: Path) -> None:
+    """The build log with the database's current sample and failure counts."""
+    from uqdrill.sweep import SweepDatabase
+
+    db = SweepDatabase(DB)
+    log["n_samples"] = len(db)
+    log["n_failed"] = len(db.failed)
+    out.write_text(json.dumps(log, indent=1))
+
+
 def envelope_space():
     from uqdrill.params import paper_parameters
     from uqdrill.space import Axis, ParameterSpace
@@ -123,7 +133,6 @@ def refine_law(workers: int, budget: int, batch: int, variance_factor: float) ->
     (`uqdrill.uq._adaptive.refine_nd`), candidates from the a1 law with ``variance_factor``
     times the paper's variance; the report is appended to ``data/envelope_build.json``."""
     from uqdrill.params import paper_parameters
-    from uqdrill.sweep import SweepDatabase
     from uqdrill.uq._adaptive import refine_nd
 
     command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
@@ -152,10 +161,7 @@ def refine_law(workers: int, budget: int, batch: int, variance_factor: float) ->
             "wall_s": time.perf_counter() - t0,
         }
     )
-    db = SweepDatabase(DB)
-    log["n_samples"] = len(db)
-    log["n_failed"] = len(db.failed)
-    out.write_text(json.dumps(log, indent=1))
+    _write_build_log(log, out)
     print(json.dumps(log["refinement"][-1]), flush=True)
 
 
@@ -227,10 +233,7 @@ def refine_slice(workers: int, budget: int, batch: int, min_dist: float) -> None
             "wall_s": time.perf_counter() - t0,
         }
     )
-    db = SweepDatabase(DB)
-    log["n_samples"] = len(db)
-    log["n_failed"] = len(db.failed)
-    out.write_text(json.dumps(log, indent=1))
+    _write_build_log(log, out)
 
 
 # ---------------------------------------------------------------- direct runs (validation)

@@ -414,15 +414,7 @@ def scalar_predict(
             return np.full(u.shape[0], reg.const_[0]), np.full(u.shape[0], reg.const_[1])
         return gp_mean_std(reg.model_, u)
 
-    m1, s1 = part(True)
-    m0, s0 = part(False)
-    if sur.parts_[True].n_ == 0:
-        m1, s1 = m0, s0
-    if sur.parts_[False].n_ == 0:
-        m0, s0 = m1, s1
-    mean = p * m1 + (1 - p) * m0
-    var = p * s1**2 + (1 - p) * s0**2 + p * (1 - p) * (m1 - m0) ** 2
-    return mean, np.sqrt(var)
+    return sur.mixture(p, part(True), part(False))
 
 
 def classifier_latents(clf: RegimeClassifier, u: NDArray) -> list[NDArray[np.float64]]:

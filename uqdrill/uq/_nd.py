@@ -366,8 +366,15 @@ class ScalarSurrogate:
         if not self.split:
             return self.parts_[None].predict(u)
         p = self.classifier_.predict_proba(u)
-        m1, s1 = self.parts_[True].predict(u)
-        m0, s0 = self.parts_[False].predict(u)
+        return self.mixture(p, self.parts_[True].predict(u), self.parts_[False].predict(u))
+
+    def mixture(
+        self, p: NDArray, stick: tuple[NDArray, NDArray], steady: tuple[NDArray, NDArray]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Mean and standard deviation of the regime mixture: the stick-slip part's (mean,
+        sd) with probability ``p``, the steady part's otherwise; a regime without samples
+        takes the other's prediction."""
+        (m1, s1), (m0, s0) = stick, steady
         if self.parts_[True].n_ == 0:
             m1, s1 = m0, s0
         if self.parts_[False].n_ == 0:

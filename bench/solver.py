@@ -8,10 +8,12 @@ Prints one JSON object, all figures from this one run on this machine:
   stick-slips (the harder case for the step control);
 - ``finite_difference_matrix``: the paper case with the Newton matrix by finite differences
   (the previous solver's method) and the same numerics, and the speed-up over it;
-- ``large_steps``: the paper case with dt_max = 0.04 s and newton_tol = 1e-7 (time and
-  convergence), and what those steps do to the field string at a1 = 4.5e-3 m/s (its SSI and
-  stick-slip flag against a run at dt_max = 0.0025 s): the numerical damping of
-  generalized-alpha at large steps;
+- ``first_version_numerics``: the paper case with the first version's numerics
+  (``DATABASE_NUMERICS``: dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8; time and convergence)
+  and the speed-up of the defaults over them, and the field string at a1 = 4.5e-3 m/s (SSI and
+  stick-slip flag) under a converged run (dt_max 0.0025 s), the first version's numerics, the
+  defaults and the defaults with rho_inf 0.6 (generalized-alpha's numerical damping at large
+  steps); the thresholds themselves are in ``bench/step_study.py``;
 - ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
   simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
   simulated second, which is constant if the cost is linear;
@@ -35,11 +37,15 @@ from typing import Any
 import numpy as np
 
 from uqdrill import __version__
-from uqdrill.params import DrillStringParams, field_string_parameters, paper_parameters
+from uqdrill.params import (
+    DATABASE_NUMERICS,
+    DrillStringParams,
+    field_string_parameters,
+    paper_parameters,
+)
 from uqdrill.simulation import SimulationResult, build_info, simulate
 
 STICK_SLIP_A1 = 2.0e-3
-LARGE_STEPS = {"dt_max": 0.04, "newton_tol": 1e-7}
 FIELD_A1 = 4.5e-3
 
 
@@ -181,15 +187,17 @@ def main() -> None:
         **_counters(fd),
         "speed_up_of_default": fd_timing["wall_time_s_median"] / median,
     }
-    large = params.replace(numerics=LARGE_STEPS)
-    lg, lg_timing = _repeat(large, args.repeat, t_end=te)
+    first = params.replace(numerics=DATABASE_NUMERICS)
+    fv, fv_timing = _repeat(first, args.repeat, t_end=te)
     field = field_string_parameters()
     field_runs = {}
     for label, numerics in (
-        ("dt_max 0.0025 s (reference)", {"dt_max": 0.0025}),
+        ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)",
+         {"dt_max": 0.0025, "rho_inf": 0.6, "newton_tol": 1e-9}),
+        ("first version (DATABASE_NUMERICS)", DATABASE_NUMERICS),
         ("default", {}),
-        ("dt_max 0.04 s, newton_tol 1e-7", LARGE_STEPS),
-    ):
+        ("default with rho_inf 0.6", {"rho_inf": 0.6}),
+    ):  # fmt: skip
         r, w, _ = _timed(field.replace(numerics=numerics) if numerics else field, a1=FIELD_A1)
         field_runs[label] = {
             "ssi": float(r.stick.ssi),
@@ -197,13 +205,14 @@ def main() -> None:
             "wall_time_s": w,
             "steps": r.n_steps,
         }
-    large_steps = {
-        "numerics": LARGE_STEPS,
+    first_version = {
+        "numerics": DATABASE_NUMERICS,
         "paper_case": {
-            **lg_timing,
-            **_counters(lg),
-            "convergence": _convergence(large, lg, None, te),
+            **fv_timing,
+            **_counters(fv),
+            "convergence": _convergence(first, fv, None, te),
         },
+        "speed_up_of_default": fv_timing["wall_time_s_median"] / median,
         "field_string_at_a1_4.5e-3": field_runs,
     }
     result: dict[str, Any] = {
@@ -219,12 +228,12 @@ def main() -> None:
         "t_end_s": te,
         "numerics": {
             k: getattr(params.numerics, k)
-            for k in ("rtol", "atol_position", "atol_rotation", "dt_max", "rho_inf")
+            for k in ("rtol", "atol_position", "atol_rotation", "dt_max", "rho_inf", "newton_tol")
         },
         "paper_case": paper,
         "stick_slip_case": stick,
         "finite_difference_matrix": fdm,
-        "large_steps": large_steps,
+        "first_version_numerics": first_version,
     }
     if not args.no_scaling:
         result["scaling"] = _scaling(params, te)

@@ -67,6 +67,7 @@ MAP_QUANTILE_SHARE = 0.8  # share of cells within MAP_QUANTILE_REL (the field ju
 # N-D calibration (tests/calibrate/test_nd.py): linear-Gaussian stand-in vs the analytic posterior
 CALIBRATE_ND_MEAN_TOL = 0.1  # emcee mean, in units of the analytic posterior sd of each parameter
 CALIBRATE_ND_COV_RTOL = 0.15  # emcee sd (relative) and correlation (absolute) vs the analytic ones
-# the field string's stick-slip at the default steps vs a converged run (dt_max 0.0025 s,
-# bench/results_solver_analytic.json): SSI relative error
-FIELD_STRING_SSI_RTOL = 0.1
+# stick-slip thresholds in a1 at the default numerics vs converged runs (dt_max 0.0025 s,
+# data/step_study.json): relative error for every studied string, and for the paper's pipe
+STEP_STUDY_THRESHOLD_RTOL = 0.03
+STEP_STUDY_PAPER_THRESHOLD_RTOL = 3e-3

@@ -22,11 +22,13 @@ def test_budgets_do_not_change_the_hash_but_model_values_do():
 
 
 def test_the_shipped_database_keeps_its_identity():
-    """A database written before the budget fields existed still matches the paper set and
-    its own parameters (the paper set with DATABASE_NUMERICS), so it can be resumed and
-    extended with them (the sweep command's default for an existing database)."""
+    """A database written before the budget fields existed still matches its own parameters
+    (the paper set with DATABASE_NUMERICS), so it can be resumed and extended with them (the
+    sweep command's default for an existing database). The defaults' numerics are no longer
+    the database's, so the paper set with today's defaults is a different set: a sweep of it
+    starts a new database instead of mixing samples of two numerics."""
     with h5py.File(SHIPPED, "r") as f:
         stored = str(f.attrs["params_hash"])
     assert stored == params_hash(paper_parameters().replace(numerics=DATABASE_NUMERICS))
     assert stored == params_hash(SweepDatabase(SHIPPED).params)
-    assert stored == params_hash(paper_parameters())
+    assert stored != params_hash(paper_parameters())

@@ -291,6 +291,10 @@ def test_stabiliser_contact_force_on_a_laterally_loaded_beam_matches_beam_theory
             damping={"translational": 1000.0, "rotational": 0.0},
             **NO_FORCING,
         )
+    # the static state is reached by damped dynamics from a sudden 5 mm top offset; rho_inf
+    # 0.6 damps the stiff 0.25-m elements' modes that offset excites (at the default 0.9 the
+    # steps collapse and the step budget runs out)
+    p = p.replace(numerics={"rho_inf": 0.6})
     model = RodModel(p)
     model.core.rock_depth = 1e4  # off bottom: no axial load
     x = model.get_state()["x"]
@@ -416,20 +420,3 @@ def test_the_core_refuses_non_physical_element_properties(column, value, match):
     elements[3, column] = value
     with pytest.raises(ValueError, match=match):
         _core.Rod(_core_config(p), elements, nodes, stab_nodes, stabilisers)
-
-
-def test_default_steps_keep_the_field_string_stick_slip():
-    """The default dt_max resolves the field string's stick-slip at a1 = 4.5e-3 m/s; the SSI
-    is within 10 % of a converged run (the benchmark's dt_max = 0.0025 s run). Larger steps
-    lose it to generalized-alpha's numerical damping (bench/README.md), which is why the
-    default stays small."""
-    import json
-    from pathlib import Path
-
-    bench = Path(__file__).resolve().parents[2] / "bench" / "results_solver_analytic.json"
-    runs = json.loads(bench.read_text())["large_steps"]["field_string_at_a1_4.5e-3"]
-    ref = runs["dt_max 0.0025 s (reference)"]
-    assert ref["stick_slip"]
-    res = simulate(field_string_parameters(), a1=4.5e-3)
-    assert res.stick.stick_slip
-    assert abs(res.stick.ssi - ref["ssi"]) <= tol.FIELD_STRING_SSI_RTOL * ref["ssi"]

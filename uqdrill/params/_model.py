@@ -723,7 +723,12 @@ class NumericsParams:
         Time integrator: implicit generalized-alpha with adaptive steps (default) or the
         explicit fixed-step reference scheme.
     rho_inf : float
-        Spectral radius at infinite frequency of generalized-alpha (-), ``0 <= rho_inf <= 1``.
+        Spectral radius at infinite frequency of generalized-alpha (-), ``0 <= rho_inf <= 1``:
+        1 keeps every mode undamped, smaller values damp the modes the steps do not resolve.
+        The default 0.9 damps the mesh's lateral and contact modes and leaves enough of the
+        torsional and axial content a light bit excites at ``dt_max = 0.04 s``; with 0.6 (the
+        first version's value) those steps lose the field string's stick-slip (see
+        ``dt_max``).
     rtol : float
         Relative tolerance of the step-size controller (-), > 0.
     atol_position : float
@@ -732,12 +737,16 @@ class NumericsParams:
         Absolute tolerance on rotations (rad), > 0.
     dt_initial, dt_min, dt_max : float
         Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
-        The default ``dt_max = 0.01 s`` keeps the paper case converged to about 0.12 rpm in bit
-        speed. Larger steps are faster (0.04 s: 0.35 s per 100-s run, 0.6 rpm for the paper's
-        uniform pipe) but generalized-alpha's numerical damping (``rho_inf = 0.6``) then
-        suppresses the stick-slip of stiffer strings: the field string
-        (``field_string_parameters``) at a1 = 4.5e-3 m/s stick-slips (SSI 1.21 at 0.0025 s,
-        1.14 at 0.01 s) but not at 0.02 or 0.04 s (SSI 0.3); see ``bench/README.md``.
+        The default ``dt_max = 0.04 s`` (with ``rho_inf = 0.9`` and ``newton_tol = 1e-7``)
+        runs the paper case in about 0.4 s, converged to about 0.5 rpm in bit speed. Its
+        stick-slip thresholds in a1 (``bench/step_study.py``, ``data/step_study.json``) are
+        within 0.2 % of a converged run (dt_max 0.0025 s) for the paper's pipe and for a
+        300 kg m^2 bit on the field string, 1.5 % for a 30 kg m^2 bit and 2.6 % for the field
+        string's 0.6 kg m^2 bit (the first version's 0.01 s: 0.7 % and 1.6 %); with
+        ``rho_inf = 0.6`` the same steps are 8-9 % off for the light bits. For a light bit
+        under stiff collars the first version's numerics (``DATABASE_NUMERICS``: dt_max
+        0.01 s, rho_inf 0.6, newton_tol 1e-8) are the more accurate choice, at 2.5 times the
+        cost; the shipped databases were computed with them.
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int
@@ -773,16 +782,16 @@ class NumericsParams:
     """
 
     integrator: Literal["generalized_alpha", "explicit"] = "generalized_alpha"
-    rho_inf: float = 0.6
+    rho_inf: float = 0.9
     rtol: float = 1e-3
     atol_position: float = 1e-4
     atol_rotation: float = 1e-4
     dt_initial: float = 1e-3
     dt_min: float = 1e-7
-    dt_max: float = 1e-2
+    dt_max: float = 0.04
     explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
-    newton_tol: float = 1e-8
+    newton_tol: float = 1e-7
     t_end: float = 100.0
     output_dt: float = 0.1
     monitor_depths: tuple[float, ...] = (500.0, 1500.0, 2500.0, 2900.0)

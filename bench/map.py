@@ -63,15 +63,23 @@ def _write_build_log(log: dict, out: Path) -> None:
     out.write_text(json.dumps(log, indent=1))
 
 
+def database_parameters():
+    """The paper set with the numerics of the shipped databases (``DATABASE_NUMERICS``): the
+    envelope database was built with them, so its extensions and the direct runs compared
+    with it keep them whatever the defaults become."""
+    from uqdrill.params import DATABASE_NUMERICS, paper_parameters
+
+    return paper_parameters().replace(numerics=DATABASE_NUMERICS)
+
+
 def envelope_space():
-    from uqdrill.params import paper_parameters
     from uqdrill.space import Axis, ParameterSpace
 
     axes = [
         Axis(name=n, path=p, lo=lo, hi=hi, units=u, scale=s, role=r)
         for n, p, lo, hi, u, s, r in AXES
     ]
-    return ParameterSpace(axes, params=paper_parameters())
+    return ParameterSpace(axes, params=database_parameters())
 
 
 def a1_law(variance_factor: float = 1.0):
@@ -82,7 +90,6 @@ def a1_law(variance_factor: float = 1.0):
 
 
 def build(workers: int, n_start: int, budget_sustained: int, budget_any: int) -> None:
-    from uqdrill.params import paper_parameters
     from uqdrill.space import qmc
     from uqdrill.sweep import SweepDatabase, run_sweep
     from uqdrill.uq._adaptive import refine_nd
@@ -90,7 +97,7 @@ def build(workers: int, n_start: int, budget_sustained: int, budget_any: int) ->
     command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     space = envelope_space()
-    params = paper_parameters()
+    params = database_parameters()
     common = {"workers": workers, "command": command}
     run_sweep(
         params,
@@ -132,13 +139,12 @@ def refine_law(workers: int, budget: int, batch: int, variance_factor: float) ->
     """More AK-MCS boundary refinement of the sustained stick-slip regime
     (`uqdrill.uq._adaptive.refine_nd`), candidates from the a1 law with ``variance_factor``
     times the paper's variance; the report is appended to ``data/envelope_build.json``."""
-    from uqdrill.params import paper_parameters
     from uqdrill.uq._adaptive import refine_nd
 
     command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     rep = refine_nd(
-        paper_parameters(),
+        database_parameters(),
         DB,
         a1_law(variance_factor),
         budget=budget,
@@ -175,7 +181,6 @@ def refine_slice(workers: int, budget: int, batch: int, min_dist: float) -> None
     and runs the ``batch`` lowest, ``min_dist`` (unit cube) apart
     (`uqdrill.uq._adaptive.select_batch`); ``budget`` samples in all. The rounds are appended
     to ``data/envelope_build.json``."""
-    from uqdrill.params import paper_parameters
     from uqdrill.sweep import SweepDatabase, run_sweep
     from uqdrill.uq import PAPER_MEAN
     from uqdrill.uq._adaptive import select_batch
@@ -184,7 +189,7 @@ def refine_slice(workers: int, budget: int, batch: int, min_dist: float) -> None
     command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     space = envelope_space()
-    params = paper_parameters()
+    params = database_parameters()
     g = np.linspace(0.0, 1.0, 121)
     gw, gr = np.meshgrid(g, g, indexing="ij")
     a1u = float(space.to_unit(np.array([[PAPER_MEAN, 1e5, 100 * RPM]]))[0, 0])
@@ -244,12 +249,11 @@ def _run(point: np.ndarray) -> dict:
     (`uqdrill.sweep._sample.to_sample`): regime flags, SSI, the bit-speed quantile function
     over the analysis window at `RUN_LEVELS`, its 5 % quantile and the time fraction within
     +-10 % of the target speed."""
-    from uqdrill.params import paper_parameters
     from uqdrill.simulation import simulate
     from uqdrill.sweep._sample import to_sample
     from uqdrill.sweep._schema import pooled_quantiles, sustained_stick_slip
 
-    params = envelope_space().apply(paper_parameters(), point)
+    params = envelope_space().apply(database_parameters(), point)
     try:
         s = to_sample(simulate(params), float(point[0]), tuple(point))
     except Exception as exc:  # a failed run is recorded, never dropped silently

@@ -12,8 +12,9 @@ Prints one JSON object, all figures from this one run on this machine:
   (``DATABASE_NUMERICS``: dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8; time and convergence)
   and the speed-up of the defaults over them, and the field string at a1 = 4.5e-3 m/s (SSI and
   stick-slip flag) under a converged run (dt_max 0.0025 s), the first version's numerics, the
-  defaults and the defaults with rho_inf 0.6 (generalized-alpha's numerical damping at large
-  steps); the thresholds themselves are in ``bench/step_study.py``;
+  defaults and the default steps with rho_inf 0.6 on every component (generalized-alpha's
+  numerical damping at large steps); the thresholds themselves are in
+  ``bench/step_study.py``;
 - ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
   simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
   simulated second, which is constant if the cost is linear;
@@ -193,10 +194,11 @@ def main() -> None:
     field_runs = {}
     for label, numerics in (
         ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)",
-         {"dt_max": 0.0025, "rho_inf": 0.6, "newton_tol": 1e-9}),
+         {"dt_max": 0.0025, "rho_inf": 0.6, "rho_inf_lateral": 0.6, "newton_tol": 1e-9}),
         ("first version (DATABASE_NUMERICS)", DATABASE_NUMERICS),
         ("default", {}),
-        ("default with rho_inf 0.6", {"rho_inf": 0.6}),
+        ("default steps with rho_inf 0.6 on every component",
+         {"rho_inf": 0.6, "rho_inf_lateral": 0.6}),
     ):  # fmt: skip
         r, w, _ = _timed(field.replace(numerics=numerics) if numerics else field, a1=FIELD_A1)
         field_runs[label] = {
@@ -228,7 +230,15 @@ def main() -> None:
         "t_end_s": te,
         "numerics": {
             k: getattr(params.numerics, k)
-            for k in ("rtol", "atol_position", "atol_rotation", "dt_max", "rho_inf", "newton_tol")
+            for k in (
+                "rtol",
+                "atol_position",
+                "atol_rotation",
+                "dt_max",
+                "rho_inf",
+                "rho_inf_lateral",
+                "newton_tol",
+            )
         },
         "paper_case": paper,
         "stick_slip_case": stick,

@@ -15,8 +15,10 @@ Strings: the paper's uniform pipe with its lumped BHA (394 kg m^2), and the fiel
 (``field_string_parameters``) with its 0.6 kg m^2 bit and with bit inertias of 30 and 300 kg m^2
 (a heavier bit filters the high-frequency content). Numerics: the reference, the first
 version's defaults (dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8, the shipped databases'), and
-the large-step candidates. Prints and writes JSON; ``tests/simulation/test_step_study.py``
-reads the file.
+larger steps with generalized-alpha's spectral radius ``rho_inf`` on the axial and torsional
+components and ``rho_inf_lateral`` on the lateral ones (displacements and bending rotations),
+the same or split. Prints and writes JSON; ``tests/simulation/test_step_study.py`` reads the
+file.
 """
 
 from __future__ import annotations
@@ -38,26 +40,37 @@ NUMERICS = {
     "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": {
         "dt_max": 0.0025,
         "rho_inf": 0.6,
+        "rho_inf_lateral": 0.6,
         "newton_tol": 1e-9,
     },
     "first version (dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8)": {
         "dt_max": 0.01,
         "rho_inf": 0.6,
+        "rho_inf_lateral": 0.6,
         "newton_tol": 1e-8,
     },
-    "large steps, damped (dt_max 0.04 s, rho_inf 0.6, newton_tol 1e-7)": {
+    "dt_max 0.04 s, rho_inf 0.6 on every component": {
         "dt_max": 0.04,
         "rho_inf": 0.6,
+        "rho_inf_lateral": 0.6,
         "newton_tol": 1e-7,
     },
-    "large steps (dt_max 0.04 s, rho_inf 0.9, newton_tol 1e-7)": {
+    "dt_max 0.04 s, rho_inf 0.9 on every component": {
         "dt_max": 0.04,
         "rho_inf": 0.9,
+        "rho_inf_lateral": 0.9,
         "newton_tol": 1e-7,
     },
-    "large steps (dt_max 0.04 s, rho_inf 0.95, newton_tol 1e-7)": {
+    "dt_max 0.04 s, rho_inf 0.9 axial and torsional, 0.6 lateral": {
         "dt_max": 0.04,
-        "rho_inf": 0.95,
+        "rho_inf": 0.9,
+        "rho_inf_lateral": 0.6,
+        "newton_tol": 1e-7,
+    },
+    "dt_max 0.03 s, rho_inf 0.9 axial and torsional, 0.6 lateral (default)": {
+        "dt_max": 0.03,
+        "rho_inf": 0.9,
+        "rho_inf_lateral": 0.6,
         "newton_tol": 1e-7,
     },
 }

@@ -69,5 +69,5 @@ CALIBRATE_ND_MEAN_TOL = 0.1  # emcee mean, in units of the analytic posterior sd
 CALIBRATE_ND_COV_RTOL = 0.15  # emcee sd (relative) and correlation (absolute) vs the analytic ones
 # stick-slip thresholds in a1 at the default numerics vs converged runs (dt_max 0.0025 s,
 # data/step_study.json): relative error for every studied string, and for the paper's pipe
-STEP_STUDY_THRESHOLD_RTOL = 0.03
+STEP_STUDY_THRESHOLD_RTOL = 0.015
 STEP_STUDY_PAPER_THRESHOLD_RTOL = 3e-3

@@ -17,14 +17,25 @@ namespace uqdrill {
 // velocities, true accelerations, positions and orientations.
 void Rod::configure_from_increment(const double* d) {
     const double dt = dt_;
-    const double ib = 1.0 / (dt * dt * beta_), iaf = 1.0 / (1.0 - af_);
-    const double cd = dt * dt * (0.5 - beta_), cg1 = dt * (1.0 - gamma_), cg = dt * gamma_;
-    const double cam = (1.0 - am_) * iaf, cpm = am_ * iaf, caf = af_ * iaf;
-    for (int i = 0; i < ndof_; ++i) {
-        const double a = (d[i] - dt * vel_[i] - cd * pacc_[i]) * ib;
-        pacct_[i] = a;
-        velt_[i] = vel_[i] + cg1 * pacc_[i] + cg * a;
-        acct_[i] = cam * a + cpm * pacc_[i] - caf * acc_[i];
+    double ib[6], cd[6], cg1[6], cg[6], cam[6], cpm[6], caf[6];
+    for (int k = 0; k < 6; ++k) {
+        const double iaf = 1.0 / (1.0 - af_[k]);
+        ib[k] = 1.0 / (dt * dt * beta_[k]);
+        cd[k] = dt * dt * (0.5 - beta_[k]);
+        cg1[k] = dt * (1.0 - gamma_[k]);
+        cg[k] = dt * gamma_[k];
+        cam[k] = (1.0 - am_[k]) * iaf;
+        cpm[k] = am_[k] * iaf;
+        caf[k] = af_[k] * iaf;
+    }
+    for (int b = 0; b < nb_; ++b) {
+        for (int k = 0; k < 6; ++k) {
+            const int i = 6 * b + k;
+            const double a = (d[i] - dt * vel_[i] - cd[k] * pacc_[i]) * ib[k];
+            pacct_[i] = a;
+            velt_[i] = vel_[i] + cg1[k] * pacc_[i] + cg[k] * a;
+            acct_[i] = cam[k] * a + cpm[k] * pacc_[i] - caf[k] * acc_[i];
+        }
     }
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
@@ -85,8 +96,11 @@ void Rod::newton_matrix_analytic(const double* d) {
     residual(d, r_.data(), true);
     newton_contact_ = contact_;
     const double dt = dt_;
-    const double ca = (1.0 - am_) / ((1.0 - af_) * beta_ * dt * dt);
-    const double cv = gamma_ / (beta_ * dt);
+    double ca[6], cv[6];  // d acc / d d and d vel / d d per component
+    for (int k = 0; k < 6; ++k) {
+        ca[k] = (1.0 - am_[k]) / ((1.0 - af_[k]) * beta_[k] * dt * dt);
+        cv[k] = gamma_[k] / (beta_[k] * dt);
+    }
     // K T: position-dependent part; then the inertia's rotation dependence
     for (int b = 0; b < nb_; ++b) {
         const double* R = &rot_[9 * b];
@@ -119,16 +133,17 @@ void Rod::newton_matrix_analytic(const double* d) {
             double* out = newton_.block(r, c);
             const double* k = stiffness_.block(r, c);
             const double* cd = damping_.block(r, c);
-            for (int i = 0; i < 36; ++i) out[i] = k[i] + cv * cd[i];
+            for (int i = 0; i < 36; ++i) out[i] = k[i] + cv[i % 6] * cd[i];
         }
         double* D = newton_.diag(r);
-        for (int k = 0; k < 3; ++k) D[k * 6 + k] += node_mass_[r] * ca;
+        for (int k = 0; k < 3; ++k) D[k * 6 + k] += node_mass_[r] * ca[k];
         const double* R = &rot_[9 * r];
         const double* jj = &link_inertia_[3 * r];
         const M3 Is = spatial_inertia(R, jj);
         const V3 w = v3(&velt_[6 * r + 3]);
         // d(I a)/da c_a + d(w x I w)/dw c_v, d(w x I w)/dw = [w]x I - [I w]x
-        const M3 dw = ca * Is + cv * (skew(w) * Is - skew(Is * w));
+        const M3 dw = Is * diag3(ca[3], ca[4], ca[5]) +
+                      (skew(w) * Is - skew(Is * w)) * diag3(cv[3], cv[4], cv[5]);
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) D[(3 + i) * 6 + 3 + j] += dw(i, j);
     }
@@ -217,8 +232,10 @@ bool Rod::implicit_step(double dt, double* err_norm) {
     dt_ = dt;
     auto predictor = [&]() {  // true acceleration unchanged
         for (int i = 0; i < ndof_; ++i) {
-            const double a = (acc_[i] - am_ * pacc_[i]) / (1.0 - am_);
-            d_[i] = fixed_[i] ? 0.0 : dt * vel_[i] + dt * dt * ((0.5 - beta_) * pacc_[i] + beta_ * a);
+            const int k = i % 6;
+            const double a = (acc_[i] - am_[k] * pacc_[i]) / (1.0 - am_[k]);
+            d_[i] = fixed_[i] ? 0.0
+                              : dt * vel_[i] + dt * dt * ((0.5 - beta_[k]) * pacc_[i] + beta_[k] * a);
         }
     };
     predictor();
@@ -279,7 +296,8 @@ bool Rod::implicit_step(double dt, double* err_norm) {
         if (converged) {
             configure_from_increment(d_.data());
             // Zienkiewicz-Xie type estimate of the local error of the configuration
-            const double ce = dt * dt * std::fabs(beta_ - 1.0 / 6.0);
+            double ce[6];
+            for (int k = 0; k < 6; ++k) ce[k] = dt * dt * std::fabs(beta_[k] - 1.0 / 6.0);
             double e2 = 0.0;
             int cnt = 0;
             for (int i = 0; i < ndof_; ++i) {
@@ -287,7 +305,7 @@ bool Rod::implicit_step(double dt, double* err_norm) {
                 const bool rot = (i % 6) >= 3;
                 const double sc = (rot ? c_.atol_rotation : c_.atol_position) +
                                   c_.rtol * std::fabs(d_[i]);
-                const double e = ce * (pacct_[i] - pacc_[i]) / sc;
+                const double e = ce[i % 6] * (pacct_[i] - pacc_[i]) / sc;
                 e2 += e * e;
                 ++cnt;
             }

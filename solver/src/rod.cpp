@@ -59,6 +59,9 @@ void check_config(const RodConfig& c) {
         if (v != 0 && v != 1) fail(name, v, "must be 0 or 1");
     if (!(c.rho_inf >= 0.0 && c.rho_inf <= 1.0))
         fail("rho_inf", c.rho_inf, "must satisfy 0 <= rho_inf <= 1 (set numerics.rho_inf)");
+    if (!(c.rho_inf_lateral >= 0.0 && c.rho_inf_lateral <= 1.0))
+        fail("rho_inf_lateral", c.rho_inf_lateral,
+             "must satisfy 0 <= rho_inf_lateral <= 1 (set numerics.rho_inf_lateral)");
     positive("rtol", c.rtol, "set numerics.rtol");
     positive("atol_position", c.atol_position, "set numerics.atol_position");
     positive("atol_rotation", c.atol_rotation, "set numerics.atol_rotation");
@@ -156,11 +159,14 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     stab_clearance_ = s.stabiliser_clearance;
     stab_stiffness_ = s.stabiliser_stiffness;
     stab_radius_ = s.stabiliser_radius;
-    const double r = c_.rho_inf;
-    am_ = (2.0 * r - 1.0) / (r + 1.0);
-    af_ = r / (r + 1.0);
-    gamma_ = 0.5 + af_ - am_;
-    beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+    // Chung-Hulbert parameters from the spectral radius at infinite frequency, per component
+    for (int k = 0; k < 6; ++k) {
+        const double r = (k == 2 || k == 5) ? c_.rho_inf : c_.rho_inf_lateral;
+        am_[k] = (2.0 * r - 1.0) / (r + 1.0);
+        af_[k] = r / (r + 1.0);
+        gamma_[k] = 0.5 + af_[k] - am_[k];
+        beta_[k] = 0.25 * (gamma_[k] + 0.5) * (gamma_[k] + 0.5);
+    }
 
     const int nn = n_ + 1;  // nodes
     node_mass_.assign(nn, 0.0);

@@ -45,8 +45,9 @@ namespace uqdrill {
     /* damping per unit length (N s/m^2 and N s) */                                          \
     X(double, damping_translational) X(double, damping_rotational)                           \
     /* numerics; integrator 0: generalized-alpha (implicit, adaptive), 1: explicit */        \
-    X(int, integrator) X(double, rho_inf) X(double, rtol) X(double, atol_position)           \
-    X(double, atol_rotation) X(double, dt_initial) X(double, dt_min) X(double, dt_max)       \
+    X(int, integrator) X(double, rho_inf) X(double, rho_inf_lateral) X(double, rtol)         \
+    X(double, atol_position) X(double, atol_rotation) X(double, dt_initial)                  \
+    X(double, dt_min) X(double, dt_max)                                                      \
     X(double, dt_explicit) X(int, max_newton_iterations) X(double, newton_tol)                 \
     /* Newton matrix 0: analytic tangent, 1: finite differences (verification) */          \
     X(int, newton_matrix)
@@ -256,8 +257,9 @@ private:
     std::vector<double> node_clearance_, node_radius_;
     std::vector<int> stab_node_;
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
-    // generalized-alpha coefficients
-    double am_, af_, gamma_, beta_;
+    // generalized-alpha coefficients per dof component (x, y, z, phi_x, phi_y, phi_z):
+    // rho_inf on the axial and torsional components (2, 5), rho_inf_lateral on the others
+    double am_[6], af_[6], gamma_[6], beta_[6];
 
     // lumped properties
     std::vector<double> node_mass_, node_len_, joint_len_;

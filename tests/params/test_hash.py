@@ -32,3 +32,22 @@ def test_the_shipped_database_keeps_its_identity():
     assert stored == params_hash(paper_parameters().replace(numerics=DATABASE_NUMERICS))
     assert stored == params_hash(SweepDatabase(SHIPPED).params)
     assert stored != params_hash(paper_parameters())
+
+
+def test_a_stored_text_from_before_rho_inf_lateral_keeps_its_meaning_and_its_hash():
+    """Before numerics.rho_inf_lateral existed, numerics.rho_inf applied to every component.
+    A stored canonical text without the field is read (stored=True) with the lateral value
+    equal to its rho_inf, and hashes like the same set written today; read as a user file
+    (stored=False), a missing key takes today's default."""
+    from uqdrill.params import from_toml_string, to_toml_string
+    from uqdrill.params._toml import text_hash
+
+    old = paper_parameters().replace(numerics={"rho_inf": 0.8, "rho_inf_lateral": 0.8})
+    lines = to_toml_string(old).splitlines()
+    legacy = "\n".join(line for line in lines if not line.startswith("rho_inf_lateral")) + "\n"
+    assert "rho_inf_lateral" not in legacy and "rho_inf = 0.8" in legacy
+    assert from_toml_string(legacy, stored=True).numerics.rho_inf_lateral == 0.8
+    assert from_toml_string(legacy).numerics.rho_inf_lateral == 0.6
+    assert text_hash(legacy) == params_hash(old)
+    split = old.replace(numerics={"rho_inf_lateral": 0.6})
+    assert params_hash(split) != params_hash(old)

@@ -131,6 +131,8 @@ INVALID = [
     (NumericsParams, {"integrator": "rk4"}, "integrator"),
     (NumericsParams, {"rho_inf": 1.5}, "rho_inf"),
     (NumericsParams, {"rho_inf": -0.1}, "rho_inf"),
+    (NumericsParams, {"rho_inf_lateral": 1.5}, "rho_inf_lateral"),
+    (NumericsParams, {"rho_inf_lateral": float("nan")}, "rho_inf_lateral"),
     (NumericsParams, {"rtol": 0.0}, "rtol"),
     (NumericsParams, {"atol_position": 0.0}, "atol_position"),
     (NumericsParams, {"atol_rotation": -1.0}, "atol_rotation"),

@@ -323,14 +323,11 @@ def _slow_case(**numerics):
                 "wall_friction": 0.3,
                 "friction_regularisation": 1e-4,
             },
-            # with newton_tol 1e-8 and rho_inf 0.6 the steps crawl (with the defaults 1e-7 and
-            # 0.9 the run stops at dt_min at t = 3.5 s instead, which is not what these budget
-            # tests are about)
+            # the steps crawl from about t = 2.5 s: the budgets are what must stop it
             numerics={
                 "t_end": 10.0,
                 "imperfection_amplitude": 5e-7,
                 "newton_tol": 1e-8,
-                "rho_inf": 0.6,
                 **numerics,
             },
             analysis={"analysis_start": 0.0},

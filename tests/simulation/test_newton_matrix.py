@@ -103,3 +103,41 @@ def test_newton_matrix_refuses_bad_input():
         model.core.newton_matrix(np.zeros((3, 6)), 0.01, True)
     with pytest.raises(ValueError, match="dt"):
         model.core.newton_matrix(np.zeros((31, 6)), 0.0, True)
+
+
+def _chung_hulbert(rho, dt):
+    """d acc / d d and d vel / d d of generalized-alpha with spectral radius rho."""
+    am, af = (2 * rho - 1) / (rho + 1), rho / (rho + 1)
+    gamma = 0.5 + af - am
+    beta = 0.25 * (gamma + 0.5) ** 2
+    return (1 - am) / ((1 - af) * beta * dt * dt), gamma / (beta * dt)
+
+
+def test_the_lateral_spectral_radius_enters_the_lateral_columns_only():
+    """numerics.rho_inf_lateral sets generalized-alpha's coefficients of the lateral
+    displacements (x, y), numerics.rho_inf those of the axial one (z): between two models in
+    the same state that differ only in rho_inf_lateral, the Newton matrix's axial columns are
+    equal and the diagonal x, y entries of every node differ by m dc_a + c_t dc_v (lumped
+    mass, mud damping), with the Chung-Hulbert coefficients of the two spectral radii."""
+    p = _short(paper_parameters()).replace(numerics={"rho_inf": 0.9, "rho_inf_lateral": 0.9})
+    q = p.replace(numerics={"rho_inf_lateral": 0.6})
+    a, b = RodModel(p), RodModel(q)
+    a.core.advance(3.0)
+    st = a.get_state()
+    a.set_state(**st)
+    b.set_state(**st)
+    dt = 0.02
+    d = np.ascontiguousarray(np.hstack([st["v"], st["w"]]) * dt)
+    ja, jb = a.core.newton_matrix(d, dt, True), b.core.newton_matrix(d, dt, True)
+    for ma, mb in zip(ja, jb, strict=True):
+        assert np.array_equal(ma[:, :, 2], mb[:, :, 2])  # the axial column
+    ca9, cv9 = _chung_hulbert(0.9, dt)
+    ca6, cv6 = _chung_hulbert(0.6, dt)
+    el = p.string.element_properties()
+    half_mass = 0.5 * el["density"] * el["area"] * el["length"]
+    mass = half_mass[:-1] + half_mass[1:]  # interior nodes, laterally free
+    length = 0.5 * (el["length"][:-1] + el["length"][1:])
+    expected = mass * (ca6 - ca9) + p.damping.translational * length * (cv6 - cv9)
+    for k in (0, 1):
+        got = (jb[1] - ja[1])[1:-1, k, k]
+        np.testing.assert_allclose(got, expected, rtol=tol.NEWTON_MATRIX_RTOL)

@@ -272,15 +272,23 @@ def test_energy_is_conserved_without_forcing_and_damping():
         n=20,
         t_end=10.0,
         dt_max=5e-3,
-        numerics={"rho_inf": 1.0, "imperfection_amplitude": 5e-3},
+        numerics={"rho_inf": 1.0, "rho_inf_lateral": 1.0, "imperfection_amplitude": 5e-3},
         **NO_FORCING,
         **NO_BIT_TORQUE,
         **NO_DAMPING,
     )
+    drift, exchanged = _free_energy_drift(p)
+    assert exchanged > 100.0
+    assert drift / exchanged < tol.ENERGY_CONSERVATION_RTOL
+
+
+def _free_energy_drift(p):
+    """Spread of kinetic + potential energy, and the kinetic energy exchanged, of a free run of
+    ``p`` from a spinning, twisting state pushed onto the rock."""
     model = RodModel(p)
     st = model.get_state()
     w = np.zeros_like(st["w"])
-    w[:, 2] = np.linspace(0.0, 5.0, w.shape[0])  # a spinning, twisting, buckled string
+    w[:, 2] = np.linspace(0.0, 5.0, w.shape[0])  # a spinning, twisting (buckled) string
     # and an axial push from the rock that keeps the bit on bottom (a smooth problem: an impact
     # would put a kink inside a step, which no step-based integrator resolves exactly)
     model.core.rock_depth = model.core.rock_depth - 0.0005
@@ -288,13 +296,36 @@ def test_energy_is_conserved_without_forcing_and_damping():
     model.run()
     ch = model.channels()
     energy = ch["kinetic_energy"] + ch["potential_energy"]
-    exchanged = np.ptp(ch["kinetic_energy"])
-    assert exchanged > 100.0
-    assert np.ptp(energy) / exchanged < tol.ENERGY_CONSERVATION_RTOL
+    return float(np.ptp(energy)), float(np.ptp(ch["kinetic_energy"]))
+
+
+def test_the_axial_and_torsional_spectral_radius_is_rho_inf():
+    """numerics.rho_inf sets generalized-alpha's dissipation of the axial and torsional
+    components, rho_inf_lateral that of the lateral ones. A straight string (no imperfection)
+    moves only axially and in torsion: it conserves energy with rho_inf = 1 even with the
+    most dissipative lateral value (0), and loses it with rho_inf = 0.6 and rho_inf_lateral = 1.
+    (The lateral columns: tests/simulation/test_newton_matrix.py.)"""
+
+    def drift(rho, lateral):
+        p = _params(
+            n=20,
+            t_end=10.0,
+            dt_max=2e-2,
+            numerics={"rho_inf": rho, "rho_inf_lateral": lateral, "imperfection_amplitude": 0.0},
+            **NO_FORCING,
+            **NO_BIT_TORQUE,
+            **NO_DAMPING,
+        )
+        d, exchanged = _free_energy_drift(p)
+        assert exchanged > 100.0
+        return d / exchanged
+
+    assert drift(1.0, 0.0) < tol.ENERGY_CONSERVATION_RTOL
+    assert drift(0.6, 1.0) > 100 * tol.ENERGY_CONSERVATION_RTOL
 
 
 def test_energy_balance_with_forcing_and_damping():
-    p = _params(n=20, t_end=30.0, dt_max=5e-3, numerics={"rho_inf": 1.0})
+    p = _params(n=20, t_end=30.0, dt_max=5e-3, numerics={"rho_inf": 1.0, "rho_inf_lateral": 1.0})
     r = simulate(p)
     ch = r.channels
     balance = (

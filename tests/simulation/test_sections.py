@@ -292,9 +292,9 @@ def test_stabiliser_contact_force_on_a_laterally_loaded_beam_matches_beam_theory
             **NO_FORCING,
         )
     # the static state is reached by damped dynamics from a sudden 5 mm top offset; rho_inf
-    # 0.6 damps the stiff 0.25-m elements' modes that offset excites (at the default 0.9 the
-    # steps collapse and the step budget runs out)
-    p = p.replace(numerics={"rho_inf": 0.6})
+    # 0.6 on every component damps the stiff 0.25-m elements' modes that offset excites (at
+    # 0.9 the steps collapse and the step budget runs out)
+    p = p.replace(numerics={"rho_inf": 0.6, "rho_inf_lateral": 0.6})
     model = RodModel(p)
     model.core.rock_depth = 1e4  # off bottom: no axial load
     x = model.get_state()["x"]
@@ -361,7 +361,7 @@ def test_energy_balance_with_stabilisers_in_contact_and_wall_friction():
         t_end=20.0,
         dt_max=5e-3,
         borehole={"clearance": 0.05, "wall_friction": 0.3},
-        numerics={"rho_inf": 1.0, "imperfection_amplitude": 1e-3},
+        numerics={"rho_inf": 1.0, "rho_inf_lateral": 1.0, "imperfection_amplitude": 1e-3},
     )
     r = simulate(p)
     ch = r.channels

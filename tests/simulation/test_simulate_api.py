@@ -86,7 +86,7 @@ def test_free_bit_stays_inside_the_wall_and_moves_laterally():
 def test_wall_friction_dissipates_energy_and_the_balance_holds():
     p = _small(
         borehole={"wall_friction": 0.3},
-        numerics={"t_end": 20.0, "rho_inf": 1.0, "dt_max": 5e-3},
+        numerics={"t_end": 20.0, "rho_inf": 1.0, "rho_inf_lateral": 1.0, "dt_max": 5e-3},
         damping={"translational": 0.0, "rotational": 0.0},
     )
     r = simulate(p)

@@ -23,8 +23,8 @@ from uqdrill.simulation import simulate
 
 STUDY = Path(__file__).resolve().parents[2] / "data" / "step_study.json"
 REFERENCE = "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)"
-DAMPED = "large steps, damped (dt_max 0.04 s, rho_inf 0.6, newton_tol 1e-7)"
-NUMERICS_KEYS = ("dt_max", "rho_inf", "newton_tol")
+DAMPED = "dt_max 0.04 s, rho_inf 0.6 on every component"
+NUMERICS_KEYS = ("dt_max", "rho_inf", "rho_inf_lateral", "newton_tol")
 
 
 @pytest.fixture(scope="module")
@@ -67,8 +67,9 @@ def test_the_default_numerics_locate_every_studied_threshold(study):
 
 
 def test_the_same_steps_with_more_numerical_damping_lose_the_light_bits(study):
-    """Why the default rho_inf is 0.9: at the same steps, rho_inf 0.6 moves the thresholds
-    of the light bits by more than twice the tolerance, and leaves the heavy ones alone."""
+    """Why the default rho_inf (axial and torsional components) is 0.9: at large steps,
+    rho_inf 0.6 on every component moves the thresholds of the light bits by more than twice
+    the tolerance, and leaves the heavy ones alone."""
     strings = study["strings"]
     for name in ("field string", "field string, 30 kg m^2 bit"):
         by = strings[name]

@@ -723,12 +723,18 @@ class NumericsParams:
         Time integrator: implicit generalized-alpha with adaptive steps (default) or the
         explicit fixed-step reference scheme.
     rho_inf : float
-        Spectral radius at infinite frequency of generalized-alpha (-), ``0 <= rho_inf <= 1``:
-        1 keeps every mode undamped, smaller values damp the modes the steps do not resolve.
-        The default 0.9 damps the mesh's lateral and contact modes and leaves enough of the
-        torsional and axial content a light bit excites at ``dt_max = 0.04 s``; with 0.6 (the
-        first version's value) those steps lose the field string's stick-slip (see
-        ``dt_max``).
+        Spectral radius at infinite frequency of generalized-alpha (-) on the axial and
+        torsional components (axial displacement, rotation about the hole axis),
+        ``0 <= rho_inf <= 1``: 1 keeps every mode undamped, smaller values damp the modes the
+        steps do not resolve. The default 0.9 keeps the torsional and axial content a light
+        bit excites at the default steps (with 0.6 the field string's stick-slip threshold
+        moves by -8 % at dt_max 0.04 s).
+    rho_inf_lateral : float
+        The same on the lateral components (lateral displacements, bending rotations),
+        ``0 <= rho_inf_lateral <= 1``. The default 0.6 damps the stiff wall-contact and
+        fine-mesh bending modes: with 0.9 there, a 1e7 N/m^2 wall blows the run up at dt_max
+        0.04 s and finer meshes cost more than linearly. Result files and databases written
+        before this field existed used ``rho_inf`` on every component and are read so.
     rtol : float
         Relative tolerance of the step-size controller (-), > 0.
     atol_position : float
@@ -737,16 +743,16 @@ class NumericsParams:
         Absolute tolerance on rotations (rad), > 0.
     dt_initial, dt_min, dt_max : float
         Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
-        The default ``dt_max = 0.04 s`` (with ``rho_inf = 0.9`` and ``newton_tol = 1e-7``)
-        runs the paper case in about 0.4 s, converged to about 0.5 rpm in bit speed. Its
-        stick-slip thresholds in a1 (``bench/step_study.py``, ``data/step_study.json``) are
-        within 0.2 % of a converged run (dt_max 0.0025 s) for the paper's pipe and for a
-        300 kg m^2 bit on the field string, 1.5 % for a 30 kg m^2 bit and 2.6 % for the field
-        string's 0.6 kg m^2 bit (the first version's 0.01 s: 0.7 % and 1.6 %); with
-        ``rho_inf = 0.6`` the same steps are 8-9 % off for the light bits. For a light bit
-        under stiff collars the first version's numerics (``DATABASE_NUMERICS``: dt_max
-        0.01 s, rho_inf 0.6, newton_tol 1e-8) are the more accurate choice, at 2.5 times the
-        cost; the shipped databases were computed with them.
+        The default ``dt_max = 0.03 s`` (with ``rho_inf = 0.9``, ``rho_inf_lateral = 0.6``
+        and ``newton_tol = 1e-7``) runs the paper case in about 0.4 s, converged to about
+        0.5 rpm in bit speed. Its stick-slip thresholds in a1 (``bench/step_study.py``,
+        ``data/step_study.json``) are within 1 % of a converged run (dt_max 0.0025 s) for the
+        paper's pipe, the field string and the field string with 30 and 300 kg m^2 bits (the
+        first version's numerics: up to 1.6 %, at 2.6 times the cost). The local error
+        estimate does not limit the steps enough by itself: at dt_max 0.04 s the light bits'
+        thresholds move by 2-9 % with any of the spectral radii studied. The shipped databases
+        were computed with ``DATABASE_NUMERICS`` (dt_max 0.01 s, rho_inf 0.6 on every
+        component, newton_tol 1e-8).
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int
@@ -783,12 +789,13 @@ class NumericsParams:
 
     integrator: Literal["generalized_alpha", "explicit"] = "generalized_alpha"
     rho_inf: float = 0.9
+    rho_inf_lateral: float = 0.6
     rtol: float = 1e-3
     atol_position: float = 1e-4
     atol_rotation: float = 1e-4
     dt_initial: float = 1e-3
     dt_min: float = 1e-7
-    dt_max: float = 0.04
+    dt_max: float = 0.03
     explicit_dt: float = 1.0e-5
     max_newton_iterations: int = 8
     newton_tol: float = 1e-7
@@ -802,9 +809,10 @@ class NumericsParams:
 
     def __post_init__(self) -> None:
         _choice(self, "integrator", ("generalized_alpha", "explicit"))
-        rho = _real(self, "rho_inf")
-        if not 0.0 <= rho <= 1.0:
-            raise _fail(self, "rho_inf", rho, "must satisfy 0 <= rho_inf <= 1")
+        for name in ("rho_inf", "rho_inf_lateral"):
+            rho = _real(self, name)
+            if not 0.0 <= rho <= 1.0:
+                raise _fail(self, name, rho, f"must satisfy 0 <= {name} <= 1")
         for name in ("rtol", "atol_position", "atol_rotation"):
             _positive(self, name)
         dt_min = _positive(self, "dt_min")

@@ -21,12 +21,13 @@ from uqdrill.params._model import (
 __all__ = ["DATABASE_NUMERICS", "field_string_parameters", "paper_parameters"]
 
 #: The numerics the databases shipped in ``data/`` were computed with (the first version's
-#: defaults of :class:`NumericsParams`: dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8; the
-#: defaults are now 0.04 s, 0.9 and 1e-7, see ``NumericsParams.dt_max``).
+#: defaults of :class:`NumericsParams`: dt_max 0.01 s, rho_inf 0.6 on every component,
+#: newton_tol 1e-8; the defaults are now 0.03 s, 0.9 axial and torsional with 0.6 lateral, and
+#: 1e-7, see ``NumericsParams.dt_max``).
 #: ``paper_parameters().replace(numerics=DATABASE_NUMERICS)`` gives the parameter set of
 #: ``data/paper_sweep.h5`` (its hash), so the studies that compare direct runs with the
 #: shipped databases, or extend them, keep the numerics of their samples.
-DATABASE_NUMERICS = {"dt_max": 0.01, "rho_inf": 0.6, "newton_tol": 1e-8}
+DATABASE_NUMERICS = {"dt_max": 0.01, "rho_inf": 0.6, "rho_inf_lateral": 0.6, "newton_tol": 1e-8}
 
 _INCH = 0.0254  # m
 # Steel as in Bourgoyne et al., Applied Drilling Engineering: 65.5 lbm/gal = 7849 kg/m^3,
@@ -52,9 +53,10 @@ def paper_parameters() -> DrillStringParams:
       regularisation ``1e-2`` m/s;
     - boundary conditions: top held at a fixed height (``axial_mode="fixed"``), bit pinned
       at the hole axis, F in the bit-torque law = dynamic contact force;
-    - numerics: generalized-alpha with the defaults of :class:`NumericsParams` (``rho_inf =
-      0.9``, ``dt_max = 0.04 s``, ``newton_tol = 1e-7``; the shipped databases used
-      ``DATABASE_NUMERICS``), output every 0.1 s up to 100 s, monitor depths
+    - numerics: generalized-alpha with the defaults of :class:`NumericsParams` (``dt_max =
+      0.03 s``, ``rho_inf = 0.9`` axial and torsional, ``rho_inf_lateral = 0.6``,
+      ``newton_tol = 1e-7``; the shipped databases used ``DATABASE_NUMERICS``), output every
+      0.1 s up to 100 s, monitor depths
       500/1500/2500/2900 m, seeded imperfection of 1 mm;
     - analysis: stick threshold 3.5 rad/s (33 rpm), analysis window from 20 s.
 

@@ -91,7 +91,9 @@ def to_toml_string(params: DrillStringParams) -> str:
     return tomli_w.dumps(document)
 
 
-def from_toml_string(text: str, *, plausible: bool = True) -> DrillStringParams:
+def from_toml_string(
+    text: str, *, plausible: bool = True, stored: bool = False
+) -> DrillStringParams:
     """Parse TOML text into a validated :class:`DrillStringParams`.
 
     Parameters
@@ -104,6 +106,11 @@ def from_toml_string(text: str, *, plausible: bool = True) -> DrillStringParams:
         as :func:`~uqdrill.params.allow_implausible` does: for the stored parameters of
         results that exist already (a database made from a verification case); the hard
         checks still apply.
+    stored : bool
+        The text is the stored canonical text of results that exist (a database, a result
+        file): a field added after it was written (`LEGACY_FIELDS`) then takes the value it
+        had in the version that wrote it, not today's default. ``False`` (default): missing
+        keys take the defaults.
 
     Returns
     -------
@@ -128,8 +135,27 @@ def from_toml_string(text: str, *, plausible: bool = True) -> DrillStringParams:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"invalid TOML parameter text: {exc}") from exc
+    if stored:
+        _fill_legacy(document)
     with contextlib.nullcontext() if plausible else allow_implausible():
         return _parse(document)
+
+
+#: Fields added after results were first stored, each with the field whose value it took in
+#: the versions before it: ``numerics.rho_inf_lateral`` (generalized-alpha's spectral radius on
+#: the lateral components) was ``numerics.rho_inf``, which then applied to every component.
+LEGACY_FIELDS = {"numerics.rho_inf_lateral": "numerics.rho_inf"}
+
+
+def _fill_legacy(document: dict[str, Any]) -> None:
+    for path, source in LEGACY_FIELDS.items():
+        section, name = path.split(".")
+        src_section, src_name = source.split(".")
+        table = document.get(section)
+        if isinstance(table, dict) and name not in table:
+            src = document.get(src_section, {})
+            if isinstance(src, dict) and src_name in src:
+                table[name] = src[src_name]
 
 
 def _parse(document: dict[str, Any]) -> DrillStringParams:
@@ -240,9 +266,17 @@ def params_hash(params: DrillStringParams) -> str:
 def text_hash(text: str) -> str:
     """`params_hash` of a stored canonical TOML text, computed on the text itself (so a file
     keeps its hash when a later version adds parameter fields): its tables less
-    `COST_ONLY_FIELDS`, written back canonically."""
+    `COST_ONLY_FIELDS` and less the `LEGACY_FIELDS` that equal the field they were before,
+    written back canonically."""
     document = tomllib.loads(text)
     for path in COST_ONLY_FIELDS:
         section, name = path.split(".")
         document.get(section, {}).pop(name, None)
+    # a later field at the value it had before it existed does not change the identity
+    for path, source in LEGACY_FIELDS.items():
+        section, name = path.split(".")
+        src_section, src_name = source.split(".")
+        table, src = document.get(section, {}), document.get(src_section, {})
+        if name in table and src_name in src and table[name] == src[src_name]:
+            table.pop(name)
     return hashlib.sha256(tomli_w.dumps(document).encode("utf-8")).hexdigest()

@@ -82,6 +82,7 @@ FIELD_UNITS: Mapping[str, str] = MappingProxyType(
         "damping.translational": "N*s/m^2",
         "damping.rotational": "N*s",
         "numerics.rho_inf": "",
+        "numerics.rho_inf_lateral": "",
         "numerics.rtol": "",
         "numerics.atol_position": "m",
         "numerics.atol_rotation": "rad",

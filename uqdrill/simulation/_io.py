@@ -183,5 +183,5 @@ def read_result_h5(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise ValueError(
             f"{os.fspath(path)!r}: stored params_hash does not match the stored parameters"
         )
-    out["params"] = from_toml_string(out["params_toml"])
+    out["params"] = from_toml_string(out["params_toml"], stored=True)
     return out

@@ -143,6 +143,7 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     c.damping_rotational = dmp.rotational
     c.integrator = _INTEGRATORS[num.integrator]
     c.rho_inf = num.rho_inf
+    c.rho_inf_lateral = num.rho_inf_lateral
     c.rtol = num.rtol
     c.atol_position = num.atol_position
     c.atol_rotation = num.atol_rotation

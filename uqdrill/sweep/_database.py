@@ -200,7 +200,7 @@ class SweepDatabase:
             from uqdrill.params import from_toml_string
             from uqdrill.simulation import torque_reversal
 
-            base = from_toml_string(self.params_toml, plausible=False)
+            base = from_toml_string(self.params_toml, plausible=False, stored=True)
             self._reversal = _readonly(
                 np.array([torque_reversal(self.space.apply(base, p)) for p in self.points])
             )
@@ -246,7 +246,7 @@ class SweepDatabase:
         """The parameter set the sweep was run with (`uqdrill.params.DrillStringParams`)."""
         from uqdrill.params import from_toml_string
 
-        return from_toml_string(self.params_toml)
+        return from_toml_string(self.params_toml, stored=True)
 
     def to_xarray(self) -> Any:
         """All samples as an ``xarray.Dataset``, writable with ``to_netcdf``.

@@ -3,7 +3,8 @@
     python bench/defaults_qoi.py > bench/results_defaults_qoi.json
 
 At a1 = 2e-3 m/s (stick-slip) and the nominal 3.429e-3 m/s, one 100-s run each under: a
-converged reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9), the same at rho_inf 0.9,
+converged reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9), the same with rho_inf 0.9
+on every component,
 the first version's numerics (``DATABASE_NUMERICS``) and the defaults. Over the analysis
 window (from 20 s): mean bit speed, SSI, stick phases and their mean duration, mean and peak
 wall-contact force and the largest radial offset. Prints JSON with each figure's difference
@@ -24,9 +25,15 @@ NUMERICS = {
     "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": {
         "dt_max": 0.0025,
         "rho_inf": 0.6,
+        "rho_inf_lateral": 0.6,
         "newton_tol": 1e-9,
     },
-    "reference at rho_inf 0.9": {"dt_max": 0.0025, "rho_inf": 0.9, "newton_tol": 1e-9},
+    "reference with rho_inf 0.9 on every component": {
+        "dt_max": 0.0025,
+        "rho_inf": 0.9,
+        "rho_inf_lateral": 0.9,
+        "newton_tol": 1e-9,
+    },
     "first version (DATABASE_NUMERICS)": DATABASE_NUMERICS,
     "default": {},
 }

@@ -27,7 +27,10 @@ from uqdrill.simulation import simulate
 VARIANTS: dict[str, tuple[str, dict[str, dict[str, Any]]]] = {
     "defaults": ("reference", {}),
     "no mud damping": ("open choice", {"damping": {"translational": 0.0}}),
-    "no numerical dissipation (rho_inf = 1)": ("open choice", {"numerics": {"rho_inf": 1.0}}),
+    "no numerical dissipation (rho_inf = 1)": (
+        "open choice",
+        {"numerics": {"rho_inf": 1.0, "rho_inf_lateral": 1.0}},
+    ),
     "F_bit = constant WOB": ("open choice", {"bit_torque": {"force_source": "wob"}}),
     "top drive on the hook load": ("open choice", {"top_drive": {"axial_mode": "hook_load"}}),
     "bit laterally free": ("open choice", {"bit": {"lateral": "free"}}),

@@ -6,8 +6,9 @@ At a1 = 2e-3 m/s (stick-slip) and the nominal 3.429e-3 m/s, one 100-s run each u
 converged reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9), the same with rho_inf 0.9
 on every component,
 the first version's numerics (``DATABASE_NUMERICS``) and the defaults. Over the analysis
-window (from 20 s): mean bit speed, SSI, stick phases and their mean duration, mean and peak
-wall-contact force and the largest radial offset. Prints JSON with each figure's difference
+window (from 20 s): mean bit speed, SSI, stick phases and their mean duration, the mean,
+median, 90 % and 99 % quantiles and peak of the wall-contact force, and the largest radial
+offset. Prints JSON with each figure's difference
 from the reference. The lateral peaks are sensitive to any numerical change at contact
 instants (the two references differ there too); the torsional figures are not.
 """
@@ -51,6 +52,9 @@ def figures(a1: float, numerics: dict) -> dict[str, float]:
         "stick_phases": int(d.size),
         "mean_stick_duration_s": float(d.mean()) if d.size else 0.0,
         "mean_wall_contact_force_N": float(wall.mean()),
+        "median_wall_contact_force_N": float(np.quantile(wall, 0.5)),
+        "q90_wall_contact_force_N": float(np.quantile(wall, 0.9)),
+        "q99_wall_contact_force_N": float(np.quantile(wall, 0.99)),
         "peak_wall_contact_force_N": float(wall.max()),
         "max_radial_offset_m": float(np.max(np.asarray(r.channels["max_radial_offset"])[m])),
         "wall_time_s": float(r.wall_time),

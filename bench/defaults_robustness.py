@@ -7,8 +7,9 @@ and the rejected candidate "dt_max 0.04 s with rho_inf 0.9 on every component" (
 modes are too little damped: a 1e7 N/m^2 wall blows it up). Per run: success or the solver's
 message, wall time, SSI and the stick-slip flag. The SSI of the wall-friction cases is not a
 converged figure under any of these numerics (the whirl it comes from is sensitive to every
-numerical change; converged references at dt_max 0.0025 s with rho_inf 0.6 and 0.9 differ by
-12 % on the field string), so only their success and cost compare.
+numerical change; references at dt_max 0.0025 s with rho_inf 0.6 and 0.9 on the axial and
+torsional components, 0.6 lateral, differ by 12 % on the field string), so only their success
+and cost compare.
 """
 
 from __future__ import annotations

@@ -750,9 +750,11 @@ class NumericsParams:
         paper's pipe, the field string and the field string with 30 and 300 kg m^2 bits (the
         first version's numerics: up to 1.6 %, at 2.6 times the cost). The local error
         estimate does not limit the steps enough by itself: at dt_max 0.04 s the light bits'
-        thresholds move by 2-9 % with any of the spectral radii studied. The shipped databases
-        were computed with ``DATABASE_NUMERICS`` (dt_max 0.01 s, rho_inf 0.6 on every
-        component, newton_tol 1e-8).
+        thresholds move by 2-9 % with any of the spectral radii studied. The lateral channels'
+        fluctuations are not converged at the default steps (the paper case's 99 % quantile of
+        the wall-contact force is 27-32 % low); for lateral loads use smaller steps. The shipped
+        databases were computed with ``DATABASE_NUMERICS`` (dt_max 0.01 s, rho_inf 0.6 on
+        every component, newton_tol 1e-8).
     explicit_dt : float
         Step of the explicit scheme (s), > 0.
     max_newton_iterations : int

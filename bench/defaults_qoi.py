@@ -18,23 +18,16 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from step_study import REFERENCE_NUMERICS  # bench/, the script's folder
 
 from uqdrill.params import DATABASE_NUMERICS, paper_parameters
 from uqdrill.simulation import simulate
 
 NUMERICS = {
-    "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": {
-        "dt_max": 0.0025,
-        "rho_inf": 0.6,
-        "rho_inf_lateral": 0.6,
-        "newton_tol": 1e-9,
-    },
-    "reference with rho_inf 0.9 on every component": {
-        "dt_max": 0.0025,
-        "rho_inf": 0.9,
-        "rho_inf_lateral": 0.9,
-        "newton_tol": 1e-9,
-    },
+    "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": REFERENCE_NUMERICS,
+    "reference with rho_inf 0.9 on every component": dict(
+        REFERENCE_NUMERICS, rho_inf=0.9, rho_inf_lateral=0.9
+    ),
     "first version (DATABASE_NUMERICS)": DATABASE_NUMERICS,
     "default": {},
 }

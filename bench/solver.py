@@ -36,6 +36,7 @@ import time
 from typing import Any
 
 import numpy as np
+from step_study import REFERENCE_NUMERICS  # bench/, the script's folder
 
 from uqdrill import __version__
 from uqdrill.params import (
@@ -193,8 +194,7 @@ def main() -> None:
     field = field_string_parameters()
     field_runs = {}
     for label, numerics in (
-        ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)",
-         {"dt_max": 0.0025, "rho_inf": 0.6, "rho_inf_lateral": 0.6, "newton_tol": 1e-9}),
+        ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)", REFERENCE_NUMERICS),
         ("first version (DATABASE_NUMERICS)", DATABASE_NUMERICS),
         ("default", {}),
         ("default steps with rho_inf 0.6 on every component",

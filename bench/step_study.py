@@ -34,21 +34,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from field_string_threshold import bisect  # noqa: E402
 
-from uqdrill.params import BitParams, field_string_parameters, paper_parameters  # noqa: E402
+from uqdrill.params import (  # noqa: E402
+    DATABASE_NUMERICS,
+    BitParams,
+    field_string_parameters,
+    paper_parameters,
+)
+
+#: The converged reference of the benchmarks (also bench/defaults_qoi.py, bench/solver.py).
+REFERENCE_NUMERICS = {"dt_max": 0.0025, "rho_inf": 0.6, "rho_inf_lateral": 0.6, "newton_tol": 1e-9}
 
 NUMERICS = {
-    "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": {
-        "dt_max": 0.0025,
-        "rho_inf": 0.6,
-        "rho_inf_lateral": 0.6,
-        "newton_tol": 1e-9,
-    },
-    "first version (dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8)": {
-        "dt_max": 0.01,
-        "rho_inf": 0.6,
-        "rho_inf_lateral": 0.6,
-        "newton_tol": 1e-8,
-    },
+    "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": REFERENCE_NUMERICS,
+    "first version (dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8)": DATABASE_NUMERICS,
     "dt_max 0.04 s, rho_inf 0.6 on every component": {
         "dt_max": 0.04,
         "rho_inf": 0.6,

@@ -11,7 +11,6 @@ study recorded.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -88,7 +87,7 @@ def test_the_defaults_still_bracket_the_field_strings_recorded_threshold(study):
     entry = _defaults_entry(study["strings"]["field string"])
     lo, hi = entry["bracket"]
     params = field_string_parameters()
-    assert dataclasses.asdict(params.numerics)["dt_max"] == NumericsParams().dt_max
+    assert params.numerics.dt_max == NumericsParams().dt_max
     below = simulate(params.with_a1(lo))
     above = simulate(params.with_a1(hi))
     assert below.stick.stick_slip and not above.stick.stick_slip

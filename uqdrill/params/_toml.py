@@ -23,6 +23,7 @@ import dataclasses
 import hashlib
 import os
 import tomllib
+from collections.abc import Iterator
 from typing import Any
 
 import tomli_w
@@ -147,15 +148,20 @@ def from_toml_string(
 LEGACY_FIELDS = {"numerics.rho_inf_lateral": "numerics.rho_inf"}
 
 
-def _fill_legacy(document: dict[str, Any]) -> None:
+def _legacy_fields(document: dict[str, Any]) -> Iterator[tuple[dict[str, Any], str, Any]]:
+    """Each `LEGACY_FIELDS` entry whose source field the document has: the table that holds
+    (or would hold) the later field, its name, and the source field's value."""
     for path, source in LEGACY_FIELDS.items():
         section, name = path.split(".")
         src_section, src_name = source.split(".")
-        table = document.get(section)
-        if isinstance(table, dict) and name not in table:
-            src = document.get(src_section, {})
-            if isinstance(src, dict) and src_name in src:
-                table[name] = src[src_name]
+        table, src = document.get(section), document.get(src_section)
+        if isinstance(table, dict) and isinstance(src, dict) and src_name in src:
+            yield table, name, src[src_name]
+
+
+def _fill_legacy(document: dict[str, Any]) -> None:
+    for table, name, value in _legacy_fields(document):
+        table.setdefault(name, value)
 
 
 def _parse(document: dict[str, Any]) -> DrillStringParams:
@@ -273,10 +279,7 @@ def text_hash(text: str) -> str:
         section, name = path.split(".")
         document.get(section, {}).pop(name, None)
     # a later field at the value it had before it existed does not change the identity
-    for path, source in LEGACY_FIELDS.items():
-        section, name = path.split(".")
-        src_section, src_name = source.split(".")
-        table, src = document.get(section, {}), document.get(src_section, {})
-        if name in table and src_name in src and table[name] == src[src_name]:
+    for table, name, value in list(_legacy_fields(document)):
+        if name in table and table[name] == value:
             table.pop(name)
     return hashlib.sha256(tomli_w.dumps(document).encode("utf-8")).hexdigest()

@@ -219,6 +219,35 @@ def _parse_header(header: list[str]) -> dict[str, tuple[int, str | None]]:
     return out
 
 
+def _command_line_units(units: Mapping[str, str] | None, kind: str) -> dict[str, str]:
+    """The units given on the command line, refusing a name that is not a record column."""
+    units = dict(units or {})
+    for name in units:
+        if name not in RECORD_COLUMNS:
+            raise RecordError(
+                f"unit given for unknown {kind} {name!r}; the {kind}s are {list(RECORD_COLUMNS)}"
+            )
+    return units
+
+
+def _record(
+    data: Mapping[str, NDArray[np.float64]],
+    flag: bool | None,
+    dt: float | None,
+    max_gap: float | None,
+    path: str | os.PathLike[str],
+) -> SurfaceRecord:
+    return SurfaceRecord.from_arrays(
+        data["time"],
+        data["top_speed"],
+        data["top_torque"],
+        dt=dt,
+        max_gap=max_gap,
+        stick_slip=flag,
+        source=str(path),
+    )
+
+
 def read_record_csv(
     path: str | os.PathLike[str],
     *,
@@ -243,12 +272,7 @@ def read_record_csv(
         Missing columns or units, units of the wrong dimension, text or NaN in the data,
         too few samples, long gaps.
     """
-    units = dict(units or {})
-    for name in units:
-        if name not in RECORD_COLUMNS:
-            raise RecordError(
-                f"unit given for unknown column {name!r}; the columns are {list(RECORD_COLUMNS)}"
-            )
+    units = _command_line_units(units, "column")
     with open(path, newline="") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     if not rows:
@@ -291,15 +315,7 @@ def read_record_csv(
     flag: bool | None = None
     if "stick_slip" in data:
         flag = _stick_flag(data["stick_slip"], f"{path}: column")
-    return SurfaceRecord.from_arrays(
-        data["time"],
-        data["top_speed"],
-        data["top_torque"],
-        dt=dt,
-        max_gap=max_gap,
-        stick_slip=flag,
-        source=str(path),
-    )
+    return _record(data, flag, dt, max_gap, path)
 
 
 def _stick_flag(values: NDArray[np.float64], where: str) -> bool | None:
@@ -337,12 +353,7 @@ def read_record_h5(
     """
     import h5py
 
-    units = dict(units or {})
-    for name in units:
-        if name not in RECORD_COLUMNS:
-            raise RecordError(
-                f"unit given for unknown dataset {name!r}; the datasets are {list(RECORD_COLUMNS)}"
-            )
+    units = _command_line_units(units, "dataset")
     try:
         fh = h5py.File(path, "r")
     except OSError as exc:
@@ -394,15 +405,7 @@ def read_record_h5(
             ) not in (0, 1):
                 raise RecordError(f"{path}: attribute 'stick_slip' must be true or false")
             flag = bool(raw_flag)
-    return SurfaceRecord.from_arrays(
-        data["time"],
-        data["top_speed"],
-        data["top_torque"],
-        dt=dt,
-        max_gap=max_gap,
-        stick_slip=flag,
-        source=str(path),
-    )
+    return _record(data, flag, dt, max_gap, path)
 
 
 def read_record(

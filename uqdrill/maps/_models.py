@@ -313,7 +313,7 @@ def fit_map_models(
     elif hyperparameters in (False, None):
         path = None
     else:
-        path = Path(hyperparameters)  # type: ignore[arg-type]
+        path = Path(hyperparameters)
     fingerprint = _fingerprint(db, band)
     stored = _read_hyper(path, fingerprint)
     if stored is None:

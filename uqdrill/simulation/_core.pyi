@@ -43,6 +43,7 @@ class RodConfig:
     damping_rotational: float
     integrator: int
     rho_inf: float
+    rho_inf_lateral: float
     rtol: float
     atol_position: float
     atol_rotation: float
@@ -52,6 +53,7 @@ class RodConfig:
     dt_explicit: float
     max_newton_iterations: int
     newton_tol: float
+    newton_matrix: int  # 0 analytic, 1 finite differences (verification only)
     def __init__(self) -> None: ...  # every field unset: set all of them before Rod()
 
 class Rod:
@@ -106,4 +108,7 @@ class Rod:
         q: NDArray[np.float64],
         w: NDArray[np.float64],
     ) -> None: ...
+    def newton_matrix(
+        self, d: NDArray[np.float64], dt: float, analytic: bool = True
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
     def channels_now(self) -> NDArray[np.float64]: ...

@@ -396,7 +396,7 @@ class _PCA:
             return cls(mean, np.zeros((0, q.shape[1])))
         _, s, vt = np.linalg.svd(q - mean, full_matrices=False)
         energy = np.cumsum(s**2) / max(np.sum(s**2), 1e-300)
-        k = int(min(most, np.searchsorted(energy, keep) + 1, vt.shape[0]))
+        k = min(most, int(np.searchsorted(energy, keep)) + 1, int(vt.shape[0]))
         return cls(mean, vt[:k])
 
     def scores(self, q: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -102,18 +102,18 @@ class Axis:
 
     def to_unit(self, x: ArrayLike) -> NDArray[np.float64]:
         """Map values in SI to [0, 1] (linear, or linear in ``log x`` for a log axis)."""
-        x = np.asarray(x, dtype=float)
+        xs: NDArray[np.float64] = np.asarray(x, dtype=float)
         if self.scale == "log":
             with np.errstate(divide="ignore", invalid="ignore"):
-                return (np.log(x) - math.log(self.lo)) / (math.log(self.hi) - math.log(self.lo))
-        return (x - self.lo) / (self.hi - self.lo)
+                return (np.log(xs) - math.log(self.lo)) / (math.log(self.hi) - math.log(self.lo))
+        return (xs - self.lo) / (self.hi - self.lo)
 
     def from_unit(self, u: ArrayLike) -> NDArray[np.float64]:
         """Map [0, 1] to values in SI: the inverse of `to_unit`."""
-        u = np.asarray(u, dtype=float)
+        us: NDArray[np.float64] = np.asarray(u, dtype=float)
         if self.scale == "log":
-            return np.exp(math.log(self.lo) + u * (math.log(self.hi) - math.log(self.lo)))
-        return self.lo + u * (self.hi - self.lo)
+            return np.exp(math.log(self.lo) + us * (math.log(self.hi) - math.log(self.lo)))
+        return self.lo + us * (self.hi - self.lo)
 
     def to_dict(self) -> dict[str, Any]:
         """The axis as plain JSON-able data."""

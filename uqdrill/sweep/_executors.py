@@ -38,7 +38,7 @@ import signal
 import subprocess
 import sys
 from collections import deque
-from collections.abc import Generator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from contextlib import ExitStack
 from multiprocessing.connection import Connection, wait
 from typing import Any, Literal
@@ -293,18 +293,23 @@ class DaskExecutor(Executor):
                 "executor='dask' needs dask.distributed: pip install 'uqdrill[dask]'"
             ) from exc
         self._stack = ExitStack()
+        # dask.distributed's constructors carry no annotations: the ignores below say so
         if address is None:
             cluster = self._stack.enter_context(
-                distributed.LocalCluster(
+                distributed.LocalCluster(  # type: ignore[no-untyped-call]
                     n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
                 )
             )
-            self.client = self._stack.enter_context(distributed.Client(cluster))
+            self.client = self._stack.enter_context(
+                distributed.Client(cluster)  # type: ignore[no-untyped-call]
+            )
         elif isinstance(address, distributed.Client):
             self.client = address  # the caller's: not closed here
         else:
-            self.client = self._stack.enter_context(distributed.Client(address))
-        self._as_completed = distributed.as_completed
+            self.client = self._stack.enter_context(
+                distributed.Client(address)  # type: ignore[no-untyped-call]
+            )
+        self._as_completed: Callable[[list[Any]], Iterator[Any]] = distributed.as_completed
 
     def close(self) -> None:
         self._stack.close()

@@ -116,7 +116,8 @@ class Journal:
     # --- reading --------------------------------------------------------------------------------
 
     def header(self) -> dict[str, Any]:
-        return json.loads((self.directory / HEADER).read_text())
+        header: dict[str, Any] = json.loads((self.directory / HEADER).read_text())
+        return header
 
     def entries(self) -> dict[int, Path]:
         """Committed entries: completion index -> file."""

@@ -20,15 +20,20 @@ posterior predictive of the pooled bit speed through ``propagate_nd``:
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import time
 
 import numpy as np
+from _provenance import emit  # bench/, the script's folder
 
 from uqdrill.calibrate import TwinNoise, calibrate, predictive, twin_record
 from uqdrill.sweep import SweepDatabase
+
+
+def _seeds(repeat: int) -> dict[str, list[int]]:
+    """Repeat r draws its twin record's noise and runs emcee with seed r."""
+    return {"twin noise and emcee, per repeat": list(range(repeat))}
 
 
 def main_nd(args: argparse.Namespace) -> dict:
@@ -102,11 +107,7 @@ def main() -> None:
         args.db = args.db or "data/nd_sweep_adaptive.h5"
         args.index = 40 if args.index is None else args.index
         out = main_nd(args)
-        text = json.dumps(out, indent=2)
-        print(text)
-        if args.json:
-            with open(args.json, "w") as fh:
-                fh.write(text + "\n")
+        emit(out, seeds=_seeds(args.repeat), out=args.json)
         return
     args.db = args.db or "data/paper_sweep.h5"
     args.index = 100 if args.index is None else args.index
@@ -139,10 +140,7 @@ def main() -> None:
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
-    print(json.dumps(out, indent=2))
-    if args.json:
-        with open(args.json, "w") as fh:
-            fh.write(json.dumps(out, indent=2) + "\n")
+    emit(out, seeds=_seeds(args.repeat), out=args.json)
 
 
 if __name__ == "__main__":

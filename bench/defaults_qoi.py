@@ -15,14 +15,14 @@ instants (the two references differ there too); the torsional figures are not.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
-from step_study import REFERENCE_NUMERICS  # bench/, the script's folder
+from _provenance import emit  # bench/, the script's folder
+from _reference import reference_numerics
 
 from uqdrill.params import DATABASE_NUMERICS, paper_parameters
 from uqdrill.simulation import simulate
 
+REFERENCE_NUMERICS = reference_numerics()
 NUMERICS = {
     "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)": REFERENCE_NUMERICS,
     "reference with rho_inf 0.9 on every component": dict(
@@ -55,7 +55,7 @@ def figures(a1: float, numerics: dict) -> dict[str, float]:
 
 
 def main() -> None:
-    out: dict = {"command": "python bench/defaults_qoi.py", "cases": {}}
+    out: dict = {"cases": {}}
     for a1 in (2.0e-3, 3.429e-3):
         runs = {name: figures(a1, num) for name, num in NUMERICS.items()}
         ref = next(iter(runs.values()))
@@ -64,7 +64,7 @@ def main() -> None:
                 k: fig[k] - ref[k] for k in fig if k not in ("wall_time_s", "stick_phases")
             }
         out["cases"][f"a1 = {a1:g} m/s"] = runs
-    print(json.dumps(out, indent=1))
+    emit(out, seeds={"imperfection_seed": paper_parameters().numerics.imperfection_seed}, indent=1)
 
 
 if __name__ == "__main__":

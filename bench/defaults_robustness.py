@@ -14,9 +14,10 @@ and cost compare.
 
 from __future__ import annotations
 
-import json
 import math
 import time
+
+from _provenance import emit  # bench/, the script's folder
 
 from uqdrill.params import DATABASE_NUMERICS, field_string_parameters, paper_parameters
 from uqdrill.simulation import SimulationError, simulate
@@ -52,7 +53,7 @@ def cases() -> dict:
 
 
 def main() -> None:
-    out: dict = {"command": "python bench/defaults_robustness.py", "cases": {}}
+    out: dict = {"cases": {}}
     for name, params in cases().items():
         row = {}
         for label, num in NUMERICS.items():
@@ -70,7 +71,7 @@ def main() -> None:
                 row[label] = {"ok": False, "wall_s": time.perf_counter() - t0, "message": str(exc)}
         out["cases"][name] = row
         print(name, {k: (round(v["wall_s"], 2), v["ok"]) for k, v in row.items()}, flush=True)
-    print(json.dumps(out, indent=1))
+    emit(out, seeds={"imperfection_seed": paper_parameters().numerics.imperfection_seed}, indent=1)
 
 
 if __name__ == "__main__":

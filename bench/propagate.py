@@ -12,12 +12,12 @@ each (issue 4).
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import time
 
 import numpy as np
+from _provenance import emit  # bench/, the script's folder
 
 from uqdrill.sweep import SweepDatabase
 from uqdrill.uq import (
@@ -47,6 +47,7 @@ def main() -> None:
         db = SweepDatabase(args.db)
         source = args.db
     db.channel("bit_speed")  # load the stored channel once, as a user's session would
+    seeds = {"gp random_state": 0}
     results = {}
     for qoi in QOIS:
         for method in METHODS:
@@ -63,19 +64,17 @@ def main() -> None:
                 "max_s": max(times),
                 "meets_1s": statistics.median(times) <= 1.0,
             }
-    print(
-        json.dumps(
-            {
-                "benchmark": "propagate",
-                "database": source,
-                "sweep_points": int(np.asarray(db.a1).size),
-                "time_steps": int(db.t.size),
-                "repeat": args.repeat,
-                "python": platform.python_version(),
-                "results": results,
-            },
-            indent=2,
-        )
+    emit(
+        {
+            "benchmark": "propagate",
+            "database": source,
+            "sweep_points": int(np.asarray(db.a1).size),
+            "time_steps": int(db.t.size),
+            "repeat": args.repeat,
+            "python": platform.python_version(),
+            "results": results,
+        },
+        seeds=seeds,
     )
 
 

@@ -12,11 +12,11 @@ Usage: ``python bench/resimulate.py [--per-db 8] [--workers 1]``
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
+from _provenance import emit  # bench/, the script's folder
 
 from uqdrill.simulation import build_info, simulate
 from uqdrill.sweep import SweepDatabase
@@ -91,7 +91,7 @@ def main() -> None:
         d["max_bit_speed_difference_rpm"] for d in out["databases"]
     )
     out["meets_target"] = out["max_bit_speed_difference_rpm"] <= 0.1
-    print(json.dumps(out, indent=2))
+    emit(out, seeds={})
 
 
 if __name__ == "__main__":

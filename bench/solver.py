@@ -14,7 +14,7 @@ Prints one JSON object, all figures from this one run on this machine:
   stick-slip flag) under a converged run (dt_max 0.0025 s), the first version's numerics, the
   defaults and the default steps with rho_inf 0.6 on every component (generalized-alpha's
   numerical damping at large steps); the thresholds themselves are in
-  ``bench/step_study.py``;
+  ``pipelines/step_study.py``;
 - ``scaling``: wall time against the element count (50, 150, 300, 600; 100 s) and against the
   simulated time (25, 50, 100, 200 s; 150 elements), with the time per element and per
   simulated second, which is constant if the cost is linear;
@@ -28,7 +28,6 @@ Pinned to one core: ``taskset -c 0 python bench/solver.py``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import statistics
@@ -36,7 +35,8 @@ import time
 from typing import Any
 
 import numpy as np
-from step_study import REFERENCE_NUMERICS  # bench/, the script's folder
+from _provenance import emit  # bench/, the script's folder
+from _reference import reference_numerics
 
 from uqdrill import __version__
 from uqdrill.params import (
@@ -194,7 +194,7 @@ def main() -> None:
     field = field_string_parameters()
     field_runs = {}
     for label, numerics in (
-        ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)", REFERENCE_NUMERICS),
+        ("dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9 (reference)", reference_numerics()),
         ("first version (DATABASE_NUMERICS)", DATABASE_NUMERICS),
         ("default", {}),
         ("default steps with rho_inf 0.6 on every component",
@@ -273,7 +273,7 @@ def main() -> None:
         and paper["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
         and stick["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
     )
-    print(json.dumps(result, indent=2))
+    emit(result, seeds={"imperfection_seed": params.numerics.imperfection_seed})
 
 
 if __name__ == "__main__":

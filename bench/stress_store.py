@@ -36,7 +36,6 @@ editable install out; the sweeps and their workers inherit it).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import subprocess
@@ -48,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _provenance import emit  # bench/, the script's folder
 
 from uqdrill.sweep import SweepDatabase, SweepRecoveryWarning
 from uqdrill.sweep._database import INFO
@@ -249,7 +249,6 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         uninterrupted_run_s=round(run_time, 3),
         wall_time_s=round(time.perf_counter() - wall, 1),
         seed=args.seed,
-        command="python bench/stress_store.py " + " ".join(argv or sys.argv[1:]),
         ok=all(
             stats[k] == 0
             for k in (
@@ -263,11 +262,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             )
         ),
     )
-    text = json.dumps(stats, indent=2, sort_keys=True)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
-    return stats
+    command = ["bench/stress_store.py", *(sys.argv[1:] if argv is None else argv)]
+    return emit(
+        stats, seeds={"kill instants": args.seed}, out=args.out, command=command, sort_keys=True
+    )
 
 
 if __name__ == "__main__":

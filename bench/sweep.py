@@ -8,7 +8,7 @@ simulations per hour and the 2-over-1 speed-up. Prints ``{"solver_available": fa
 exits 0 when the compiled solver is not importable.
 
     python bench/sweep.py                    # the recorded figures (bench/README.md)
-    python bench/sweep.py --n 2 --t-end 0.5  # a quick check that it runs
+    python bench/sweep.py --n 2 --t-end 2    # a quick check that it runs
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ import statistics
 import tempfile
 import time
 from pathlib import Path
+
+from _provenance import emit  # bench/, the script's folder
 
 
 def main() -> None:
@@ -95,7 +97,7 @@ def main() -> None:
     }
     if "1" in results and "2" in results:
         report["speedup_2_over_1"] = results["1"]["median_wall_s"] / results["2"]["median_wall_s"]
-    print(json.dumps(report, indent=2))
+    emit(report, seeds={"imperfection_seed": params.numerics.imperfection_seed})
 
 
 if __name__ == "__main__":

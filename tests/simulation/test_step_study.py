@@ -1,6 +1,6 @@
 """The default time-integration numerics against the committed step study.
 
-``data/step_study.json`` (``python bench/step_study.py --out data/step_study.json``) holds the
+``data/step_study.json`` (``python pipelines/step_study.py --out data/step_study.json``) holds the
 stick-slip thresholds in a1 of four strings (the paper's uniform pipe, the field string and
 the field string with 30 and 300 kg m^2 bits), each bisected on direct 100-s runs under several
 numerics, among them a converged reference (dt_max 0.0025 s) and today's defaults. These tests

@@ -12,7 +12,8 @@ SCRIPT = Path(__file__).resolve().parents[2] / "bench" / "stress_store.py"
 
 
 @pytest.mark.slow
-def test_thirty_kills_lose_nothing_committed(tmp_path):
+def test_thirty_kills_lose_nothing_committed(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(SCRIPT.parent))  # as `python bench/stress_store.py` does
     main = runpy.run_path(str(SCRIPT), run_name="stress_store")["main"]
     stats = main(
         ["--kills", "30", "--points", "24", "--seed", "1", "--out", str(tmp_path / "s.json")]

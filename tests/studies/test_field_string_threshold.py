@@ -1,4 +1,4 @@
-"""The committed bisection of the strings' stick-slip thresholds (bench/field_string_threshold.py)
+"""The committed bisection of the strings' stick-slip thresholds (pipelines/field_string_threshold.py)
 against the shipped sweep, and as the model-sensitivity study reports it."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The committed N-D study (bench/nd_study.py): surrogates of the shipped N-D database against
+"""The committed N-D study (pipelines/nd_study.py): surrogates of the shipped N-D database against
 300 direct simulations drawn i.i.d. from the joint law of (a1, a5, WOB)."""
 
 from __future__ import annotations

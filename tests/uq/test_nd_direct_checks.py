@@ -1,4 +1,4 @@
-"""The committed direct-simulation checks of the N-D study (bench/nd_study.py): the Saltelli
+"""The committed direct-simulation checks of the N-D study (pipelines/nd_study.py): the Saltelli
 design run on the solver (data/nd_sobol_direct.json) and the stick-duration law of the shipped
 database against the 300 direct runs (data/nd_accuracy_report.json)."""
 
@@ -19,11 +19,11 @@ REPORT = json.loads((ROOT / "data" / "nd_accuracy_report.json").read_text())
 
 @pytest.fixture(scope="module")
 def study():
-    sys.path.insert(0, str(ROOT / "bench"))
+    sys.path.insert(0, str(ROOT / "pipelines"))
     try:
         import nd_study
     finally:
-        sys.path.remove(str(ROOT / "bench"))
+        sys.path.remove(str(ROOT / "pipelines"))
     return nd_study
 
 

@@ -18,7 +18,7 @@ of the classifiers (the jackknife error of a probability) are conditioned on the
 kernel too.
 
 A *designed slice* — at least `MIN_SLICE` samples sharing their uncertain coordinates exactly,
-e.g. the boundary samples that ``bench/map.py refine-slice`` runs at the nominal ``a1`` — is a
+e.g. the boundary samples that ``pipelines/map.py refine-slice`` runs at the nominal ``a1`` — is a
 deterministic experiment of its own: it gets its own classifier of sustained stick-slip over
 the other axes (the deterministic boundary at that point of the law), and it is left out of
 the surrogates of the law (a stationary Gaussian process fitted to a plane sampled far more

@@ -745,7 +745,7 @@ class NumericsParams:
         Initial, smallest and largest implicit step (s), ``0 < dt_min <= dt_initial <= dt_max``.
         The default ``dt_max = 0.03 s`` (with ``rho_inf = 0.9``, ``rho_inf_lateral = 0.6``
         and ``newton_tol = 1e-7``) runs the paper case in about 0.4 s, converged to about
-        0.5 rpm in bit speed. Its stick-slip thresholds in a1 (``bench/step_study.py``,
+        0.5 rpm in bit speed. Its stick-slip thresholds in a1 (``pipelines/step_study.py``,
         ``data/step_study.json``) are within 1 % of a converged run (dt_max 0.0025 s) for the
         paper's pipe, the field string and the field string with 30 and 300 kg m^2 bits (the
         first version's numerics: up to 1.6 %, at 2.6 times the cost). The local error

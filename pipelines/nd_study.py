@@ -1,8 +1,8 @@
 """The N-D study on the paper case: three uncertain inputs (a1, a5, WOB), direct Monte Carlo.
 
-    python bench/nd_study.py direct --n 300 --workers 2      # i.i.d. direct simulations
-    python bench/nd_study.py sweep --n 256 --workers 2       # the sweep database (Sobol design)
-    python bench/nd_study.py report --out data/nd_accuracy_report.json
+    python pipelines/nd_study.py direct --n 300 --workers 2      # i.i.d. direct simulations
+    python pipelines/nd_study.py sweep --n 256 --workers 2       # the sweep database (Sobol design)
+    python pipelines/nd_study.py report --out data/nd_accuracy_report.json
 
 The joint law (`study_law`): ``a1`` the paper's lognormal (mean 3.429e-3 m/s, variance
 7.9474e-7 m^2/s^2, moment-matched), ``a5`` uniform +-10 % about 1475 N m (the coefficient is

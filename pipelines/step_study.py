@@ -1,6 +1,6 @@
 """Stick-slip thresholds of four strings under several time-integration numerics.
 
-    python bench/step_study.py --out data/step_study.json
+    python pipelines/step_study.py --out data/step_study.json
 
 Why: larger implicit steps are cheaper, but generalized-alpha's numerical damping
 (``numerics.rho_inf`` < 1) removes energy from the torsional and axial modes that a light bit
@@ -41,7 +41,8 @@ from uqdrill.params import (  # noqa: E402
     paper_parameters,
 )
 
-#: The converged reference of the benchmarks (also bench/defaults_qoi.py, bench/solver.py).
+#: The converged reference; recorded with every threshold in data/step_study.json, where the
+#: benchmarks that compare with converged runs read it (bench/_reference.py).
 REFERENCE_NUMERICS = {"dt_max": 0.0025, "rho_inf": 0.6, "rho_inf_lateral": 0.6, "newton_tol": 1e-9}
 
 NUMERICS = {
@@ -120,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         for entry in by.values():
             entry["relative_error"] = entry["threshold_a1"] / ref - 1.0
     out = {
-        "command": "python bench/step_study.py --out data/step_study.json",
+        "command": "python pipelines/step_study.py --out data/step_study.json",
         "bisection_rtol": args.rtol,
         "machine": platform.processor() or platform.machine(),
         "wall_s": time.perf_counter() - t0,

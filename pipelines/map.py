@@ -1,11 +1,12 @@
-"""Stochastic stability maps on the paper case: the shipped envelope database, its checks, timing.
+"""The shipped envelope database of the stochastic stability maps, and its checks.
 
-    python bench/map.py build --workers 2            # data/envelope_sweep.h5 (Sobol + refinement)
-    python bench/map.py refine-slice --workers 2     # + boundary samples at the nominal a1
-    python bench/map.py direct --n 100 --workers 2 --at 100:100 ...  # direct runs, per-run QoIs
-    python bench/map.py validate                     # every map field against the direct runs
-    python bench/map.py bisect --workers 2           # deterministic boundary by bisection
-    python bench/map.py time                         # 60 x 60 map timing -> bench/results_map.json
+    python pipelines/map.py build --workers 2         # data/envelope_sweep.h5 (Sobol + refinement)
+    python pipelines/map.py refine-slice --workers 2  # + boundary samples at the nominal a1
+    python pipelines/map.py direct --n 100 --workers 2 --at 100:100 ...  # direct runs, per-run QoIs
+    python pipelines/map.py validate                  # every map field against the direct runs
+    python pipelines/map.py bisect --workers 2        # deterministic boundary by bisection
+
+The map's timing on this database is a benchmark: ``bench/map_time.py``.
 
 The envelope space: ``a1`` (uncertain, log scale) over [4e-4, 1.6e-2] m/s, which holds all but
 ~1e-3 of the paper's lognormal with four times its variance; WOB (``bit_torque.wob``, design)
@@ -21,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -34,7 +34,6 @@ from numpy.typing import NDArray
 ROOT = Path(__file__).resolve().parents[1]
 DB = ROOT / "data" / "envelope_sweep.h5"
 VALIDATION = ROOT / "data" / "map_validation.json"
-TIMING = ROOT / "bench" / "results_map.json"
 RPM = 2.0 * math.pi / 60.0
 #: (name, path, lo, hi, units, scale, role)
 AXES = (
@@ -94,7 +93,7 @@ def build(workers: int, n_start: int, budget_sustained: int, budget_any: int) ->
     from uqdrill.sweep import SweepDatabase, run_sweep
     from uqdrill.uq._adaptive import refine_nd
 
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     space = envelope_space()
     params = database_parameters()
@@ -141,7 +140,7 @@ def refine_law(workers: int, budget: int, batch: int, variance_factor: float) ->
     times the paper's variance; the report is appended to ``data/envelope_build.json``."""
     from uqdrill.uq._adaptive import refine_nd
 
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     rep = refine_nd(
         database_parameters(),
@@ -186,7 +185,7 @@ def refine_slice(workers: int, budget: int, batch: int, min_dist: float) -> None
     from uqdrill.uq._adaptive import select_batch
     from uqdrill.uq._nd import RegimeClassifier
 
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     t0 = time.perf_counter()
     space = envelope_space()
     params = database_parameters()
@@ -281,7 +280,7 @@ def direct(n: int, workers: int, wob_rpm: list[tuple[float, float]]) -> None:
     """``n`` i.i.d. draws of the paper's a1 law at each design point, simulated directly; every
     run's QoIs (see `_run`) are kept in ``data/map_validation.json`` under ``direct_runs`` so
     that `validate` never reruns them (points already there with ``>= n`` runs are skipped)."""
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     law = a1_law(1.0)
     data = json.loads(VALIDATION.read_text()) if VALIDATION.exists() else {}
     store = data.get("direct_runs", {})
@@ -370,7 +369,7 @@ def validate(low_level: float = 0.05) -> None:
     from uqdrill.maps import MAP_FIELDS
     from uqdrill.sweep import SweepDatabase
 
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     data = json.loads(VALIDATION.read_text())
     store = data["direct_runs"]
     levels = np.asarray(store["levels"], dtype=float)
@@ -485,7 +484,7 @@ def bisect(workers: int, wobs_kn: list[float], rpm: float, steps: int) -> None:
     from uqdrill.sweep import SweepDatabase
     from uqdrill.uq import PAPER_MEAN
 
-    command = " ".join(["python", "bench/map.py", *sys.argv[1:]])
+    command = " ".join(["python", "pipelines/map.py", *sys.argv[1:]])
     db = SweepDatabase(DB)
     lo_rpm, hi_rpm = 60.0, 160.0
     m = uqdrill.stability_map(db, a1_law(1.0))
@@ -588,46 +587,6 @@ def _cells_to_boundary(m, wob: float, omega: float) -> float:
     return float(np.min(np.hypot(pts[:, 0] - wob / dx, pts[:, 1] - omega / dy)))
 
 
-def timing(repeats: int) -> None:
-    """60 x 60 maps from the shipped database: with the kernels file (a fresh process's first
-    map: conditioning the GPs on the stored hyperparameters, then the map) and with the
-    surrogates in memory (a new law); the one-off hyperparameter fit for reference."""
-    import uqdrill
-    from uqdrill.maps._models import _CACHE, fit_map_models
-    from uqdrill.sweep import SweepDatabase
-
-    db = SweepDatabase(DB)
-    t0 = time.perf_counter()
-    fit_map_models(db, hyperparameters=False)
-    fit = time.perf_counter() - t0
-    _CACHE.clear()
-    t0 = time.perf_counter()
-    first = uqdrill.stability_map(db, a1_law(1.0))
-    cold = time.perf_counter() - t0
-    times = []
-    for k in range(repeats):
-        t0 = time.perf_counter()
-        uqdrill.stability_map(db, a1_law(0.25 * 2**k))
-        times.append(time.perf_counter() - t0)
-    out = {
-        "command": " ".join(["python", "bench/map.py", *sys.argv[1:]]),
-        "database": "data/envelope_sweep.h5",
-        "n_samples": len(db),
-        "grid": "60 x 60 (wob x omega_target), 32 law nodes, surrogates on 20 x 20 x 32 "
-        "(the pooled quantile on 10 x 10 x 32)",
-        "kernels_from": first.info["kernels_from"],
-        "map_with_kernels_file_s": cold,
-        "map_new_law_median_s": float(np.median(times)),
-        "map_new_law_s": times,
-        "hyperparameter_fit_once_s": fit,
-        "target_s": 10.0,
-        "machine": f"{os.cpu_count()} cores shared with other jobs, load average "
-        f"{os.getloadavg()[0]:.1f} at the end of the run",
-    }
-    TIMING.write_text(json.dumps(out, indent=1))
-    print(json.dumps(out))
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -656,8 +615,6 @@ def main(argv: list[str] | None = None) -> None:
     bi.add_argument("--wob", nargs="+", type=float, default=[70.0, 85.0, 100.0, 115.0, 130.0])
     bi.add_argument("--rpm", type=float, default=100.0)
     bi.add_argument("--steps", type=int, default=6)
-    t = sub.add_parser("time")
-    t.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
     if args.cmd == "build":
         build(args.workers, args.start, args.budget_sustained, args.budget_any)
@@ -672,8 +629,6 @@ def main(argv: list[str] | None = None) -> None:
         refine_slice(args.workers, args.budget, args.batch, args.min_dist)
     elif args.cmd == "bisect":
         bisect(args.workers, args.wob, args.rpm, args.steps)
-    elif args.cmd == "time":
-        timing(args.repeats)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Stick-slip threshold in a1 of the field string against the paper's uniform pipe.
 
-    python bench/field_string_threshold.py --out data/field_string_threshold.json
+    python pipelines/field_string_threshold.py --out data/field_string_threshold.json
 
 For each string, bisection of direct 100-s simulations on the package's stick-slip flag (a
 stick phase after start-up, `StickStats.stick_slip`), from a bracket checked at both ends,

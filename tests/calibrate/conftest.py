@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from uqdrill.report import default_database_path
+from uqdrill._data import default_database_path
 
 
 @pytest.fixture(scope="session")

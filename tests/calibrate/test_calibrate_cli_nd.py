@@ -8,9 +8,9 @@ import h5py
 import numpy as np
 import pytest
 
+from uqdrill._data import data_dir
 from uqdrill.calibrate import TwinNoise, twin_record
 from uqdrill.cli import main
-from uqdrill.report import data_dir
 
 ND = data_dir() / "nd_sweep_adaptive.h5"
 

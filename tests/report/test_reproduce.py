@@ -12,7 +12,8 @@ import pytest
 from _browser import blank_fraction, check_page, chromium
 
 from uqdrill.cli import main as cli_main
-from uqdrill.report import STUDIES, reproduce
+from uqdrill.report import reproduce
+from uqdrill.studies import STUDIES
 from uqdrill.uq import SyntheticSweep
 
 STATEMENT_IDS = (

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uqdrill.report import STUDIES, default_database_path, load_study
+from uqdrill._data import default_database_path
+from uqdrill.studies import STUDIES, load_study
 from uqdrill.uq import SyntheticSweep, paper_distributions
 from uqdrill.uq._report import accuracy_report, write_report
 
@@ -137,7 +138,7 @@ def _check_edge(edge, a1, inside, located_is_midpoint):
 
 @pytest.mark.parametrize("make_db", list(_databases()))
 def test_time_histories_bracket_the_regime_edges(make_db, tmp_path):
-    from uqdrill.report import open_database
+    from uqdrill.studies import open_database
     from uqdrill.studies.time_histories import regimes
 
     db = open_database(make_db())

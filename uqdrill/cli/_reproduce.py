@@ -56,7 +56,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _recompute_name(small: bool) -> str:
-    from uqdrill.report import recompute_database_name
+    from uqdrill._data import recompute_database_name
 
     return recompute_database_name(small)
 
@@ -90,7 +90,7 @@ def _open_database(path: str) -> Any:
 
 
 def _shipped_database() -> Any:
-    from uqdrill.report import default_database_path
+    from uqdrill._data import default_database_path
 
     shipped = default_database_path()
     if not shipped.exists():

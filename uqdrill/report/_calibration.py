@@ -42,8 +42,8 @@ def _read(path: Path) -> dict[str, Any] | None:
 
 def run_calibration(out: Path, data: Path | None = None) -> dict[str, Any]:
     """Read the shipped twin experiments and draw their figures into ``out``."""
+    from uqdrill._data import data_dir
     from uqdrill.calibrate import plot_coverage_figure, plot_coverage_nd_figure
-    from uqdrill.report._paths import data_dir
 
     data = data_dir() if data is None else Path(data)
     res: dict[str, Any] = {"available": False, "figures": []}

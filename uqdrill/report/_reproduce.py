@@ -12,13 +12,13 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._data import recompute_database_name
+from uqdrill._io import jsonable, write_json
 from uqdrill.report._beyond import beyond_blocks, run_beyond
 from uqdrill.report._calibration import calibration_blocks, run_calibration
-from uqdrill.report._io import jsonable, open_database, write_json
-from uqdrill.report._paths import recompute_database_name
 from uqdrill.report._statements import check_statements
 from uqdrill.report._writer import report_blocks, write_html, write_markdown
-from uqdrill.studies import STUDIES, load_study
+from uqdrill.studies import STUDIES, load_study, open_database
 
 __all__ = [
     "PAPER_SWEEP_GRID",

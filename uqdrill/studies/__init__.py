@@ -14,7 +14,9 @@ import importlib
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["STUDIES", "load_study"]
+from uqdrill.studies._common import open_database
+
+__all__ = ["STUDIES", "load_study", "open_database"]
 
 #: The study modules, in report order.
 STUDIES = (

@@ -36,8 +36,10 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._data import data_dir
+from uqdrill._io import write_csv, write_json
 from uqdrill.calibrate import TwinNoise
-from uqdrill.report import data_dir, open_database, write_csv, write_json
+from uqdrill.studies._common import open_database
 
 #: Record lengths (s) of the narrowing check, besides the whole window.
 DURATIONS = (20.0, 40.0)

@@ -12,8 +12,9 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
 from uqdrill.params import paper_parameters
-from uqdrill.report import new_figure, save_figure, write_csv, write_json
 from uqdrill.simulation import tucker_wang_torque
 from uqdrill.uq import RPM_PER_RAD_S
 

@@ -15,15 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from uqdrill.report import (
-    new_figure,
-    open_database,
-    output_laws,
-    plot_law,
-    save_figure,
-    write_bit_speed_cdfs,
-    write_json,
-)
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_json
+from uqdrill.studies._analysis import plot_law
+from uqdrill.studies._common import open_database, write_bit_speed_cdfs
+from uqdrill.studies._laws import output_laws
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments
 
 #: Variances as multiples of the paper's.

@@ -7,7 +7,7 @@ mode, the bit's lateral condition, the imperfection, the mesh), then the paper's
 parameters (top-drive PI gain and inertia, regularisation speed of the law), then a string as
 run (`uqdrill.params.field_string_parameters`: drill pipe over collars, two stabilisers); the
 strings' bisected stick-slip thresholds come from ``data/field_string_threshold.json``
-(``bench/field_string_threshold.py``). For each run: the
+(``pipelines/field_string_threshold.py``). For each run: the
 lowest bit speed after start-up and in the last 25 s, the SSI and the stick-slip flag. Writes
 ``model_sensitivity.png``, ``.csv`` and ``.json``. About ten 100-s simulations (15 s).
 """
@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
 from uqdrill.params import field_string_parameters, paper_parameters
-from uqdrill.report import new_figure, save_figure, write_csv, write_json
 from uqdrill.simulation import simulate
 
 #: name -> (group, section updates of the paper parameters)
@@ -43,7 +44,7 @@ VARIANTS: dict[str, tuple[str, dict[str, dict[str, Any]]]] = {
     # a string as run instead of the paper's uniform pipe (uqdrill.params.field_string_parameters)
     "field string (5-in pipe over 6.5-in collars)": ("string composition", {}),
 }
-#: Bisected stick-slip thresholds of the strings (bench/field_string_threshold.py).
+#: Bisected stick-slip thresholds of the strings (pipelines/field_string_threshold.py).
 THRESHOLDS_FILE = "field_string_threshold.json"
 _SMALL = ("defaults", "no mud damping", "kp = 100 N m s/rad")
 RPM = 30.0 / np.pi
@@ -53,7 +54,7 @@ def _thresholds() -> dict[str, Any]:
     """The committed bisection of each string's stick-slip threshold, or {} without it."""
     import json
 
-    from uqdrill.report import data_dir
+    from uqdrill._data import data_dir
 
     path = Path(data_dir()) / THRESHOLDS_FILE
     if not path.exists():

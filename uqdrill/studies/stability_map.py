@@ -22,7 +22,7 @@ RISK = 0.05
 
 
 def default_envelope_path() -> Path:
-    from uqdrill.report._paths import data_dir
+    from uqdrill._data import data_dir
 
     return data_dir() / "envelope_sweep.h5"
 
@@ -32,8 +32,7 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     ``message`` when there is no envelope database)."""
     from uqdrill.maps import plot_map, plot_variance_sensitivity, stability_map
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments
-    from uqdrill.uq._joint import JointLaw
+    from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, JointLaw, lognormal_from_moments
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

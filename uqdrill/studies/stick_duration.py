@@ -12,14 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from uqdrill.report import (
-    new_figure,
-    open_database,
-    output_laws,
-    save_figure,
-    write_csv,
-    write_json,
-)
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
+from uqdrill.studies._common import open_database
+from uqdrill.studies._laws import output_laws
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, ks_distance, lognormal_from_moments
 
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)

@@ -16,13 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from uqdrill.report import (
-    default_accuracy_report_path,
-    new_figure,
-    save_figure,
-    write_csv,
-    write_json,
-)
+from uqdrill._data import default_accuracy_report_path
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
 
 REGENERATE = (
     "python -m uqdrill.uq._report --db data/paper_sweep.h5 --n-mc 200 "

@@ -14,18 +14,11 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
 from uqdrill.params import paper_parameters
-from uqdrill.report import (
-    analysis_window,
-    new_figure,
-    open_database,
-    save_figure,
-    stick_threshold,
-    write_csv,
-    write_json,
-)
-from uqdrill.sweep import Threshold
-from uqdrill.sweep._threshold import located_threshold
+from uqdrill.studies._common import analysis_window, open_database, stick_threshold
+from uqdrill.sweep import Threshold, located_threshold
 from uqdrill.uq import RPM_PER_RAD_S
 
 #: a1 values to plot (m/s); the nearest sample of the database is shown.

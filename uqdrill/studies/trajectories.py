@@ -13,15 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._figures import new_figure, save_figure
+from uqdrill._io import write_csv, write_json
 from uqdrill.params import paper_parameters
-from uqdrill.report import (
-    analysis_window,
-    new_figure,
-    open_database,
-    save_figure,
-    write_csv,
-    write_json,
-)
+from uqdrill.studies._common import analysis_window, open_database
 
 #: a1 of the two cases (m/s): sustained stick-slip, and steady rotation above a2 * WOB.
 CASES = {"stick-slip": 1.0e-3, "steady": 7.0e-3}

@@ -7,7 +7,7 @@ from typing import Any
 
 import chaospy
 
-from uqdrill.report._analysis import find_modes, probability_between
+from uqdrill.studies._analysis import find_modes, probability_between
 from uqdrill.uq import RPM_PER_RAD_S, PooledChannel, ScalarDerived, StickDurations, propagate
 
 __all__ = ["POOLED_BIT_SPEED", "OutputLaws", "output_laws"]

@@ -1,4 +1,6 @@
-"""Where the shipped sweep database and accuracy report live.
+"""Where the shipped data live: the sweep databases, the accuracy report, their file names.
+
+Shared plumbing below every stage (it imports nothing of the package).
 
 They are package data: a wheel installs them as ``uqdrill/data/`` next to the code (the build
 maps the repository's ``data/`` folder there), so ``uqdrill reproduce`` runs from an installed
@@ -8,8 +10,6 @@ package. In a source checkout (editable install) they are read from the reposito
 from __future__ import annotations
 
 from pathlib import Path
-
-import uqdrill
 
 __all__ = [
     "ACCURACY_REPORT_NAME",
@@ -25,16 +25,18 @@ __all__ = [
 DATABASE_NAMES = ("paper_sweep.h5", "sweep_paper.h5")
 #: File name of the shipped surrogate-accuracy report.
 ACCURACY_REPORT_NAME = "accuracy_report.json"
+#: The ``uqdrill`` package folder.
+_PACKAGE = Path(__file__).resolve().parent
 
 
 def repo_root() -> Path:
     """The folder holding the ``uqdrill`` package (the repository in a source checkout)."""
-    return Path(uqdrill.__file__).resolve().parent.parent
+    return _PACKAGE.parent
 
 
 def data_dir() -> Path:
     """The shipped data: ``uqdrill/data/`` of an installed wheel, else the checkout's ``data/``."""
-    installed = Path(uqdrill.__file__).resolve().parent / "data"
+    installed = _PACKAGE / "data"
     if installed.is_dir():
         return installed
     return repo_root() / "data"

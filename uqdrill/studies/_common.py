@@ -1,29 +1,18 @@
-"""Helpers shared by the study scripts: open a database, figures, numbers on disk."""
+"""Helpers shared by the studies: open a database, read its analysis settings, write CDFs."""
 
 from __future__ import annotations
 
-import csv
-import json
-import math
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from uqdrill.report._paths import default_database_path
+from uqdrill._data import default_database_path
+from uqdrill._io import write_csv
 
-__all__ = [
-    "analysis_window",
-    "jsonable",
-    "new_figure",
-    "open_database",
-    "save_figure",
-    "stick_threshold",
-    "write_csv",
-    "write_json",
-]
+__all__ = ["analysis_window", "open_database", "stick_threshold", "write_bit_speed_cdfs"]
 
 
 def open_database(db: Any = None) -> Any:
@@ -85,57 +74,6 @@ def stick_threshold(db: Any) -> float:
     return float(AnalysisParams().stick_threshold)
 
 
-def new_figure(
-    nrows: int = 1, ncols: int = 1, *, sharex: bool = False, sharey: bool = False, **kwargs: Any
-) -> tuple[Any, Any]:
-    """A matplotlib figure on the Agg canvas (no GUI, no pyplot state): ``(fig, axes)``.
-
-    ``axes`` is one Axes for a 1x1 grid, else an ``(nrows, ncols)`` array; ``kwargs`` go to
-    ``matplotlib.figure.Figure`` (``figsize``, ...).
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    kwargs.setdefault("layout", "constrained")
-    fig = Figure(**kwargs)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(nrows, ncols, squeeze=False, sharex=sharex, sharey=sharey)
-    return fig, axes if axes.size > 1 else axes[0, 0]
-
-
-def save_figure(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
-    """Write ``fig`` as PNG and return the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
-
-
-def jsonable(obj: Any) -> Any:
-    """``obj`` with numpy scalars/arrays, paths and tuples turned into JSON types (NaN -> None)."""
-    if isinstance(obj, Mapping):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return jsonable(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, os.PathLike):
-        return str(obj)
-    return obj
-
-
-def write_json(data: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """Write ``data`` as indented JSON (see :func:`jsonable`)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(jsonable(data), indent=2) + "\n")
-    return path
-
-
 def write_bit_speed_cdfs(
     path: str | os.PathLike[str], columns: Sequence[str], laws: Iterable[Any]
 ) -> Path:
@@ -144,17 +82,3 @@ def write_bit_speed_cdfs(
     grid = np.linspace(0.0, 300.0, 301)
     cdfs = [law.bit_speed_rpm.cdf(grid).tolist() for law in laws]
     return write_csv(path, ["bit_speed_rpm", *columns], zip(grid.tolist(), *cdfs, strict=True))
-
-
-def write_csv(
-    path: str | os.PathLike[str], header: Sequence[str], rows: Iterable[Sequence[Any]]
-) -> Path:
-    """Write a CSV table with a header row."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        for row in rows:
-            writer.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
-    return path

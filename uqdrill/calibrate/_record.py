@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uqdrill._errors import UqdrillError
+
 __all__ = [
     "RECORD_COLUMNS",
     "RecordError",
@@ -42,7 +44,7 @@ MIN_SAMPLES = 32
 _HEADER = re.compile(r"^\s*([A-Za-z_][\w]*)\s*(?:\[(.*)\])?\s*$")
 
 
-class RecordError(ValueError):
+class RecordError(UqdrillError, ValueError):
     """A surface record that cannot be used as given (the message says what to change)."""
 
 

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from uqdrill._errors import UqdrillError
 from uqdrill._version import __version__
 from uqdrill.cli._common import (
     EXIT_FAILURE,
@@ -75,6 +76,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CommandError as exc:
         _error(args.command, exc.message, exc.hint)
         return exc.exit_code
+    except UqdrillError as exc:  # a library error that a command did not turn into a sentence
+        _error(args.command, describe(exc), "the message says what to change")
+        return EXIT_FAILURE
     except KeyboardInterrupt:
         _error(args.command, "interrupted", "rerun the same command to continue where possible")
         return EXIT_INTERRUPTED
@@ -89,4 +93,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILURE
 
 
-__all__ = ["EXIT_INTERRUPTED", "build_parser", "main"]
+__all__ = ["main"]

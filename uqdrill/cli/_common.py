@@ -17,6 +17,8 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from uqdrill._errors import UqdrillError
+
 __all__ = [
     "EXIT_FAILURE",
     "EXIT_USAGE",
@@ -39,7 +41,7 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 
-class CommandError(Exception):
+class CommandError(UqdrillError):
     """A problem a command reports as a sentence: ``message``, ``hint`` and an exit code."""
 
     exit_code = EXIT_FAILURE

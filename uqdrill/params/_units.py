@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
+from uqdrill._errors import UqdrillError
+
 __all__ = [
     "FIELD_UNITS",
     "ImplausibleParameterError",
@@ -231,7 +233,7 @@ MIN_WINDOW_INTERVALS = 10
 A1_MAX_OVER_A2_WOB = 10.0
 
 
-class ImplausibleParameterError(ValueError):
+class ImplausibleParameterError(UqdrillError, ValueError):
     """A parameter value that is valid mathematically but not for a real drill string.
 
     The message names the field and value, gives the plausible range and its physical

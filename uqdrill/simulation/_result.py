@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._errors import UqdrillError
 from uqdrill.simulation._derived import StickStats
 
 __all__ = ["CHANNELS", "SimulationError", "SimulationResult"]
@@ -36,7 +37,7 @@ CHANNELS: dict[str, tuple[str, str]] = {
 }
 
 
-class SimulationError(RuntimeError):
+class SimulationError(UqdrillError, RuntimeError):
     """A simulation diverged or produced non-finite values; nothing is returned.
 
     Attributes

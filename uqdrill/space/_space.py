@@ -13,6 +13,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uqdrill._errors import UqdrillError
+
 #: Largest number of box corners checked through the parameter dataclasses when a space is made
 #: (all ``2**d`` corners up to this; beyond it, the corners of every pair of axes).
 MAX_CORNERS = 1024
@@ -21,7 +23,7 @@ _SCALES = ("linear", "log")
 _ROLES = ("uncertain", "design")
 
 
-class SpaceError(ValueError):
+class SpaceError(UqdrillError, ValueError):
     """An axis or a point does not fit the parameter space (the message says what to change)."""
 
 

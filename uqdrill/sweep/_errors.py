@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from uqdrill._errors import UqdrillError
 
-class SweepError(RuntimeError):
+
+class SweepError(UqdrillError, RuntimeError):
     """A sweep cannot be run or its database cannot be read as asked."""
 
 
@@ -15,6 +17,6 @@ class SweepLockedError(SweepError):
     """Another process is writing the same database."""
 
 
-class SweepRecoveryWarning(UserWarning):
+class SweepRecoveryWarning(UqdrillError, UserWarning):
     """A damaged part of a database was recovered from its journal, or left out (the message
     says which samples)."""

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._errors import UqdrillError
 from uqdrill.sweep import _schema
 
 _ENTRY = re.compile(r"^(\d{9})\.npz$")
@@ -148,7 +149,7 @@ class Journal:
         return out
 
 
-class DamagedEntryError(ValueError):
+class DamagedEntryError(UqdrillError, ValueError):
     """A journal entry cannot be read or fails its checksum."""
 
 

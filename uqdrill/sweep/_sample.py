@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._errors import UqdrillError
+
 #: ``simulate(params, a1) -> result`` (1-D sweeps) or ``simulate(params) -> result`` (N-D
 #: sweeps); the result has the fields of `uqdrill.simulation.SimulationResult`. Must be picklable
 #: by reference (a function or an instance of a class defined at the top level of an importable
@@ -124,7 +126,7 @@ def failure(task: Task, error_type: str, message: str, wall_time: float) -> Fail
     )
 
 
-class InvalidResultError(RuntimeError):
+class InvalidResultError(UqdrillError, RuntimeError):
     """The solver returned something that must not be stored as data."""
 
 

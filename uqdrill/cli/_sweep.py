@@ -399,7 +399,7 @@ def _refine_law(args: argparse.Namespace, space: Any) -> Any:
     from scipy import stats
 
     from uqdrill.cli._laws import parse_law
-    from uqdrill.uq._joint import JointLaw
+    from uqdrill.uq import JointLaw
 
     marginals: dict[str, Any] = {}
     for text in args.law:
@@ -501,7 +501,7 @@ def _space(args: argparse.Namespace, params: Any) -> Any:
 
 def _run_nd(args: argparse.Namespace) -> int:
     from uqdrill.sweep import SweepDatabase, SweepError, run_sweep
-    from uqdrill.uq._adaptive import refine_nd
+    from uqdrill.uq import refine_nd
 
     params = _base_params(args)
     space = _space(args, params)

@@ -4,11 +4,14 @@
 of a `uqdrill.space.ParameterSpace` (N-D): resumable, parallel on local processes, threads or a
 Dask cluster, one writer, every finished sample committed to a journal at once and the HDF5 file
 rewritten atomically, so a kill at any instant loses only the samples in flight.
-`refine_sweep` adds ``a1`` samples where the response changes character; `SweepDatabase` reads a
-database (checksums verified), samples sorted by point. The layout and the commit protocol are
-documented in `uqdrill.sweep._schema`.
+`refine_sweep` adds ``a1`` samples where the response changes character (`located_threshold`
+brackets the stick-slip threshold); `refine_adaptive` runs the rounds of an N-D refinement whose
+points a criterion of the stage above proposes. `SweepDatabase` reads a database (checksums
+verified), samples sorted by point. The layout and the commit protocol are documented in
+`uqdrill.sweep._schema`.
 """
 
+from uqdrill.sweep._adaptive import RefinementReport, refine_adaptive
 from uqdrill.sweep._database import SweepDatabase
 from uqdrill.sweep._errors import (
     ParameterMismatchError,
@@ -16,34 +19,20 @@ from uqdrill.sweep._errors import (
     SweepLockedError,
     SweepRecoveryWarning,
 )
-from uqdrill.sweep._lock import SweepLock
-from uqdrill.sweep._refine import (
-    DERIVED_TOL,
-    MASS_TOL,
-    default_refine_law,
-    interval_mass,
-    refine_sweep,
-    refinement_points,
-)
+from uqdrill.sweep._refine import refine_sweep
 from uqdrill.sweep._runner import run_sweep
-from uqdrill.sweep._summary import FailedSample, SweepSummary
-from uqdrill.sweep._threshold import Threshold
+from uqdrill.sweep._threshold import Threshold, located_threshold
 
 __all__ = [
-    "DERIVED_TOL",
-    "FailedSample",
-    "MASS_TOL",
     "ParameterMismatchError",
+    "RefinementReport",
     "SweepDatabase",
     "SweepError",
-    "SweepLock",
     "SweepLockedError",
     "SweepRecoveryWarning",
-    "SweepSummary",
     "Threshold",
-    "default_refine_law",
-    "interval_mass",
+    "located_threshold",
+    "refine_adaptive",
     "refine_sweep",
-    "refinement_points",
     "run_sweep",
 ]

@@ -7,54 +7,24 @@ budget goes where the law has no mass. Two criteria:
   (`uqdrill.uq._nd.RegimeClassifier`): the candidates it is least sure about are simulated;
 - ``"variance:<qoi>"``: the Gaussian-process predictive standard deviation of a scalar QoI.
 
-Each round picks a batch spread out in the unit cube (a greedy minimum distance), runs it
-through `uqdrill.sweep.run_sweep` into the same database, refits, and stops on the budget or
-when the criterion falls below its tolerance; the report says which.
+Each round picks a batch spread out in the unit cube (a greedy minimum distance); the rounds
+themselves (simulate the batch into the same database, refit, stop on the budget or when the
+criterion falls below its tolerance) are the sweep stage's `uqdrill.sweep.refine_adaptive`,
+with `propose` as its proposer.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill.sweep import RefinementReport, refine_adaptive
 from uqdrill.uq._joint import JointLaw
 from uqdrill.uq._nd import RegimeClassifier, ScalarSurrogate
 
 __all__ = ["RefinementReport", "propose", "refine_nd", "select_batch"]
-
-
-@dataclass
-class RefinementReport:
-    """What `refine_nd` did.
-
-    Attributes
-    ----------
-    criterion : str
-    n_added : int
-        Samples simulated.
-    rounds : list of dict
-        Per round: samples before, the criterion's value (ambiguous law mass for
-        ``"boundary"``, largest law-weighted std for ``"variance:..."``), points added.
-    stopped : str
-        ``"budget"`` or ``"tolerance"`` (with the value reached).
-    """
-
-    criterion: str
-    n_added: int = 0
-    rounds: list[dict[str, Any]] = field(default_factory=list)
-    stopped: str = ""
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "criterion": self.criterion,
-            "n_added": self.n_added,
-            "rounds": self.rounds,
-            "stopped": self.stopped,
-        }
 
 
 #: Candidates in the law's thinnest tails (this fraction of them, by density) are dropped: a
@@ -138,47 +108,32 @@ def refine_nd(
     sweep_kwargs
         Passed to `uqdrill.sweep.run_sweep` (workers, executor, simulate, ...).
     """
-    from uqdrill.sweep import SweepDatabase, run_sweep
-
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise ValueError(f"budget must be a positive integer, got {budget!r}")
-    if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
-        raise ValueError(f"batch must be a positive integer, got {batch!r}")
     if not (criterion == "boundary" or criterion.startswith("variance:")):
         raise ValueError(f"criterion={criterion!r} must be 'boundary' or 'variance:<qoi>'")
-    if not (math.isfinite(tol) and tol >= 0):
-        raise ValueError(f"tol must be a finite number >= 0, got {tol!r}")
     rng = np.random.default_rng(random_state)
-    report = RefinementReport(criterion)
-    while True:
-        db = SweepDatabase(path)
-        left = budget - report.n_added
-        points, value = propose(
+
+    def proposer(db: Any, k: int) -> tuple[NDArray[np.float64], float]:
+        return propose(
             db,
             law,
-            max(1, min(batch, left)),
+            k,
             criterion=criterion,
             rng=rng,
             n_candidates=n_candidates,
             regime=regime,
             random_state=random_state,
         )
-        entry = {"n_samples": len(db), "criterion_value": value}
-        if value <= tol:
-            report.rounds.append({**entry, "added": 0})
-            report.stopped = f"tolerance ({value:.3g} <= {tol:g})"
-            return report
-        if left <= 0:
-            report.rounds.append({**entry, "added": 0})
-            report.stopped = f"budget ({budget} samples; criterion {value:.3g} > {tol:g})"
-            return report
-        if points.shape[0] == 0:
-            report.rounds.append({**entry, "added": 0})
-            report.stopped = "no candidate far enough from the existing samples"
-            return report
-        run_sweep(params, db.space, points, path, **sweep_kwargs)
-        report.n_added += int(points.shape[0])
-        report.rounds.append({**entry, "added": int(points.shape[0])})
+
+    return refine_adaptive(
+        params,
+        path,
+        proposer,
+        budget=budget,
+        batch=batch,
+        tol=tol,
+        criterion=criterion,
+        **sweep_kwargs,
+    )
 
 
 def propose(

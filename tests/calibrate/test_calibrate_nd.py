@@ -13,16 +13,10 @@ import numpy as np
 import pytest
 from tolerances import CALIBRATE_ND_COV_RTOL, CALIBRATE_ND_MEAN_TOL
 
-from uqdrill.calibrate import (
-    NdSummarySurrogate,
-    NoiseModel,
-    Prior,
-    RecordError,
-    RecordOutsideDatabase,
-    SummaryStatistics,
-    calibrate,
-    resolve_roles,
-)
+from uqdrill.calibrate import Prior, RecordError, RecordOutsideDatabase, calibrate, resolve_roles
+from uqdrill.calibrate._likelihood import NoiseModel
+from uqdrill.calibrate._nd import NdSummarySurrogate
+from uqdrill.calibrate._stats import SummaryStatistics
 from uqdrill.space import Axis, ParameterSpace
 
 NAMES = ("torque_mean", "torque_std", "speed_std")
@@ -216,7 +210,7 @@ def test_product_prior_is_truncated_to_the_box_and_sampled_exactly():
 
 
 def test_stated_parameters_other_than_the_swept_axes_are_checked():
-    from uqdrill.calibrate import check_params
+    from uqdrill.calibrate._calibrate import check_params
     from uqdrill.params import paper_parameters
 
     db_params = paper_parameters()

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uqdrill.calibrate import DEFAULT_STATISTICS, database_statistics, database_window
+from uqdrill.calibrate import DEFAULT_STATISTICS, database_window
+from uqdrill.calibrate._stats import database_statistics
 
 
 class CompactStandIn:

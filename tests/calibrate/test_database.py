@@ -10,13 +10,12 @@ import pytest
 
 from uqdrill.calibrate import (
     RecordOutsideDatabase,
-    SummaryStatistics,
     TwinNoise,
     calibrate,
-    database_statistics,
     fit_database_surrogate,
     twin_record,
 )
+from uqdrill.calibrate._stats import SummaryStatistics, database_statistics
 from uqdrill.cli import main
 
 

@@ -13,16 +13,10 @@ import numpy as np
 import pytest
 from tolerances import CALIBRATE_GRID_RTOL, CALIBRATE_MCMC_SD_TOL
 
-from uqdrill.calibrate import (
-    GaussianSummaryLikelihood,
-    NoiseModel,
-    Prior,
-    SummaryStatistics,
-    calibrate,
-    grid_posterior,
-    sample_posterior,
-    split_rhat,
-)
+from uqdrill.calibrate import Prior, calibrate
+from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel
+from uqdrill.calibrate._posterior import grid_posterior, sample_posterior, split_rhat
+from uqdrill.calibrate._stats import SummaryStatistics
 
 
 class LinearStandIn:

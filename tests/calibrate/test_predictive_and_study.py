@@ -8,8 +8,12 @@ import chaospy
 import numpy as np
 import pytest
 
-from uqdrill.calibrate import NoiseModel, SummaryStatistics, calibrate, posterior_law
-from uqdrill.uq import PooledChannel, SyntheticSweep, propagate, restrict
+from uqdrill.calibrate import calibrate
+from uqdrill.calibrate._calibrate import posterior_law
+from uqdrill.calibrate._likelihood import NoiseModel
+from uqdrill.calibrate._stats import SummaryStatistics
+from uqdrill.uq import PooledChannel, SyntheticSweep, propagate
+from uqdrill.uq._input import restrict
 
 
 class LinearStandIn:

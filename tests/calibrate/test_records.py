@@ -11,10 +11,10 @@ from uqdrill.calibrate import (
     RecordError,
     SurfaceRecord,
     parse_noise,
-    read_record_csv,
     read_statistics_json,
     record_statistics,
 )
+from uqdrill.calibrate._record import read_record_csv
 
 RPM = 2.0 * math.pi / 60.0
 

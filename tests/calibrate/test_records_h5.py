@@ -8,7 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from uqdrill.calibrate import RecordError, read_record, read_record_csv, read_record_h5
+from uqdrill.calibrate import RecordError, read_record
+from uqdrill.calibrate._record import read_record_csv, read_record_h5
 
 RPM = 2.0 * math.pi / 60.0
 

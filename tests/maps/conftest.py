@@ -45,7 +45,7 @@ def standin_db():
 @pytest.fixture(scope="session")
 def hyper_file(tmp_path_factory, standin_db):
     """Kernels fitted once and kept in a file (later maps condition on them)."""
-    from uqdrill.maps import fit_map_models
+    from uqdrill.maps._models import fit_map_models
 
     path = tmp_path_factory.mktemp("hyper") / "standin.map.json"
     fit_map_models(standin_db, hyperparameters=path)

@@ -22,8 +22,8 @@ from tolerances import (
     MAP_QUANTILE_SHARE,
 )
 
-from uqdrill.maps import MapError, largest_rectangle, stability_map
-from uqdrill.maps._map import _positive_mass
+from uqdrill.maps import MapError, stability_map
+from uqdrill.maps._map import _positive_mass, largest_rectangle
 from uqdrill.uq import PAPER_MEAN
 from uqdrill.uq._joint import JointLaw
 
@@ -219,8 +219,8 @@ def test_plots_are_written(tmp_path, paper_map):
 
 
 def test_fast_gp_means_agree_with_scikit_learn(standin_db, hyper_file):
-    from uqdrill.maps import fit_map_models
     from uqdrill.maps._fastgp import gp_means
+    from uqdrill.maps._models import fit_map_models
 
     models = fit_map_models(standin_db, hyperparameters=hyper_file)
     clf = models.sustained

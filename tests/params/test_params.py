@@ -14,12 +14,8 @@ from uqdrill.params import (
     AnalysisParams,
     BitParams,
     BitTorqueParams,
-    BoreholeParams,
-    DampingParams,
     DrillStringParams,
     NumericsParams,
-    StringParams,
-    TopDriveParams,
     allow_implausible,
     from_toml_string,
     load_toml,
@@ -28,6 +24,7 @@ from uqdrill.params import (
     save_toml,
     to_toml_string,
 )
+from uqdrill.params._model import BoreholeParams, DampingParams, StringParams, TopDriveParams
 
 # Paper Tables 1-2 (and §3.2 controller, §3.4 epsilon): (section, field, value).
 PAPER_VALUES = [

@@ -8,15 +8,13 @@ import pytest
 from uqdrill.params import (
     DrillStringParams,
     ImplausibleParameterError,
-    Stabiliser,
-    StringParams,
-    StringSection,
     field_string_parameters,
     from_toml_string,
     paper_parameters,
     params_hash,
     to_toml_string,
 )
+from uqdrill.params._model import Stabiliser, StringParams, StringSection
 
 STEEL = {"density": 7850.0, "youngs_modulus": 2.07e11, "shear_modulus": 7.96e10}
 PIPE = {"r_ext": 0.0635, "r_int": 0.0543, **STEEL}

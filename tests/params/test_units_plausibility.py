@@ -13,24 +13,26 @@ from uqdrill.params import (
     AnalysisParams,
     BitParams,
     BitTorqueParams,
-    BoreholeParams,
     DrillStringParams,
     ImplausibleParameterError,
     NumericsParams,
-    Stabiliser,
-    StringParams,
-    StringSection,
-    TopDriveParams,
     allow_implausible,
     from_toml_string,
     load_toml,
     paper_parameters,
     params_hash,
     parse_quantity,
-    plausible_range,
     to_toml_string,
 )
-from uqdrill.params._model import _SECTION_TYPES
+from uqdrill.params._model import (
+    _SECTION_TYPES,
+    BoreholeParams,
+    Stabiliser,
+    StringParams,
+    StringSection,
+    TopDriveParams,
+)
+from uqdrill.params._units import plausible_range
 
 RPM = 2.0 * math.pi / 60.0
 

@@ -23,16 +23,14 @@ import tolerances as tol
 
 import uqdrill.params
 from uqdrill.params import NumericsParams, paper_parameters
-from uqdrill.simulation import (
+from uqdrill.simulation import SimulationError, _core, simulate, step_budget
+from uqdrill.simulation._simulate import (
     MAX_SIMULATION_BYTES,
     RodModel,
-    SimulationError,
-    _core,
+    _core_config,
+    _core_layout,
     memory_estimate,
-    simulate,
-    step_budget,
 )
-from uqdrill.simulation._simulate import _core_config, _core_layout
 
 N = 10
 SMALL = paper_parameters().replace(
@@ -45,7 +43,8 @@ PRELUDE = textwrap.dedent(
     import gc, sys
     import numpy as np
     from uqdrill.params import paper_parameters
-    from uqdrill.simulation import RodModel, _core
+    from uqdrill.simulation import _core
+    from uqdrill.simulation._simulate import RodModel
     P = paper_parameters().replace(string={"n_elements": 10}, numerics={"t_end": 2.0},
                                    analysis={"analysis_start": 0.0})
     T = np.linspace(0.0, 2.0, 21)
@@ -427,7 +426,7 @@ def test_memory_estimate_matches_what_the_core_allocates():
         _run(
             """
             import os
-            from uqdrill.simulation import memory_estimate
+            from uqdrill.simulation._simulate import memory_estimate
             def rss():
                 with open("/proc/self/statm") as fh:
                     return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")

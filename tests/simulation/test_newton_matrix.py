@@ -19,7 +19,8 @@ import pytest
 import tolerances as tol
 
 from uqdrill.params import field_string_parameters, paper_parameters
-from uqdrill.simulation import RodModel, simulate
+from uqdrill.simulation import simulate
+from uqdrill.simulation._simulate import RodModel
 
 
 def _short(p, n=30):

@@ -16,7 +16,8 @@ from scipy.linalg import eigh
 from scipy.optimize import brentq
 
 from uqdrill.params import allow_implausible, paper_parameters
-from uqdrill.simulation import RodModel, simulate
+from uqdrill.simulation import simulate
+from uqdrill.simulation._simulate import RodModel
 from uqdrill.simulation._tucker_wang import tucker_wang_torque
 
 P0 = paper_parameters()

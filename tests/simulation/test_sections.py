@@ -21,15 +21,10 @@ import pytest
 import tolerances as tol
 from scipy.optimize import brentq
 
-from uqdrill.params import (
-    Stabiliser,
-    StringParams,
-    StringSection,
-    allow_implausible,
-    field_string_parameters,
-    paper_parameters,
-)
-from uqdrill.simulation import RodModel, simulate
+from uqdrill.params import allow_implausible, field_string_parameters, paper_parameters
+from uqdrill.params._model import Stabiliser, StringParams, StringSection
+from uqdrill.simulation import simulate
+from uqdrill.simulation._simulate import RodModel
 from uqdrill.simulation._tucker_wang import tucker_wang_torque
 
 P0 = paper_parameters()

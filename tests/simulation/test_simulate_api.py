@@ -153,8 +153,8 @@ def test_runs_in_threads_give_the_same_result_as_serial():
 
 
 def test_the_core_refuses_arrays_of_the_wrong_size():
-    from uqdrill.simulation import RodModel, _core
-    from uqdrill.simulation._simulate import _core_config, _core_layout
+    from uqdrill.simulation import _core
+    from uqdrill.simulation._simulate import RodModel, _core_config, _core_layout
 
     model = RodModel(_small())
     n = model.params.string.n_elements

@@ -10,12 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from uqdrill.params import allow_implausible, paper_parameters
-from uqdrill.simulation import (
-    torque_reversal,
-    torque_reversal_onset,
-    torque_reversal_speeds,
-    tucker_wang_torque,
-)
+from uqdrill.simulation import torque_reversal, torque_reversal_onset, tucker_wang_torque
+from uqdrill.simulation._tucker_wang import torque_reversal_speeds
 
 P = paper_parameters()
 OMEGA = P.top_drive.omega_target

@@ -17,7 +17,8 @@ import time
 from _standin import StandinSolver, standin_params, uniform_grid
 
 from uqdrill.space import grid
-from uqdrill.sweep import SweepLock, run_sweep
+from uqdrill.sweep import run_sweep
+from uqdrill.sweep._lock import SweepLock
 
 #: Indices of the grid points whose stand-in simulation fails in the ``stress`` sweep.
 STRESS_FAIL_AT = [3, 17]

@@ -18,12 +18,11 @@ from uqdrill.sweep import (
     ParameterMismatchError,
     SweepDatabase,
     SweepError,
-    SweepLock,
     SweepLockedError,
     run_sweep,
 )
 from uqdrill.sweep._journal import journal_dir
-from uqdrill.sweep._lock import lock_path
+from uqdrill.sweep._lock import SweepLock, lock_path
 
 
 def _sweep(path, params=None, **kwargs):

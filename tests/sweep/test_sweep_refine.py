@@ -8,16 +8,8 @@ from _standin import A1_STAR, StandinSolver, standin_params, uniform_grid
 from hypothesis import given
 from hypothesis import strategies as st
 
-from uqdrill.sweep import (
-    MASS_TOL,
-    SweepDatabase,
-    SweepError,
-    Threshold,
-    default_refine_law,
-    refine_sweep,
-    refinement_points,
-    run_sweep,
-)
+from uqdrill.sweep import SweepDatabase, SweepError, Threshold, refine_sweep, run_sweep
+from uqdrill.sweep._refine import MASS_TOL, default_refine_law, refinement_points
 
 A1_TOL = 2e-6
 

@@ -29,96 +29,53 @@ from uqdrill.calibrate._calibrate import (
     CalibrationResult,
     RecordOutsideDatabase,
     calibrate,
-    check_params,
-    posterior_joint_law,
-    posterior_law,
     predictive,
     resolve_roles,
 )
-from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel, parse_noise
-from uqdrill.calibrate._nd import NdSummarySurrogate, fit_nd_surrogate, friction_axes
+from uqdrill.calibrate._likelihood import parse_noise
+from uqdrill.calibrate._nd import fit_nd_surrogate
 from uqdrill.calibrate._plots import plot_coverage as plot_coverage_figure
 from uqdrill.calibrate._plots import plot_coverage_nd as plot_coverage_nd_figure
-from uqdrill.calibrate._posterior import (
-    GridPosterior,
-    McmcPosterior,
-    Prior,
-    grid_posterior,
-    parse_prior,
-    sample_posterior,
-    split_rhat,
-)
-from uqdrill.calibrate._record import (
-    RECORD_COLUMNS,
-    RecordError,
-    SurfaceRecord,
-    read_record,
-    read_record_csv,
-    read_record_h5,
-)
+from uqdrill.calibrate._posterior import Prior, parse_prior
+from uqdrill.calibrate._record import RecordError, SurfaceRecord, read_record
 from uqdrill.calibrate._stats import (
     DEFAULT_STATISTICS,
-    STATISTICS,
-    SummaryStatistics,
-    database_statistics,
     database_window,
     read_statistics_json,
     record_statistics,
 )
-from uqdrill.calibrate._surrogate import RegimeInterpolant, SummarySurrogate, fit_database_surrogate
+from uqdrill.calibrate._surrogate import fit_database_surrogate
 from uqdrill.calibrate._twin import (
     TwinNoise,
     coverage_experiment,
     coverage_experiment_nd,
-    noisy_record,
     simulate_surface,
     twin_record,
 )
 
 __all__ = [
     "DEFAULT_STATISTICS",
-    "RECORD_COLUMNS",
-    "STATISTICS",
     "CalibrationResult",
-    "GaussianSummaryLikelihood",
-    "GridPosterior",
-    "NdSummarySurrogate",
-    "McmcPosterior",
-    "NoiseModel",
     "Prior",
     "RecordError",
     "RecordOutsideDatabase",
-    "RegimeInterpolant",
-    "SummaryStatistics",
-    "SummarySurrogate",
     "SurfaceRecord",
     "TwinNoise",
     "calibrate",
-    "check_params",
     "coverage_experiment",
     "coverage_experiment_nd",
-    "database_statistics",
     "database_window",
     "fit_database_surrogate",
     "fit_nd_surrogate",
-    "friction_axes",
-    "grid_posterior",
-    "noisy_record",
     "parse_noise",
     "parse_prior",
     "plot_coverage_figure",
     "plot_coverage_nd_figure",
-    "posterior_joint_law",
-    "posterior_law",
     "predictive",
     "read_record",
-    "read_record_csv",
-    "read_record_h5",
-    "resolve_roles",
     "read_statistics_json",
     "record_statistics",
-    "sample_posterior",
+    "resolve_roles",
     "simulate_surface",
-    "split_rhat",
     "twin_record",
 ]

@@ -273,16 +273,17 @@ def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any)
 
 def run(args: argparse.Namespace) -> int:
     from uqdrill.calibrate import (
+        DEFAULT_STATISTICS,
         RecordError,
         RecordOutsideDatabase,
         calibrate,
+        database_window,
         fit_database_surrogate,
         fit_nd_surrogate,
         parse_noise,
         predictive,
         resolve_roles,
     )
-    from uqdrill.calibrate._stats import DEFAULT_STATISTICS, database_window
 
     db_path = check_input_file(args.db, "--db", "sweep database")
     source = check_input_file(args.record or args.stats, "--record" if args.record else "--stats")

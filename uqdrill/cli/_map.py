@@ -182,7 +182,7 @@ def run(args: argparse.Namespace) -> int:
     grid = _grid(args, space)
 
     from uqdrill.maps import MapError, plot_map, stability_map
-    from uqdrill.uq._joint import JointLaw
+    from uqdrill.uq import JointLaw
 
     try:
         law = JointLaw(marginals)

@@ -120,8 +120,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``uqdrill simulate``; return the exit code."""
     from tqdm import tqdm
 
-    from uqdrill.simulation import SimulationError, simulate
-    from uqdrill.simulation._io import write_result_h5
+    from uqdrill.simulation import SimulationError, simulate, write_result_h5
 
     if args.params:
         check_input_file(args.params, "--params", "parameter file")

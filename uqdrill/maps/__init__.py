@@ -8,28 +8,15 @@ recommended operating window come with it. `plot_map` draws it. This stage sits 
 `uqdrill.uq` (its surrogates) and below `uqdrill.report`.
 """
 
-from uqdrill.maps._map import (
-    MAP_FIELDS,
-    MapError,
-    RecommendedWindow,
-    StabilityMap,
-    largest_rectangle,
-    stability_map,
-)
-from uqdrill.maps._models import MapModels, fit_map_models, sample_speed_stats
+from uqdrill.maps._map import MAP_FIELDS, MapError, StabilityMap, stability_map
 from uqdrill.maps._plot import display_units, plot_map, plot_variance_sensitivity
 
 __all__ = [
     "MAP_FIELDS",
     "MapError",
-    "MapModels",
-    "RecommendedWindow",
     "StabilityMap",
     "display_units",
-    "fit_map_models",
-    "largest_rectangle",
     "plot_map",
     "plot_variance_sensitivity",
-    "sample_speed_stats",
     "stability_map",
 ]

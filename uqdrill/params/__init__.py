@@ -12,14 +12,8 @@ from uqdrill.params._model import (
     AnalysisParams,
     BitParams,
     BitTorqueParams,
-    BoreholeParams,
-    DampingParams,
     DrillStringParams,
     NumericsParams,
-    Stabiliser,
-    StringParams,
-    StringSection,
-    TopDriveParams,
 )
 from uqdrill.params._sets import DATABASE_NUMERICS, field_string_parameters, paper_parameters
 from uqdrill.params._toml import (
@@ -32,10 +26,8 @@ from uqdrill.params._toml import (
 from uqdrill.params._units import (
     FIELD_UNITS,
     ImplausibleParameterError,
-    PlausibleRange,
     allow_implausible,
     parse_quantity,
-    plausible_range,
 )
 
 __all__ = [
@@ -44,16 +36,9 @@ __all__ = [
     "AnalysisParams",
     "BitParams",
     "BitTorqueParams",
-    "BoreholeParams",
-    "DampingParams",
     "DrillStringParams",
     "ImplausibleParameterError",
     "NumericsParams",
-    "PlausibleRange",
-    "Stabiliser",
-    "StringParams",
-    "StringSection",
-    "TopDriveParams",
     "allow_implausible",
     "field_string_parameters",
     "from_toml_string",
@@ -61,7 +46,6 @@ __all__ = [
     "paper_parameters",
     "params_hash",
     "parse_quantity",
-    "plausible_range",
     "save_toml",
     "to_toml_string",
 ]

@@ -258,12 +258,16 @@ def load_toml(path: str | os.PathLike[str], *, plausible: bool = True) -> DrillS
 COST_ONLY_FIELDS = ("numerics.max_steps", "numerics.max_wall_time")
 
 
-def params_hash(params: DrillStringParams) -> str:
+def params_hash(params: DrillStringParams | str) -> str:
     """SHA-256 hex digest of the canonical TOML text of ``params``, less `COST_ONLY_FIELDS`.
 
     Equal parameter sets give equal hashes, across processes and sessions; any change of a
-    value that can change a result changes the hash.
+    value that can change a result changes the hash. ``params`` may also be a stored canonical
+    TOML text (as written by `to_toml_string`): its hash is computed on the text itself (see
+    `text_hash`), so that a stored file keeps its hash when a later version adds fields.
     """
+    if isinstance(params, str):
+        return text_hash(params)
     if not isinstance(params, DrillStringParams):
         raise TypeError(f"expected DrillStringParams, got {type(params).__name__}")
     return text_hash(to_toml_string(params))

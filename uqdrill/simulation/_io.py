@@ -30,7 +30,6 @@ import numpy as np
 
 from uqdrill._version import __version__
 from uqdrill.params import DrillStringParams, from_toml_string, params_hash, to_toml_string
-from uqdrill.params._toml import text_hash
 
 __all__ = ["read_result_h5", "write_result_h5"]
 
@@ -177,7 +176,7 @@ def read_result_h5(path: str | os.PathLike[str]) -> dict[str, Any]:
     # written before the cost-only fields left the hash carry the digest of the whole text
     stored_text = out["params_toml"]
     if out["params_hash"] not in (
-        text_hash(stored_text),
+        params_hash(stored_text),
         hashlib.sha256(stored_text.encode("utf-8")).hexdigest(),
     ):
         raise ValueError(

@@ -8,11 +8,10 @@ user, conditioned on). Designs (`grid`, `qmc`, `sparse_grid`) return points of a
 `uqdrill.sweep.run_sweep`. This stage sits on `uqdrill.params` and below the sweep.
 """
 
-from uqdrill.space._designs import QMC_KINDS, grid, qmc, sparse_grid
+from uqdrill.space._designs import grid, qmc, sparse_grid
 from uqdrill.space._space import Axis, ParameterSpace, SpaceError
 
 __all__ = [
-    "QMC_KINDS",
     "Axis",
     "ParameterSpace",
     "SpaceError",

@@ -5,7 +5,7 @@ The top-level object is :class:`DrillStringParams` with one section per concern;
 a stepped string of drill pipe over drill collars with two stabilisers. Values are in SI; parameter
 files and the command line also take quantities with units (:func:`parse_quantity`,
 :data:`FIELD_UNITS`), and magnitudes implausible for a drill string are refused with a
-message that suggests the unit meant (:func:`plausible_range`, :func:`allow_implausible`).
+message that suggests the unit meant (:func:`allow_implausible` lifts the check).
 """
 
 from uqdrill.params._model import (

@@ -747,8 +747,8 @@ class NumericsParams:
         and ``newton_tol = 1e-7``) runs the paper case in about 0.4 s, converged to about
         0.5 rpm in bit speed. Its stick-slip thresholds in a1 (``pipelines/step_study.py``,
         ``data/step_study.json``) are within 1 % of a converged run (dt_max 0.0025 s) for the
-        paper's pipe, the field string and the field string with 30 and 300 kg m^2 bits (the
-        first version's numerics: up to 1.6 %, at 2.6 times the cost). The local error
+        paper's pipe, the field string and the field string with 30 and 300 kg m^2 bits
+        (``DATABASE_NUMERICS``: up to 1.6 %, at 2.6 times the cost). The local error
         estimate does not limit the steps enough by itself: at dt_max 0.04 s the light bits'
         thresholds move by 2-9 % with any of the spectral radii studied. The lateral channels'
         fluctuations are not converged at the default steps (the paper case's 99 % quantile of

@@ -20,10 +20,9 @@ from uqdrill.params._model import (
 
 __all__ = ["DATABASE_NUMERICS", "field_string_parameters", "paper_parameters"]
 
-#: The numerics the databases shipped in ``data/`` were computed with (the first version's
-#: defaults of :class:`NumericsParams`: dt_max 0.01 s, rho_inf 0.6 on every component,
-#: newton_tol 1e-8; the defaults are now 0.03 s, 0.9 axial and torsional with 0.6 lateral, and
-#: 1e-7, see ``NumericsParams.dt_max``).
+#: The numerics the databases shipped in ``data/`` were computed with: dt_max 0.01 s, rho_inf
+#: 0.6 on every component, newton_tol 1e-8 (the defaults of :class:`NumericsParams` are
+#: 0.03 s, 0.9 axial and torsional with 0.6 lateral, and 1e-7, see ``NumericsParams.dt_max``).
 #: ``paper_parameters().replace(numerics=DATABASE_NUMERICS)`` gives the parameter set of
 #: ``data/paper_sweep.h5`` (its hash), so the studies that compare direct runs with the
 #: shipped databases, or extend them, keep the numerics of their samples.
@@ -130,8 +129,8 @@ def field_string_parameters() -> DrillStringParams:
     - **stabilisers**: two 8 1/2-in stabilisers 1/16 in under gauge (radial clearance
       0.79 mm), 10 m and 30 m above the bit (about one and three collars up), on element
       boundaries; contact stiffness 1e7 N/m each (our choice: a stiff formation);
-    - **bit**: the collars are now modelled, so the lumped bit is the bit and near-bit sub
-      only: 100 kg, 0.6 kg m^2 (a 8 1/2-in bit body, m r^2 / 2) instead of the paper's
+    - **bit**: the collars are sections of the string here, so the lumped bit is the bit and
+      near-bit sub only: 100 kg, 0.6 kg m^2 (a 8 1/2-in bit body, m r^2 / 2) instead of the paper's
       500 kg and 394 kg m^2 lumped BHA.
 
     Everything else (top drive and PI controller, Tucker-Wang law and WOB, damping,

@@ -37,6 +37,7 @@ def _record_h5(db, index, path):
     return path
 
 
+@pytest.mark.slow
 def test_cli_calibrates_two_friction_parameters_conditioned_on_wob(nd_db, tmp_path, capsys):
     i = 40  # a database sample (held in): the record's statistics are its own, plus noise
     a1, a5, wob = np.asarray(nd_db.points)[i]
@@ -48,7 +49,7 @@ def test_cli_calibrates_two_friction_parameters_conditioned_on_wob(nd_db, tmp_pa
             *("--params", "a1,a5", "--at", f"wob={wob / 1e3:.4f}kN", "--steps", "400"),
             *("--noise", "torque=3%", "--noise", "speed=0.5%", "--no-predictive"),
             *("--noise", "white_torque=100 N m", "--noise", "white_speed=0.05"),
-            *("--prior", "a5=uniform:1330,1620"),
+            *("--prior", "a5=uniform:lo=1330,hi=1620"),
         ]
     )
     assert code == 0, capsys.readouterr().err
@@ -78,8 +79,8 @@ def test_cli_calibrates_two_friction_parameters_conditioned_on_wob(nd_db, tmp_pa
         ([], ["operating conditions", "wob", "--at"]),
         (["--at", "wob=150kN"], ["outside the database's range of wob"]),
         (["--at", "wob=100kN", "--params", "a1,a2"], ["no axis 'a2'"]),
-        (["--at", "wob=100kN", "--prior", "wob=uniform:1,2"], ["wob is not inferred"]),
-        (["--at", "wob=100kN", "--prior", "uniform:0.001,0.002"], ["name the parameter"]),
+        (["--at", "wob=100kN", "--prior", "wob=uniform:lo=1,hi=2"], ["wob is not inferred"]),
+        (["--at", "wob=100kN", "--prior", "uniform:lo=0.001,hi=0.002"], ["name the parameter"]),
     ],
 )
 def test_cli_refuses_unstated_or_out_of_box_conditions(nd_db, tmp_path, capsys, extra, words):

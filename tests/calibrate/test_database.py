@@ -88,6 +88,7 @@ def _record_csv(db, path, index=100, columns="time [s],top_speed [rpm],top_torqu
     return path
 
 
+@pytest.mark.slow
 def test_cli_calibrates_a_record(shipped_db, tmp_path, capsys):
     rec = _record_csv(shipped_db, tmp_path / "rec.csv")
     out = tmp_path / "cal"
@@ -153,6 +154,7 @@ def test_cli_refuses_bad_records_with_a_sentence(
     assert message in err and "hint:" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_cli_calibrates_summary_statistics(shipped_db, tmp_path, capsys):
     stats = tmp_path / "s.json"
     stats.write_text(
@@ -170,14 +172,18 @@ def test_cli_calibrates_summary_statistics(shipped_db, tmp_path, capsys):
     )
     out = tmp_path / "cal"
     args = ["calibrate", "--db", str(shipped_db.path), "--stats", str(stats), "--out", str(out)]
-    code = main([*args, "--steps", "200", "--no-predictive", "--prior", "uniform:0.002,0.008"])
+    code = main(
+        [*args, "--steps", "200", "--no-predictive", "--prior", "uniform:lo=0.002,hi=0.008"]
+    )
     assert code == 0, capsys.readouterr().err
     summary = json.loads((out / "calibration.json").read_text())
     lo, hi = summary["posterior"]["a1"]["ci90"]
     assert 3.5e-3 < lo < hi < 5e-3  # the sample with these statistics has a1 = 4.3e-3
     assert summary["record"]["stick_slip_flag"] is False
     assert main([*args, "--prior", "lognormal:-1,2"]) == 2
-    assert "mean and the variance must be > 0" in capsys.readouterr().err
+    assert "--prior a1=lognormal:-1,2" in capsys.readouterr().err
+    assert main([*args, "--prior", "lognormal:mean=-1,variance=2"]) == 2
+    assert "--prior" in capsys.readouterr().err
     # the law syntax of `uqdrill propagate --law` (a scipy normal here); a tight prior pulls
     prior = "a1=normal:mean=3.6e-3,std=5e-5"
     code = main([*args, "--steps", "200", "--no-predictive", "--prior", prior])

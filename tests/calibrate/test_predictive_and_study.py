@@ -30,6 +30,7 @@ class LinearStandIn:
         return np.asarray(theta).reshape(-1) < 4e-3
 
 
+@pytest.mark.slow
 def test_posterior_law_propagates_the_pooled_bit_speed():
     obs = SummaryStatistics({"torque_mean": 5000.0})  # a1 = 5e-3 +- 2e-4
     noise = NoiseModel(relative={}, absolute={"torque_mean": 200.0})

@@ -88,7 +88,7 @@ def test_propagate_usage_errors(argv, words, tmp_path, not_a_folder, capsys):
 
 def test_propagate_database_shorter_than_the_window(short_db, capsys):
     """Either the law over the database's own window, or a sentence saying what is short."""
-    code, captured = _run(["propagate", "--db", str(short_db)], capsys)
+    code, captured = _run(["propagate", "--db", str(short_db), "--json"], capsys)
     if code == 0:
         assert json.loads(captured.out)["qoi"] == "bit_speed"
     else:
@@ -101,7 +101,16 @@ def test_propagate_writes_the_law(tmp_path, capsys):
     csv_path, nc_path = tmp_path / "law.csv", tmp_path / "law.nc"
     for path in (csv_path, nc_path):
         code, captured = _run(
-            ["propagate", "--synthetic", "60", "--qoi", "stick_duration", "--out", str(path)],
+            [
+                "propagate",
+                "--synthetic",
+                "60",
+                "--qoi",
+                "stick_duration",
+                "--out",
+                str(path),
+                "--json",
+            ],
             capsys,
         )
         assert code == 0
@@ -297,7 +306,7 @@ def test_negative_values_reach_their_option():
     args = build_parser().parse_args(
         join_negative_values(["propagate", "--synthetic", "5", "--mean", "-1e-3"])
     )
-    assert args.mean == -1e-3
+    assert float(args.mean) == -1e-3
 
 
 def _options():

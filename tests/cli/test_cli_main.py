@@ -31,7 +31,7 @@ def test_cli_method_names_match_the_library():
     from uqdrill.cli._propagate import METHODS as CLI_METHODS
     from uqdrill.cli._propagate import PAPER_MOMENTS
     from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE
-    from uqdrill.uq.propagate import METHODS
+    from uqdrill.uq._propagate import METHODS
 
     assert tuple(CLI_METHODS) == tuple(METHODS)
     assert PAPER_MOMENTS == (PAPER_MEAN, PAPER_VARIANCE)

@@ -223,7 +223,7 @@ def test_laws_are_moment_matched_in_si():
         assert name == "wob"
         mean = float(law.mean()) if callable(getattr(law, "mean", None)) else float(law.mom(1))
         assert mean == pytest.approx(1e5, rel=1e-9)
-    for family in ("truncnorm", "truncnormal", "uniform", "lognormal"):
+    for family in ("truncnorm", "uniform", "lognormal"):
         _, law = parse_law(f"a1={family}:mean=3.429e-3,variance=7.9474e-7", space)
         assert float(law.mom(1)) == pytest.approx(3.429e-3, rel=1e-6)
         variance = float(law.mom(2) - law.mom(1) ** 2)
@@ -336,7 +336,7 @@ def test_refinement_says_why_it_stopped(tmp_path, capsys, params_file, standin_s
 # --------------------------------------------------------------------------------- propagate
 def test_propagate_a_joint_law_matches_the_library(nd_db, tmp_path, capsys):
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq import lognormal_from_moments, propagate_nd
+    from uqdrill.uq import lognormal_from_moments, propagate
 
     out = tmp_path / "law.csv"
     argv = ["propagate", "--db", nd_db, "--law", LOGNORMAL, "--law", WOB, "--qoi", "ssi"]
@@ -348,12 +348,12 @@ def test_propagate_a_joint_law_matches_the_library(nd_db, tmp_path, capsys):
     code, captured = _run([*argv, "--truncate", "--json"], capsys)
     summary = json.loads(captured.out)
     law = _law(a1=lognormal_from_moments(3.429e-3, 7.9474e-7), wob=stats.norm(1e5, 5e3))
-    ref = propagate_nd(SweepDatabase(nd_db), law, "ssi", truncate=True)
+    ref = propagate(SweepDatabase(nd_db), law, "ssi", truncate=True)
     assert summary["mean"] == pytest.approx(ref.mean, rel=1e-12)
     assert summary["info"]["mean_error"] == pytest.approx(ref.info["mean_error"], rel=1e-12)
     assert summary["mass_outside"] == pytest.approx(ref.mass_outside, rel=1e-12)
     assert 0 < summary["mass_outside"] < 1e-2
-    stick = propagate_nd(SweepDatabase(nd_db), law, "stick_slip", truncate=True)
+    stick = propagate(SweepDatabase(nd_db), law, "stick_slip", truncate=True)
     assert summary["stick_slip"]["probability"] == stick.info["probability"]
     with out.open() as f:
         rows = list(csv.DictReader(f))
@@ -382,7 +382,7 @@ def test_p_stick_slip_at_a_fixed_axis_is_near_the_exact_value(nd_db, capsys):
 
 def test_propagate_the_pooled_bit_speed_with_a_law_from_samples(nd_db, tmp_path, capsys):
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq import PooledChannel, law_from_samples, propagate_nd
+    from uqdrill.uq import PooledChannel, law_from_samples, propagate
 
     values = np.random.default_rng(7).gamma(30.0, 1.3e-4, 60)  # a1 in m/s, mean 3.9e-3
     samples = tmp_path / "a1.csv"
@@ -398,7 +398,7 @@ def test_propagate_the_pooled_bit_speed_with_a_law_from_samples(nd_db, tmp_path,
         results.append(json.loads(captured.out))
     assert results[0]["mean"] == results[1]["mean"]
     law = _law(a1=law_from_samples(values), wob=stats.norm(1e5, 5e3))
-    ref = propagate_nd(
+    ref = propagate(
         SweepDatabase(nd_db), law, PooledChannel("bit_speed"), n_draws=400, truncate=True
     )
     assert results[0]["mean"] == pytest.approx(ref.mean, rel=1e-12)
@@ -407,14 +407,14 @@ def test_propagate_the_pooled_bit_speed_with_a_law_from_samples(nd_db, tmp_path,
 
 def test_propagate_the_stick_durations_matches_the_library(nd_db, capsys):
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq import StickDurations, lognormal_from_moments, propagate_nd
+    from uqdrill.uq import StickDurations, lognormal_from_moments, propagate
 
     argv = ["propagate", "--db", nd_db, "--law", LOGNORMAL, "--law", WOB, "--truncate"]
     code, captured = _run([*argv, "--qoi", "stick_duration", "--draws", "400", "--json"], capsys)
     assert code == 0, captured.err
     out = json.loads(captured.out)
     law = _law(a1=lognormal_from_moments(3.429e-3, 7.9474e-7), wob=stats.norm(1e5, 5e3))
-    ref = propagate_nd(SweepDatabase(nd_db), law, StickDurations(), n_draws=400, truncate=True)
+    ref = propagate(SweepDatabase(nd_db), law, StickDurations(), n_draws=400, truncate=True)
     assert out["unit"] == "s" and out["mean"] == pytest.approx(ref.mean, rel=1e-12)
     assert "ks_error" in out["info"] and "resolved" in out["info"]
     code, captured = _run([*argv, "--qoi", "stick_duration", "--draws", "400"], capsys)
@@ -428,7 +428,7 @@ def test_propagate_a_law_through_a_version_1_database(v1_db, capsys):
     p = json.loads(captured.out)["info"]["probability"]
     exact = float(stats.gamma(4e-3**2 / 5e-7, scale=5e-7 / 4e-3).cdf(A1_STAR))
     assert abs(p - exact) < 0.15
-    code, captured = _run(["propagate", "--db", v1_db, "--qoi", "ssi"], capsys)
+    code, captured = _run(["propagate", "--db", v1_db, "--qoi", "ssi", "--json"], capsys)
     assert code == 0 and json.loads(captured.out)["method"] == "interpolate"
 
 
@@ -463,7 +463,8 @@ def test_propagate_with_a_gaussian_copula(nd_db, capsys):
         (["--law", LOGNORMAL, "--law", WOB, "--at", "wob=100kN"], ["both"]),
         (["--law", LOGNORMAL, "--at", "wob"], ["NAME=VALUE"]),
         (["--law", LOGNORMAL, "--law", WOB, "--method", "interpolate"], ["gp, pce"]),
-        (["--law", LOGNORMAL, "--law", WOB, "--dist", "gamma"], ["--dist", "1-D form"]),
+        (["--law", LOGNORMAL, "--law", WOB, "--dist", "gamma"], ["--dist", "--law", "once"]),
+        (["--law", "a1=truncnormal:mean=3e-3,variance=1e-6", "--law", WOB], ["truncnorm"]),
         (["--law", LOGNORMAL, "--law", WOB, "--draws", "3"], ["--draws"]),
         (["--law", "a1=samples:{tmp}/none.csv", "--law", WOB], ["no CSV file", "none.csv"]),
         (["--law", "a1=samples:{words}", "--law", WOB], ["no column of numbers"]),
@@ -481,7 +482,7 @@ def test_propagate_with_a_gaussian_copula(nd_db, capsys):
             ["no probability inside"],
         ),
         (["--law", LOGNORMAL, "--law", WOB, "--out", "{tmp}/law.txt"], [".txt", ".csv"]),
-        ([], ["N-D database", "--law"]),
+        ([], ["2 uncertain axes", "--law"]),
     ],
 )
 def test_propagate_usage_errors(argv, words, nd_db, tmp_path, capsys):
@@ -518,7 +519,8 @@ def test_propagate_refuses_a_law_on_a_design_axis(tmp_path, capsys, params_file,
 # ------------------------------------------------------------------------------ sensitivity
 def test_sensitivity_table_and_json_match_the_library(nd_db, capsys):
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq import sobol, uniform_from_moments
+    from uqdrill.uq import sobol
+    from uqdrill.uq.distributions import uniform_from_moments
 
     argv = [
         *("sensitivity", "--db", nd_db, "--law", "a1=uniform:mean=4.5e-3,variance=3e-6"),
@@ -592,12 +594,15 @@ def test_sensitivity_of_an_unknown_qoi_is_an_argument_error(nd_db, capsys):
 
 # ------------------------------------------------------------------------ names and helps
 def test_cli_names_match_the_library():
-    from uqdrill.cli import _propagate, _sensitivity
+    from uqdrill.cli import _laws, _propagate, _sensitivity
+    from uqdrill.uq import LAW_FAMILIES, METHODS
     from uqdrill.uq._nd import ND_METHODS, SCALAR_QOIS
     from uqdrill.uq._sensitivity import SOBOL_METHODS
 
-    assert set(_propagate.ND_QOIS) == {"bit_speed", "stick_duration", *SCALAR_QOIS}
-    assert tuple(_propagate.ND_METHODS) == tuple(ND_METHODS)
+    assert set(_propagate.QOIS) == {"bit_speed", "stick_duration", *SCALAR_QOIS}
+    assert tuple(_propagate.METHODS) == tuple(METHODS)
+    assert set(ND_METHODS) <= set(METHODS)
+    assert tuple(_laws.LAW_FAMILIES) == tuple(LAW_FAMILIES)
     assert set(_sensitivity.QOIS) == set(SCALAR_QOIS)
     assert tuple(_sensitivity.METHODS) == tuple(SOBOL_METHODS)
 

@@ -20,6 +20,7 @@ def test_cli_propagate_synthetic(capsys, tmp_path):
             "bit_speed",
             "--plot",
             str(png),
+            "--json",
         ]
     )
     assert code == 0
@@ -39,6 +40,7 @@ def test_cli_propagate_stick_duration(capsys):
                 "stick_duration",
                 "--method",
                 "pce_piecewise",
+                "--json",
             ]
         )
         == 0

@@ -12,15 +12,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from uqdrill.uq import (
-    PAPER_MEAN,
-    PAPER_VARIANCE,
-    distribution_from_moments,
+from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments, paper_distributions
+from uqdrill.uq.distributions import (
     gamma_from_moments,
     gamma_maxent,
-    lognormal_from_moments,
     lognormal_maxent,
-    paper_distributions,
     truncnorm_maxent,
     uniform_from_moments,
     uniform_maxent,
@@ -78,6 +74,7 @@ def test_paper_distributions():
         assert var == pytest.approx(PAPER_VARIANCE, rel=1e-6)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(mean=st.floats(1e-4, 10.0), cv=st.floats(0.01, 0.55))
 def test_moment_matched_property(mean, cv):
@@ -155,6 +152,7 @@ def test_lognormal_maxent_constraint():
         lognormal_maxent(m, m**2)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(mean=st.floats(1e-4, 1e3), cv=st.floats(0.01, 0.97))
 def test_truncnorm_maxent_constraint(mean, cv):
@@ -178,8 +176,12 @@ def test_truncnorm_maxent_paper_and_infeasible():
         truncnorm_maxent(1.0, 4.0)
 
 
-def test_distribution_from_moments():
-    assert isinstance(distribution_from_moments("gamma", 1.0, 0.1), chaospy.Gamma)
-    assert isinstance(distribution_from_moments("truncnormal", 1.0, 0.1), chaospy.TruncNormal)
-    with pytest.raises(ValueError, match="unknown distribution"):
-        distribution_from_moments("weibull", 1.0, 0.1)
+def test_from_moments():
+    from uqdrill.uq import LawSpecError, from_moments
+
+    assert isinstance(from_moments("gamma", 1.0, 0.1), chaospy.Gamma)
+    assert isinstance(from_moments("truncnorm", 1.0, 0.1), chaospy.TruncNormal)
+    with pytest.raises(LawSpecError, match="truncnorm"):
+        from_moments("truncnormal", 1.0, 0.1)
+    with pytest.raises(ValueError, match="unknown family"):
+        from_moments("weibull", 1.0, 0.1)

@@ -8,14 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from uqdrill.uq import (
-    ConditionalLaws,
-    PropagatedDistribution,
-    gamma_from_moments,
-    propagate,
-    restrict,
-    to_rpm,
-)
+from uqdrill.uq import PropagatedDistribution, propagate
+from uqdrill.uq._input import restrict
+from uqdrill.uq.distributions import gamma_from_moments
+from uqdrill.uq.qoi import ConditionalLaws, to_rpm
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)
 

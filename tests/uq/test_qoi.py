@@ -6,16 +6,8 @@ import numpy as np
 import pytest
 from conftest import sweep
 
-from uqdrill.uq import (
-    PooledChannel,
-    ScalarDerived,
-    StickDurations,
-    SyntheticSweep,
-    from_rpm,
-    propagate,
-    to_rpm,
-)
-from uqdrill.uq.qoi import RPM_PER_RAD_S
+from uqdrill.uq import PooledChannel, ScalarDerived, StickDurations, SyntheticSweep, propagate
+from uqdrill.uq.qoi import RPM_PER_RAD_S, from_rpm, to_rpm
 
 
 def test_rpm_helpers():
@@ -96,8 +88,12 @@ def test_from_results_matches_database():
 
 
 def test_gp_needs_scalar(paper_lognormal):
+    """The one-axis GP baseline of the accuracy report regresses scalars only."""
+    from uqdrill.uq._base import as_qoi
+    from uqdrill.uq._report import make_estimator
+
     with pytest.raises(ValueError, match="scalar QoI"):
-        propagate(sweep(40), paper_lognormal, "bit_speed", "gp")
+        make_estimator("gp").fit(sweep(40), paper_lognormal, as_qoi("bit_speed"))
     with pytest.raises(ValueError, match="unknown method"):
         propagate(sweep(40), paper_lognormal, "bit_speed", "kriging")
 

@@ -19,9 +19,9 @@ from uqdrill.uq import (
     direct_monte_carlo,
     lognormal_from_moments,
     propagate,
-    uniform_maxent,
     validate,
 )
+from uqdrill.uq.distributions import uniform_maxent
 
 PARAMS = paper_parameters().replace(
     string={"n_elements": 10},
@@ -52,6 +52,7 @@ def sweeps(tmp_path_factory):
     [uniform_maxent(1.0e-3, 7.0e-3), lognormal_from_moments(3.429e-3, 7.9474e-7)],
     ids=["uniform", "lognormal"],
 )
+@pytest.mark.slow
 def test_interpolation_surrogate_matches_direct_simulation(sweeps, law):
     n_ref = 120
     u = (np.arange(n_ref) + 0.5) / n_ref

@@ -12,9 +12,9 @@ from conftest import sweep
 
 from uqdrill.uq import SyntheticSweep, propagate
 from uqdrill.uq._interpolate import InterpolationPropagator
-from uqdrill.uq.propagate import METHODS
+from uqdrill.uq._propagate import METHODS
+from uqdrill.uq._validate import bootstrap_ks_noise
 from uqdrill.uq.qoi import ConditionalLaws, PooledChannel, StickDurations
-from uqdrill.uq.validate import bootstrap_ks_noise
 
 SHIPPED = Path(__file__).resolve().parents[2] / "data" / "paper_sweep.h5"
 
@@ -37,16 +37,20 @@ def test_mass_tol_must_be_a_probability(method, mass_tol, paper_lognormal):
         ("interpolate", "n_levels", 0),
         ("interpolate", "bins", -3),
         ("interpolate", "within_regime", "yes"),
-        ("pce", "order", -1),
-        ("pce", "max_levels", 0),
-        ("gp", "alpha", math.nan),
-        ("gp", "n_restarts_optimizer", -1),
+        ("pce_piecewise", "order", -1),
+        ("pce_piecewise", "max_levels", 0),
     ],
 )
 def test_every_setting_is_checked_at_fit(method, setting, value, paper_lognormal):
     qoi = "ssi" if method == "gp" else "stick_duration"
     with pytest.raises(ValueError, match=setting):
         propagate(sweep(20), paper_lognormal, qoi, method, truncate=True, **{setting: value})
+
+
+@pytest.mark.parametrize("method", ["gp", "pce"])
+def test_the_surrogate_methods_take_no_estimator_settings(method, paper_lognormal):
+    with pytest.raises(TypeError, match="n_nodes"):
+        propagate(sweep(20), paper_lognormal, "ssi", method, n_nodes=100)
 
 
 def test_truncate_must_be_a_boolean(paper_lognormal):

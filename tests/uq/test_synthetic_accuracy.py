@@ -6,15 +6,11 @@ import numpy as np
 import pytest
 from conftest import A1_RANGE, TOL, sweep
 
-from uqdrill.uq import (
-    PooledChannel,
-    StickDurations,
-    detect_thresholds,
-    ks_distance,
-    propagate,
-    validate,
-    w1_distance,
-)
+from uqdrill.uq import PooledChannel, StickDurations, ks_distance, propagate, validate
+from uqdrill.uq._base import as_qoi
+from uqdrill.uq._report import make_estimator
+from uqdrill.uq._threshold import detect_thresholds
+from uqdrill.uq._validate import w1_distance
 
 QOIS = ("bit_speed", "stick_duration", "ssi")
 GOOD_METHODS = ("reweight", "interpolate", "pce_piecewise")
@@ -29,8 +25,12 @@ def errors(paper_lognormal, reference):
         for qoi in QOIS:
             methods = (*GOOD_METHODS, "pce") + (("gp",) if qoi == "ssi" else ())
             for method in methods:
-                opts = {"random_state": 0} if method == "gp" else {}
-                law = propagate(db, paper_lognormal, qoi, method, **opts)
+                if method in GOOD_METHODS:
+                    law = propagate(db, paper_lognormal, qoi, method)
+                else:  # the accuracy report's one-axis baselines, not methods of propagate
+                    opts = {"random_state": 0} if method == "gp" else {}
+                    estimator = make_estimator(method, **opts)
+                    law = estimator.fit(db, paper_lognormal, as_qoi(qoi)).distribution_
                 ref = reference(qoi)
                 out[n, qoi, method] = (ks_distance(law, ref), w1_distance(law, ref), law)
     return out
@@ -46,6 +46,7 @@ def test_reference_matches_closed_form(paper_lognormal, reference):
     assert ref.atom_probability(0.0) == pytest.approx(p_no_stick, rel=1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("qoi", QOIS)
 @pytest.mark.parametrize("method", GOOD_METHODS)
 def test_error_bounds_at_200(errors, qoi, method):
@@ -53,6 +54,7 @@ def test_error_bounds_at_200(errors, qoi, method):
     assert ks < TOL["ks_200"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("qoi", ("stick_duration", "ssi"))
 @pytest.mark.parametrize("method", GOOD_METHODS)
 def test_errors_shrink_with_refinement(errors, qoi, method):
@@ -62,6 +64,7 @@ def test_errors_shrink_with_refinement(errors, qoi, method):
     assert w1[2] < 0.5 * w1[0]
 
 
+@pytest.mark.slow
 def test_interpolation_converges_first_order(errors):
     # The threshold cell dominates: KS ~ h p(a1*), halving with each refinement.
     ks = [errors[n, "stick_duration", "interpolate"][0] for n in (50, 100, 200)]
@@ -69,6 +72,7 @@ def test_interpolation_converges_first_order(errors):
     assert ks[2] < 0.35 * ks[0]
 
 
+@pytest.mark.slow
 def test_bit_speed_mean(errors, reference):
     exact = reference("bit_speed").mean
     for method in GOOD_METHODS:
@@ -76,6 +80,7 @@ def test_bit_speed_mean(errors, reference):
         assert abs(law.mean - exact) < TOL["mean_rel_200"] * exact
 
 
+@pytest.mark.slow
 def test_global_pce_fails_at_threshold(errors):
     """The global expansion cannot represent the jump: it does not converge as the sweep is
     refined, while the piecewise one does (shown, not hidden)."""
@@ -95,6 +100,7 @@ def test_global_pce_fails_at_threshold(errors):
     )
 
 
+@pytest.mark.slow
 def test_atoms_preserved(errors, reference):
     for method in (*GOOD_METHODS, "pce"):
         law = errors[200, "bit_speed", method][2]

@@ -36,7 +36,7 @@ from uqdrill.calibrate._likelihood import parse_noise
 from uqdrill.calibrate._nd import fit_nd_surrogate
 from uqdrill.calibrate._plots import plot_coverage as plot_coverage_figure
 from uqdrill.calibrate._plots import plot_coverage_nd as plot_coverage_nd_figure
-from uqdrill.calibrate._posterior import Prior, parse_prior
+from uqdrill.calibrate._posterior import Prior
 from uqdrill.calibrate._record import RecordError, SurfaceRecord, read_record
 from uqdrill.calibrate._stats import (
     DEFAULT_STATISTICS,
@@ -68,7 +68,6 @@ __all__ = [
     "fit_database_surrogate",
     "fit_nd_surrogate",
     "parse_noise",
-    "parse_prior",
     "plot_coverage_figure",
     "plot_coverage_nd_figure",
     "predictive",

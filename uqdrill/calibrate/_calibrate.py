@@ -308,19 +308,18 @@ def posterior_joint_law(result: CalibrationResult, *, n: int = 2000) -> Any:
 
 
 def predictive(db: Any, result: CalibrationResult, qoi: Any = None, **opts: Any) -> Any:
-    """Posterior predictive output law of ``qoi`` (default the pooled bit speed).
-
-    1-D database: through :func:`uqdrill.propagate` with :func:`posterior_law`. N-D
-    database: through :func:`uqdrill.uq.propagate_nd` with :func:`posterior_joint_law`, at
-    the values the calibration was conditioned on.
+    """Posterior predictive output law of ``qoi`` (default the pooled bit speed), through
+    :func:`uqdrill.uq.propagate` (its default method for the database at hand): with
+    :func:`posterior_law` on a 1-D database, with :func:`posterior_joint_law` at the values the
+    calibration was conditioned on for an N-D one.
     """
-    from uqdrill.uq import PooledChannel, propagate, propagate_nd
+    from uqdrill.uq import PooledChannel, propagate
 
     qoi = PooledChannel("bit_speed") if qoi is None else qoi
     space = getattr(db, "space", None)
     if space is not None and space.dim > 1:
         fixed = dict(getattr(result.likelihood.surrogate, "fixed", {}))
-        return propagate_nd(
+        return propagate(
             db,
             posterior_joint_law(result),
             qoi,
@@ -329,7 +328,6 @@ def predictive(db: Any, result: CalibrationResult, qoi: Any = None, **opts: Any)
             mass_tol=0.999,
             **opts,
         )
-    opts.setdefault("method", "interpolate")
     return propagate(db, posterior_law(result), qoi, truncate=True, mass_tol=1.0, **opts)
 
 

@@ -16,7 +16,6 @@ __all__ = [
     "McmcPosterior",
     "Prior",
     "grid_posterior",
-    "parse_prior",
     "sample_posterior",
     "split_rhat",
 ]
@@ -168,43 +167,6 @@ def _describe_law(law: Any) -> str:
         return str(law)
     name = getattr(getattr(law, "dist", None), "name", type(law).__name__)
     return f"scipy.stats.{name}(args={law.args}, kwds={law.kwds})"
-
-
-def parse_prior(text: str | None, bounds: ArrayLike) -> Prior:
-    """A :class:`Prior` from ``[a1=]KIND[:A,B]``.
-
-    ``uniform`` (default: over the database's range), ``uniform:LO,HI`` (m/s), or a law
-    matched to a mean and a variance: ``lognormal:MEAN,VAR``, ``gamma:MEAN,VAR``,
-    ``truncnormal:MEAN,VAR`` (m/s and m^2/s^2, as ``uqdrill propagate``).
-    """
-    from uqdrill.uq import distribution_from_moments
-
-    if text is None or text.strip() in ("", "uniform"):
-        return Prior(bounds)
-    body = text.strip()
-    if "=" in body:
-        name, body = (s.strip() for s in body.split("=", 1))
-        if name != "a1":
-            raise ValueError(f"--prior {text!r}: this database has one parameter, a1")
-    kind, _, args = body.partition(":")
-    try:
-        numbers = [float(v) for v in args.split(",")] if args else []
-    except ValueError:
-        raise ValueError(f"--prior {text!r}: the numbers after ':' must be A,B") from None
-    if kind == "uniform" and len(numbers) == 2:
-        lo, hi = numbers
-        if not hi > lo:
-            raise ValueError(f"--prior {text!r}: uniform:LO,HI needs HI > LO")
-        return Prior(bounds, chaospy.Uniform(lo, hi))
-    if len(numbers) != 2:
-        raise ValueError(
-            f"--prior {text!r}: write uniform, uniform:LO,HI or KIND:MEAN,VARIANCE with KIND "
-            "lognormal, gamma, truncnormal or uniform"
-        )
-    mean, variance = numbers
-    if not (mean > 0.0 and variance > 0.0):
-        raise ValueError(f"--prior {text!r}: the mean and the variance must be > 0")
-    return Prior(bounds, distribution_from_moments(kind, mean, variance))
 
 
 def split_rhat(chains: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -25,7 +25,7 @@ _EPILOG = """examples:
       --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 --out cal/
   uqdrill calibrate --db data/paper_sweep.h5 --stats summary.json --stick-slip yes --out cal/
   uqdrill calibrate --db data/nd_sweep_adaptive.h5 --record rig.h5 --params a1,a5 \
-      --at wob=100kN --prior a5=uniform:1400,1600 --out cal/
+      --at wob=100kN --prior a5=uniform:lo=1400,hi=1600 --out cal/
 """
 
 
@@ -102,11 +102,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="LAW",
-        help="prior of a parameter, as in `uqdrill propagate --law`: NAME=FAMILY:mean=M,"
-        "variance=V (FAMILY uniform, gamma, lognormal, normal, truncnorm), "
-        "NAME=samples:FILE.csv[#column] or NAME=uniform:LO,HI (SI); for a1 alone also "
-        "uniform:LO,HI (m/s) or FAMILY:MEAN,VARIANCE; repeatable, one per parameter; "
-        "restricted to the database's range (default: uniform over the database's range)",
+        help="prior of a parameter, in the grammar of `uqdrill propagate --law`: "
+        "NAME=FAMILY:mean=M,variance=V (or std=S; FAMILY uniform, gamma, lognormal, normal, "
+        "truncnorm), NAME=uniform:lo=A,hi=B or NAME=samples:FILE.csv[#column], values in SI "
+        "or with units; on a database of a1 alone NAME= may be left out; repeatable, one per "
+        "parameter; restricted to the database's range (default: uniform over the database's "
+        "range)",
     )
     parser.add_argument(
         "--params",
@@ -215,35 +216,33 @@ def _read_source(args: argparse.Namespace, source: Path, units: dict[str, str], 
 
 
 def _prior_1d(args: argparse.Namespace, db: Any, surrogate: Any) -> Any:
-    from uqdrill.calibrate import Prior, parse_prior
+    from uqdrill.calibrate import Prior
+    from uqdrill.cli._laws import parse_law
 
     if len(args.prior) > 1:
         raise UsageError("this database has one parameter, a1: give one --prior", "")
-    text = args.prior[0] if args.prior else None
-    with usage_errors(
-        "e.g. --prior a1=lognormal:mean=3.429e-3,variance=7.9474e-7 or --prior uniform:0.001,0.01"
-    ):
-        if text is not None and ("mean=" in text or "samples:" in text):
-            from uqdrill.cli._laws import parse_law
-
-            return Prior(surrogate.bounds, parse_law(text, db.space)[1])
-        return parse_prior(text, surrogate.bounds)
+    text = args.prior[0].strip() if args.prior else "uniform"
+    if "=" not in text.partition(":")[0]:
+        text = f"a1={text}"  # the one parameter's name may be left out
+    if text in ("a1=uniform", "uniform"):
+        return Prior(surrogate.bounds)
+    with usage_errors("choose a prior that overlaps the database's range"):
+        return Prior(surrogate.bounds, parse_law(text, db.space, option="--prior")[1])
 
 
 def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any) -> Any:
     """Independent marginals from ``NAME=...`` texts (uniform over the range by default)."""
-    import chaospy
-
     from uqdrill.calibrate import Prior
     from uqdrill.cli._laws import parse_law, resolve_axis
 
     marginals: dict[str, Any] = {}
     for text in texts:
-        name, sep, rest = text.partition("=")
-        if not sep:
+        name, sep, _ = text.partition("=")
+        if not sep or ":" in name:
             raise UsageError(
                 f"--prior {text!r}: on an N-D database name the parameter, NAME=LAW",
-                "e.g. --prior a5=uniform:1400,1600 or --prior a1=lognormal:mean=3.4e-3,std=8e-4",
+                "e.g. --prior a5=uniform:lo=1400,hi=1600 or "
+                "--prior a1=lognormal:mean=3.4e-3,std=8e-4",
             )
         axis = resolve_axis(space, name.strip(), "--prior", text)
         if axis not in infer:
@@ -253,20 +252,7 @@ def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any)
             )
         if axis in marginals:
             raise UsageError(f"--prior {text}: {axis} has two priors", "give each one --prior")
-        family, _, body = rest.partition(":")
-        if family.strip() == "uniform" and "=" not in body:
-            try:
-                lo, hi = (float(v) for v in body.split(","))
-            except ValueError:
-                raise UsageError(
-                    f"--prior {text}: expected {axis}=uniform:LO,HI (SI)",
-                    f"e.g. --prior {axis}=uniform:{space.axis(axis).lo:g},{space.axis(axis).hi:g}",
-                ) from None
-            if not hi > lo:
-                raise UsageError(f"--prior {text}: uniform:LO,HI needs HI > LO", "")
-            marginals[axis] = chaospy.Uniform(lo, hi)
-        else:
-            marginals[axis] = parse_law(text, space)[1]
+        marginals[axis] = parse_law(text, space, option="--prior")[1]
     with usage_errors("choose priors that overlap the database's range"):
         return Prior(bounds, [marginals.get(n) for n in infer])
 

@@ -9,7 +9,6 @@ field's SI unit.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -53,7 +52,8 @@ AXIS_ALIASES = {
 #: The axis name a path gets in a new database (``rpm`` is stored as ``omega_target``: the
 #: values are in rad/s).
 _CANONICAL = {path: name for name, path in reversed(list(AXIS_ALIASES.items())) if name != "rpm"}
-#: ``--law`` families: moment-matched from ``mean`` and ``variance`` (or ``std``).
+#: ``--law`` families (``uqdrill.uq.LAW_FAMILIES``, spelled out so that building the command
+#: line does not import the UQ stack; a test keeps them in sync).
 LAW_FAMILIES = ("uniform", "gamma", "lognormal", "normal", "truncnorm")
 _ROLES = ("uncertain", "design")
 
@@ -164,155 +164,39 @@ def resolve_axis(space: Any, name: str, option: str, text: str) -> str:
     )
 
 
-def _read_samples(spec: str, option: str, text: str) -> Any:
-    """Values of ``FILE.csv`` (first numeric column) or ``FILE.csv#column``."""
-    import numpy as np
+def parse_law(
+    text: str, space: Any, samples_method: str = "kde", *, option: str = "--law"
+) -> tuple[str, Any]:
+    """``NAME=SPEC`` -> (axis name of ``space``, marginal law), ``SPEC`` in the grammar of
+    `uqdrill.uq.parse_marginal` (the one the library, TOML files and every command share)."""
+    from uqdrill.uq import LawSpecError, parse_marginal
 
-    file, _, column = spec.partition("#")
-    path = check_input_file(file, option, "CSV file of samples")
-    try:
-        with path.open(newline="") as f:
-            rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UsageError(f"{option} {text}: cannot read {path}: {describe(exc)}", "") from None
-    if not rows:
-        raise UsageError(f"{option} {text}: {path} is empty", "give a CSV file of values")
-
-    def number(cell: str) -> float | None:
-        try:
-            return float(cell)
-        except ValueError:
-            return None
-
-    header = [c.strip() for c in rows[0]]
-    has_header = any(number(c) is None for c in header)
-    body = rows[1:] if has_header else rows
-    width = max(len(r) for r in rows)
-    columns = [[r[j].strip() if j < len(r) else "" for r in body] for j in range(width)]
-    names = header if has_header else [str(j) for j in range(width)]
-    if column:
-        if column in names:
-            j = names.index(column)
-        elif column.isdigit() and int(column) < width:
-            j = int(column)
-        else:
-            raise UsageError(
-                f"{option} {text}: {path} has no column {column!r}; columns: {', '.join(names)}",
-                "name a column of the file after '#', or its position from 0",
-            )
-        values = [number(c) for c in columns[j] if c]
-        if any(v is None for v in values):
-            raise UsageError(
-                f"{option} {text}: column {names[j]!r} of {path} holds text",
-                "choose a column of numbers",
-            )
-        return np.array(values, dtype=float)
-    for j in range(width):
-        cells = [c for c in columns[j] if c]
-        values = [number(c) for c in cells]
-        if cells and all(v is not None for v in values):
-            return np.array(values, dtype=float)
-    raise UsageError(
-        f"{option} {text}: {path} has no column of numbers",
-        "give a CSV file with a column of values (SI units), or FILE.csv#column",
-    )
-
-
-def _moments(body: str, path: str, option: str, text: str) -> tuple[float, float]:
-    """``mean=M,variance=V`` (or ``std=S``) -> (mean, variance) in SI."""
-    given: dict[str, str] = {}
-    for item in body.split(","):
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        if not sep or key not in ("mean", "variance", "std") or not value.strip():
-            raise UsageError(
-                f"{option} {text}: cannot read {item.strip()!r}",
-                "write the moments as mean=M,variance=V (or mean=M,std=S; mean and std may "
-                "carry units, e.g. mean=100kN,std=5kN)",
-            )
-        if key in given:
-            raise UsageError(f"{option} {text}: {key} is given twice", "give it once")
-        given[key] = value
-    if "mean" not in given or ("variance" in given) == ("std" in given):
+    name, sep, spec = text.partition("=")
+    name = name.strip()
+    if not (sep and name and spec.strip()):
         raise UsageError(
-            f"{option} {text}: a moment-matched law needs mean and one of variance, std",
-            "write e.g. mean=3.429e-3,variance=7.9474e-7",
+            f"{option} {text!r}: expected NAME=FAMILY:KEY=VALUE,...",
+            "e.g. --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7, "
+            "--law wob=normal:mean=100kN,std=5kN, --law a1=uniform:lo=2e-3,hi=5e-3 or "
+            "--law a1=samples:a1.csv",
         )
-    mean = _quantity(given["mean"], path, option, text)
-    if "std" in given:
-        std = _quantity(given["std"], path, option, text)
-        variance = std * std if std >= 0 else -1.0
-    else:
-        try:
-            variance = float(given["variance"])
-        except ValueError:
-            raise UsageError(
-                f"{option} {text}: variance {given['variance']!r} is not a number",
-                "give the variance as a number in SI units squared, or use std=S with units",
-            ) from None
-    if not (math.isfinite(variance) and variance > 0):
+    if ":" not in spec:
         raise UsageError(
-            f"{option} {text}: the variance must be a finite number > 0",
-            "a zero variance is a fixed value: fix the axis with --at NAME=VALUE instead",
-        )
-    return mean, variance
-
-
-def parse_law(text: str, space: Any, samples_method: str = "kde") -> tuple[str, Any]:
-    """``NAME=FAMILY:mean=M,variance=V`` or ``NAME=samples:FILE.csv[#column]`` -> (axis name of
-    ``space``, marginal law)."""
-    option = "--law"
-    example = "e.g. --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7 or --law a1=samples:a1.csv"
-    name, sep, rest = text.partition("=")
-    family, sep2, body = rest.partition(":")
-    name, family = name.strip(), family.strip()
-    if not (sep and sep2 and name and family and body.strip()):
-        raise UsageError(
-            f"{option} {text!r}: expected NAME=FAMILY:mean=M,variance=V or NAME=samples:FILE.csv",
-            example,
+            f"{option} {text!r}: expected NAME=FAMILY:mean=M,variance=V (or mean=M,std=S), "
+            "NAME=uniform:lo=A,hi=B or NAME=samples:FILE.csv",
+            f"FAMILY one of {', '.join(LAW_FAMILIES)}",
         )
     axis_name = resolve_axis(space, name, option, text)
-    path = space.axis(axis_name).path
-    if family == "samples":
-        from uqdrill.uq._joint import law_from_samples
-
-        values = _read_samples(body.strip(), option, text)
-        try:
-            return axis_name, law_from_samples(values, method=samples_method)
-        except ValueError as exc:
-            raise UsageError(
-                f"{option} {text}: {describe(exc)}", "check the values in the file"
-            ) from None
-    family = "truncnorm" if family == "truncnormal" else family  # the 1-D form's spelling
-    if family not in LAW_FAMILIES:
-        raise UsageError(
-            f"{option} {text}: unknown family {family!r}",
-            f"choose one of {', '.join(LAW_FAMILIES)}, or samples:FILE.csv",
-        )
-    mean, variance = _moments(body, path, option, text)
-    from scipy import stats
-
-    from uqdrill.uq.distributions import (
-        gamma_from_moments,
-        lognormal_from_moments,
-        truncnorm_maxent,
-        uniform_from_moments,
-    )
-
-    makers = {
-        "uniform": uniform_from_moments,
-        "gamma": gamma_from_moments,
-        "lognormal": lognormal_from_moments,
-        "truncnorm": truncnorm_maxent,
-        "normal": lambda m, v: stats.norm(m, math.sqrt(v)),
-    }
     try:
-        return axis_name, makers[family](mean, variance)
-    except (ValueError, TypeError) as exc:
+        law = parse_marginal(spec, field=space.axis(axis_name).path, samples_method=samples_method)
+    except LawSpecError as exc:
         raise UsageError(
             f"{option} {text}: {describe(exc)}",
-            f"change the moments, or choose another family ({', '.join(LAW_FAMILIES)})",
+            "write FAMILY:mean=M,variance=V (or std=S), uniform:lo=A,hi=B or "
+            f"samples:FILE.csv[#column], FAMILY one of {', '.join(LAW_FAMILIES)}; a fixed "
+            "value is not a law: fix the axis with --at NAME=VALUE",
         ) from None
+    return axis_name, law
 
 
 def parse_at(texts: Sequence[str], space: Any) -> dict[str, float]:

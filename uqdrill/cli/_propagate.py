@@ -1,9 +1,10 @@
-"""``uqdrill propagate``: output law of a QoI for an input law, from a cached sweep.
+"""``uqdrill propagate``: the law of a QoI under an input law, from a cached sweep.
 
-Two forms: ``--dist/--mean/--variance`` (a moment-matched law of ``a1`` through a 1-D sweep,
-the methods of `uqdrill.uq.propagate`, a JSON summary) and ``--law NAME=... [--at NAME=VALUE]``
-(a joint law over the axes of any sweep database, `uqdrill.uq.propagate_nd`, a summary in
-sentences).
+One form for every database (a 1-D sweep is a space of one axis): the input law of the
+uncertain axes (``--law``, repeated; or ``--dist/--mean/--variance``, shorthand for a
+moment-matched law of a database's one uncertain axis), the other axes fixed (``--at``), all
+through `uqdrill.uq.propagate`; the summary in sentences, or JSON with ``--json``. Every
+``+/-`` is one standard error (`uqdrill.uq.ERROR_CONVENTION`).
 """
 
 from __future__ import annotations
@@ -21,13 +22,12 @@ from uqdrill.cli._common import (
     describe,
     usage_errors,
 )
-from uqdrill.cli._laws import LAW_FAMILIES, build_law, open_database
+from uqdrill.cli._laws import LAW_FAMILIES, build_law, open_database, parse_at
 
-_QOIS = ("bit_speed", "stick_duration", "ssi", "stick_fraction", "stick_slip")
-#: QoIs of the ``--law`` form: the pooled bit speed, the stick-phase durations and the scalar
-#: QoIs of ``uqdrill.uq._nd.SCALAR_QOIS`` (spelled out so that the parser does not import the
-#: UQ stack; a test keeps them in sync).
-ND_QOIS = (
+#: QoIs: the pooled bit speed, the stick-phase durations and the scalar QoIs (the names of
+#: ``uqdrill.uq._nd.SCALAR_QOIS`` and the stick statistics, spelled out so that the parser does
+#: not import the UQ stack; a test keeps them in sync).
+QOIS = (
     "bit_speed",
     "stick_duration",
     "mean_bit_speed",
@@ -38,11 +38,8 @@ ND_QOIS = (
     "stick_slip",
     "sustained_stick_slip",
 )
-#: Methods of the ``--law`` form (``uqdrill.uq._nd.ND_METHODS``).
-ND_METHODS = ("gp", "pce")
-#: The propagation methods (the keys of ``uqdrill.uq.propagate.METHODS``), spelled out here so
-#: that building the command line does not import the UQ stack; a test keeps them in sync.
-METHODS = ("reweight", "interpolate", "pce", "pce_piecewise", "gp")
+#: The propagation methods (``uqdrill.uq.METHODS``), spelled out for the same reason.
+METHODS = ("interpolate", "reweight", "pce_piecewise", "gp", "pce")
 #: The paper's moments of a1 (``uqdrill.uq.PAPER_MEAN``, ``PAPER_VARIANCE``) for the help text,
 #: spelled out for the same reason; the same test keeps them in sync.
 PAPER_MOMENTS = (3.429e-3, 7.9474e-7)
@@ -52,11 +49,12 @@ OUT_SUFFIXES = (".csv", ".nc")
 
 _EPILOG = """\
 Examples:
-  uqdrill propagate --db data/paper_sweep.h5 --dist gamma --out law.csv
+  uqdrill propagate --db data/paper_sweep.h5 --dist gamma --qoi stick_slip
+  uqdrill propagate --db data/paper_sweep.h5 --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7
   uqdrill propagate --db nd.h5 --law a1=lognormal:mean=3.429e-3,variance=7.9474e-7 \\
       --law wob=normal:mean=100kN,std=5kN --qoi stick_slip
-  uqdrill propagate --db map.h5 --law a1=samples:a1_measured.csv#a1 --at rpm=100rpm \\
-      --qoi bit_speed --out law.csv
+  uqdrill propagate --db data/envelope_sweep.h5 --law a1=samples:a1_measured.csv#a1 \\
+      --at wob=90kN --at rpm=120rpm --qoi sustained_stick_slip --json
 """
 
 
@@ -64,15 +62,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser = add_command(
         subparsers,
         "propagate",
-        help="propagate an input law of a1 through a cached sweep (no new simulations)",
+        help="propagate an input law through a cached sweep (no new simulations)",
         description=(
-            "Propagate an input law through a cached sweep database (no new simulations). "
-            "1-D form: a moment-matched law of the friction parameter a1 (--dist, --mean, "
-            "--variance), the output law's summary printed as JSON (speeds in rad/s and rpm). "
-            "N-D form (any database, also a 1-D one): a joint law of the database's uncertain "
-            "axes (--law, repeated), the other axes fixed (--at), the summary printed as "
-            "sentences (mean with its error band, P(stick-slip) with its error, input mass "
-            "outside the sweep). One of --db and --synthetic is required."
+            "Propagate an input law through a cached sweep database (no new simulations): the "
+            "law of the database's uncertain axes (--law, repeated; or --dist/--mean/--variance "
+            "for a database with one uncertain axis), every other axis fixed (--at). Prints the "
+            "mean (or the probability) with its error, one standard error, and P(stick-slip); "
+            "--json for JSON. One of --db and --synthetic is required."
         ),
         epilog=_EPILOG,
     )
@@ -87,98 +83,94 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--synthetic",
         type=int,
         metavar="N",
-        help="use an analytic synthetic sweep of N >= 2 points instead of a database, a demo "
-        "(default: none)",
-    )
-    parser.add_argument(
-        "--dist",
-        default=None,
-        choices=("uniform", "gamma", "lognormal", "truncnormal"),
-        help="1-D form: input law of a1, moment-matched (truncnormal: the max-entropy law for "
-        "the mean and variance) (default: lognormal)",
-    )
-    parser.add_argument(
-        "--mean",
-        type=float,
-        default=None,
-        metavar="M",
-        help=f"mean of a1, m/s (default: the paper's, {PAPER_MOMENTS[0]:g})",
-    )
-    parser.add_argument(
-        "--variance",
-        type=float,
-        default=None,
-        metavar="V",
-        help=f"variance of a1, m^2/s^2 (default: the paper's, {PAPER_MOMENTS[1]:g})",
-    )
-    parser.add_argument(
-        "--method",
-        default=None,
-        choices=METHODS,
-        help="propagation method; the --law form takes gp or pce (the regressor of the "
-        "regime-split surrogate) (default: interpolate, gp with --law)",
-    )
-    parser.add_argument(
-        "--qoi",
-        default="bit_speed",
-        choices=tuple(dict.fromkeys(_QOIS + ND_QOIS)),
-        metavar="QOI",
-        help="quantity of interest; 1-D form: "
-        + ", ".join(_QOIS)
-        + "; --law form: "
-        + ", ".join(ND_QOIS)
-        + " (bit_speed is the pooled bit speed)",
+        help="use an analytic synthetic sweep of N >= 2 points in a1 instead of a database, a "
+        "demo (default: none)",
     )
     parser.add_argument(
         "--law",
         action="append",
         default=[],
         metavar="NAME=SPEC",
-        help="N-D form: input law of one uncertain axis, repeated for each: "
-        "NAME=FAMILY:mean=M,variance=V (or mean=M,std=S; mean and std may carry units, "
-        "e.g. wob=normal:mean=100kN,std=5kN) with FAMILY one of "
+        help="input law of one uncertain axis, repeated for each: NAME=FAMILY:mean=M,variance=V "
+        "(or mean=M,std=S; mean and std may carry units, e.g. wob=normal:mean=100kN,std=5kN) "
+        "with FAMILY one of "
         + ", ".join(LAW_FAMILIES)
-        + " (moment-matched), or NAME=samples:FILE.csv[#column] (a law from measured values "
-        "in SI units: the first numeric column, or the named one); NAME is an axis of the "
-        "database, its path or a short name (default: none, the 1-D form)",
+        + " (moment-matched), NAME=uniform:lo=A,hi=B, or NAME=samples:FILE.csv[#column] (a law "
+        "from measured values in SI units: the first numeric column, or the named one); NAME "
+        "is an axis of the database, its path or a short name (default: the --dist law)",
+    )
+    parser.add_argument(
+        "--dist",
+        default=None,
+        choices=LAW_FAMILIES,
+        help="shorthand for --law of the database's one uncertain axis: the family of a "
+        "moment-matched law (truncnorm: the max-entropy law for the mean and variance) "
+        "(default: lognormal, when no --law is given)",
+    )
+    parser.add_argument(
+        "--mean",
+        default=None,
+        metavar="M",
+        help="mean of the --dist law, in the axis's SI unit or with units "
+        f"(default: the paper's a1, {PAPER_MOMENTS[0]:g} m/s)",
+    )
+    parser.add_argument(
+        "--variance",
+        type=float,
+        default=None,
+        metavar="V",
+        help=f"variance of the --dist law, SI units squared (default: the paper's a1, "
+        f"{PAPER_MOMENTS[1]:g} m^2/s^2)",
     )
     parser.add_argument(
         "--at",
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="N-D form: fix an axis (every design axis, and uncertain ones without a --law) "
-        "at VALUE, in SI or with units (wob=100kN, rpm=120rpm) (default: none)",
+        help="fix an axis (every design axis, and uncertain ones without a --law) at VALUE, in "
+        "SI or with units (wob=100kN, rpm=120rpm) (default: none)",
     )
     parser.add_argument(
         "--correlation",
         action="append",
         default=[],
         metavar="NAME1,NAME2=RHO",
-        help="N-D form: correlation of the normal scores of two --law axes (a Gaussian "
-        "copula), repeated for each pair (default: independent)",
+        help="correlation of the normal scores of two --law axes (a Gaussian copula), repeated "
+        "for each pair (default: independent)",
+    )
+    parser.add_argument(
+        "--qoi",
+        default="bit_speed",
+        choices=QOIS,
+        metavar="QOI",
+        help="quantity of interest: "
+        + ", ".join(QOIS)
+        + " (bit_speed is the pooled bit speed, stick_duration the law of a stick phase's "
+        "duration)",
+    )
+    parser.add_argument(
+        "--method",
+        default=None,
+        choices=METHODS,
+        help="propagation method: interpolate, reweight, pce_piecewise (databases of one axis) "
+        "or gp, pce (the regime-split surrogates, any database) (default: the most accurate "
+        "for the database: interpolate on one axis, else gp)",
     )
     parser.add_argument(
         "--samples-method",
         default="kde",
         choices=("kde", "fit"),
-        help="N-D form: how a samples: law is built, a bounded kernel density (kde) or the "
-        "best-fitting of a few families by AIC (fit)",
+        help="how a samples: law is built, a bounded kernel density (kde) or the best-fitting "
+        "of a few families by AIC (fit)",
     )
     parser.add_argument(
-        "--draws",
-        type=int,
-        default=4000,
-        metavar="N",
-        help="N-D form: draws of the input law",
+        "--draws", type=int, default=4000, metavar="N", help="draws of the input law (gp, pce)"
     )
     parser.add_argument(
-        "--seed", type=int, default=0, metavar="S", help="N-D form: seed of the draws"
+        "--seed", type=int, default=0, metavar="S", help="seed of the draws (gp, pce)"
     )
     parser.add_argument(
-        "--json",
-        action="store_true",
-        help="N-D form: print the summary as JSON instead of sentences",
+        "--json", action="store_true", help="print the summary as JSON instead of sentences"
     )
     parser.add_argument(
         "--truncate",
@@ -254,122 +246,185 @@ def _check_out(path: str) -> Path:
     return check_output_file(path, "--out")
 
 
-def _nd_form(args: argparse.Namespace) -> bool:
-    """Whether ``args`` asks for the ``--law`` form (the 1-D options then may not be given)."""
-    if not (args.law or args.at or args.correlation):
-        return False
-    given = [
+def _shorthand_law(args: argparse.Namespace, db: Any) -> tuple[Any, dict[str, float], str]:
+    """The ``--dist/--mean/--variance`` law of the database's one free uncertain axis."""
+    from uqdrill.uq import LawSpecError
+    from uqdrill.uq._grammar import from_moments
+
+    space = getattr(db, "space", None)
+    fixed = parse_at(args.at, space) if space is not None and args.at else {}
+    if space is None and args.at:
+        raise UsageError("--at: the synthetic sweep has one axis, a1", "leave out --at")
+    free = ["a1"] if space is None else [n for n in space.uncertain if n not in fixed]
+    if len(free) != 1:
+        raise UsageError(
+            f"--dist: the database has {len(free)} uncertain axes without an --at value "
+            f"({', '.join(free) or 'none'}); --dist describes the law of one",
+            "give --law NAME=FAMILY:mean=M,variance=V for each uncertain axis (and --at "
+            "NAME=VALUE for the others)",
+        )
+    name = free[0]
+    path = "bit_torque.a1" if space is None else space.axis(name).path
+    missing = [] if space is None else [n for n in space.names if n != name and n not in fixed]
+    if missing:
+        raise UsageError(
+            f"the database's axes {', '.join(missing)} have no --at value",
+            "fix every design axis with --at NAME=VALUE (units allowed, e.g. wob=100kN)",
+        )
+    kind = args.dist or "lognormal"
+    default_axis = name == "a1"
+    if (args.mean is None or args.variance is None) and not default_axis:
+        raise UsageError(
+            f"--dist: the paper's moments are those of a1, not of {name}",
+            "give --mean and --variance of the law",
+        )
+    if args.mean is None:
+        mean = PAPER_MOMENTS[0]
+    else:
+        from uqdrill.params import parse_quantity
+
+        with usage_errors(f"give --mean as a number in SI or with units of {path}"):
+            mean = parse_quantity(args.mean, path)
+    variance = PAPER_MOMENTS[1] if args.variance is None else args.variance
+    try:
+        law = from_moments(kind, mean, variance)
+    except LawSpecError as exc:
+        raise UsageError(
+            f"--dist {kind} --mean {mean:g} --variance {variance:g}: {describe(exc)}",
+            "give a positive --mean and --variance in SI units",
+        ) from None
+    text = f"{name}={kind}:mean={mean:g},variance={variance:g}"
+    return {name: law}, fixed, text
+
+
+def _input_law(args: argparse.Namespace, db: Any) -> tuple[Any, dict[str, float], str]:
+    """``(law, fixed axes, the law as written)`` from ``--law`` or the ``--dist`` shorthand."""
+    shorthand = [
         option
         for option, value in (
             ("--dist", args.dist),
             ("--mean", args.mean),
             ("--variance", args.variance),
-            ("--synthetic", args.synthetic),
         )
         if value is not None
     ]
-    if given:
+    if args.law and shorthand:
         raise UsageError(
-            f"{', '.join(given)}: option{'s' if len(given) > 1 else ''} of the 1-D form, "
-            "not of the --law form",
-            "describe the input law with --law NAME=FAMILY:mean=M,variance=V only, and give --db",
+            f"{', '.join(shorthand)} and --law both describe the input law",
+            "give the law once: --law NAME=FAMILY:mean=M,variance=V (or --dist with --mean "
+            "and --variance for a database of one uncertain axis)",
         )
-    return True
+    if args.correlation and not args.law:
+        raise UsageError("--correlation needs --law", "give the law of each axis with --law")
+    if not args.law:
+        return _shorthand_law(args, db)
+    if getattr(db, "space", None) is None:
+        raise UsageError("--law needs --db", "give the sweep database with --db PATH.h5")
+    law, fixed = build_law(
+        db.space,
+        args.law,
+        at_texts=args.at,
+        correlation_texts=args.correlation,
+        samples_method=args.samples_method,
+    )
+    return law, fixed, "; ".join(args.law)
 
 
 def run(args: argparse.Namespace) -> int:
-    if _nd_form(args):
-        return _run_nd(args)
-    return _run_1d(args)
+    from uqdrill.uq import PooledChannel, StickDurations, propagate
 
-
-def _run_1d(args: argparse.Namespace) -> int:
-    from uqdrill.uq import (
-        PAPER_MEAN,
-        PAPER_VARIANCE,
-        RPM_PER_RAD_S,
-        distribution_from_moments,
-        propagate,
-    )
-
-    kind = args.dist or "lognormal"
-    method = args.method or "interpolate"
-    if args.qoi not in _QOIS:
-        raise UsageError(
-            f"--qoi {args.qoi} is a QoI of the --law form",
-            f"choose one of {', '.join(_QOIS)}, or give the input law with --law",
-        )
-    mean = PAPER_MEAN if args.mean is None else args.mean
-    variance = PAPER_VARIANCE if args.variance is None else args.variance
-    with usage_errors("give a positive --mean and --variance (m/s and m^2/s^2)"):
-        dist = distribution_from_moments(kind, mean, variance)
+    if args.draws < 10:
+        raise UsageError(f"--draws {args.draws}: too few", "give --draws 10 or more")
     db = _open(args)
-    space = getattr(db, "space", None)
-    if space is not None and space.dim > 1:
-        raise UsageError(
-            f"--db {args.db}: an N-D database (axes {', '.join(space.names)}) needs a joint "
-            "input law",
-            "give --law NAME=FAMILY:mean=M,variance=V for each uncertain axis and --at "
-            "NAME=VALUE for the others",
-        )
+    law, fixed, law_text = _input_law(args, db)
     out = _check_out(args.out) if args.out else None  # inputs first, then the outputs
     plot = check_output_file(args.plot, "--plot") if args.plot else None
+    qoi: Any = {"bit_speed": PooledChannel("bit_speed"), "stick_duration": StickDurations()}.get(
+        args.qoi, args.qoi
+    )
+    options = dict(
+        design_point=fixed or None,
+        n_draws=args.draws,
+        random_state=args.seed,
+        mass_tol=args.mass_tol,
+        truncate=args.truncate,
+    )
     with usage_errors(
-        "the message says what the sweep lacks: a longer or wider sweep, --truncate, another "
-        "--qoi or --method",
-        errors=(ValueError, KeyError),
+        "the message says what to change: a wider or denser sweep, --truncate, another "
+        "--method or --qoi",
+        errors=(ValueError, KeyError, TypeError),
     ):
-        law = propagate(
-            db,
-            dist,
-            args.qoi,
-            method,
-            truncate=args.truncate,
-            mass_tol=args.mass_tol,
-        )
-    summary = law.summary()
-    summary["input"] = {"dist": kind, "mean": mean, "variance": variance}
-    if law.unit == "rad/s":
-        summary["rpm"] = law.scaled(RPM_PER_RAD_S, "rpm").summary()
+        result = propagate(db, law, qoi, args.method, **options)
+        stick = None
+        if args.qoi != "stick_slip":
+            stick = propagate(db, law, "stick_slip", _stick_method(args.method), **options)
     try:
         if out is not None:
             if out.suffix == ".nc":
-                law.to_xarray().to_netcdf(out)
+                result.to_xarray().to_netcdf(out)
             else:
-                law.to_csv(out)
-            summary["out"] = str(out)
+                result.to_csv(out)
         if plot is not None:
-            _plot(law, str(plot))
-            summary["plot"] = str(plot)
+            _plot(result, str(plot))
     except ImportError as exc:
         raise UsageError(describe(exc), "install xarray, or write --out as .csv") from exc
     except OSError as exc:
         raise CommandFailure(f"cannot write: {describe(exc)}", "choose another path") from exc
-    print(json.dumps(summary, indent=2))
+    if args.json:
+        print(json.dumps(_summary(result, stick, law_text, fixed, out, plot), indent=2))
+        return 0
+    lines = _sentences(result, stick, law_text, fixed, db, args)
+    for what, path in (("the output law", out), ("the plot", plot)):
+        if path is not None:
+            lines.append(f"  wrote {what} to {path}.")
+    print("\n".join(lines))
     return 0
+
+
+def _stick_method(method: str | None) -> str | None:
+    """The method of the companion P(stick-slip): the same, where it reads a flag."""
+    return None if method in (None, "reweight", "pce_piecewise") else method
+
+
+def _summary(
+    result: Any, stick: Any, law_text: str, fixed: dict[str, float], out: Any, plot: Any
+) -> dict[str, Any]:
+    from uqdrill.uq import ERROR_CONVENTION, RPM_PER_RAD_S
+
+    summary = result.summary()
+    summary["error_convention"] = ERROR_CONVENTION
+    summary["info"] = {k: v for k, v in result.info.items() if _plain(v)}
+    summary["input"] = {"law": law_text, "at": fixed}
+    if result.unit == "rad/s":
+        summary["rpm"] = result.scaled(RPM_PER_RAD_S, "rpm").summary()
+    if stick is not None:
+        summary["stick_slip"] = {k: stick.info[k] for k in ("probability", "probability_error")}
+    for key, path in (("out", out), ("plot", plot)):
+        if path is not None:
+            summary[key] = str(path)
+    return summary
 
 
 def _fmt(value: float) -> str:
     return f"{value:.4g}"
 
 
-def _law_text(args: argparse.Namespace, fixed: dict[str, float], space: Any) -> str:
-    laws = "; ".join(args.law)
-    at = ", ".join(f"{n} = {_fmt(v)} {space.axis(n).units}".rstrip() for n, v in fixed.items())
-    return f"{laws}" + (f"; at {at}" if at else "")
-
-
-def _nd_sentences(
-    law: Any, stick: Any, args: argparse.Namespace, fixed: dict[str, float], db: Any
+def _sentences(
+    law: Any, stick: Any, law_text: str, fixed: dict[str, float], db: Any, args: argparse.Namespace
 ) -> list[str]:
-    """The summary of the ``--law`` form as sentences."""
+    """The summary as sentences."""
     from uqdrill.uq import RPM_PER_RAD_S
 
     info = law.info
     unit = f" {law.unit}" if law.unit and law.unit != "1" else ""
+    space = getattr(db, "space", None)
+    at = ", ".join(f"{n} = {_fmt(v)} {space.axis(n).units}".rstrip() for n, v in fixed.items())
+    draws = f", {args.draws} draws" if law.method.startswith("nd-") else ""
     lines = [
-        f"{args.qoi} under {_law_text(args, fixed, db.space)} ({len(db)} sweep samples, "
-        f"{args.draws} draws, method {law.method}):"
+        f"{args.qoi} under {law_text}"
+        + (f"; at {at}" if at else "")
+        + f" ({len(db.a1) if space is None else len(db)} sweep samples{draws}, method "
+        f"{law.method}):"
     ]
     if "probability" in info:
         lines.append(
@@ -389,10 +444,14 @@ def _nd_sentences(
         q05, q95 = law.quantile([0.05, 0.95])
         lines.append(f"{mean}; 5-95 % range [{_fmt(q05)}, {_fmt(q95)}]{unit}.")
         if "ks_error" in info:
-            verdict = "resolved" if info.get("resolved") else "NOT resolved by the database"
+            verdict = (
+                ""
+                if "resolved" not in info
+                else (": resolved" if info.get("resolved") else ": NOT resolved by the database")
+            )
             lines.append(
                 f"  surrogate error: KS distance of the whole law about {_fmt(info['ks_error'])}"
-                f" (K-fold jackknife of its CDF): {verdict}."
+                f"{verdict}."
             )
         elif "cv_ks" in info:
             lines.append(
@@ -409,90 +468,12 @@ def _nd_sentences(
         )
     outside = law.mass_outside
     what = (
-        "the draws are taken inside the box, so the output law is conditioned on it"
+        "the law is conditioned on the sweep's box"
         if outside > 0
         else "the whole law lies inside the sweep"
     )
     lines.append(f"  input probability outside the sweep's box: {_fmt(outside)} ({what}).")
     return lines
-
-
-def _run_nd(args: argparse.Namespace) -> int:
-    """The ``--law`` form: `uqdrill.uq.propagate_nd` over the database's space."""
-    if args.db is None:
-        raise UsageError("--law needs --db", "give the sweep database with --db PATH.h5")
-    if args.qoi not in ND_QOIS:
-        raise UsageError(
-            f"--qoi {args.qoi} is not a QoI of the --law form",
-            f"choose one of {', '.join(ND_QOIS)}",
-        )
-    method = args.method or "gp"
-    if method not in ND_METHODS:
-        raise UsageError(
-            f"--method {method} is a method of the 1-D form",
-            f"with --law choose one of {', '.join(ND_METHODS)}",
-        )
-    if args.draws < 10:
-        raise UsageError(f"--draws {args.draws}: too few", "give --draws 10 or more")
-    db = open_database(args.db)
-    law, fixed = build_law(
-        db.space,
-        args.law,
-        at_texts=args.at,
-        correlation_texts=args.correlation,
-        samples_method=args.samples_method,
-    )
-    out = _check_out(args.out) if args.out else None  # inputs first, then the outputs
-    plot = check_output_file(args.plot, "--plot") if args.plot else None
-    from uqdrill.uq import PooledChannel, StickDurations
-    from uqdrill.uq._propagate_nd import propagate_nd
-
-    qoi: Any = {"bit_speed": PooledChannel("bit_speed"), "stick_duration": StickDurations()}.get(
-        args.qoi, args.qoi
-    )
-    options = dict(
-        method=method,
-        design_point=fixed,
-        n_draws=args.draws,
-        random_state=args.seed,
-        mass_tol=args.mass_tol,
-        truncate=args.truncate,
-    )
-    with usage_errors(
-        "the message says what to change: a wider or denser sweep, --truncate, other laws",
-        errors=(ValueError, KeyError),
-    ):
-        result = propagate_nd(db, law, qoi, **options)
-        stick = None if args.qoi == "stick_slip" else propagate_nd(db, law, "stick_slip", **options)
-    try:
-        if out is not None:
-            if out.suffix == ".nc":
-                result.to_xarray().to_netcdf(out)
-            else:
-                result.to_csv(out)
-        if plot is not None:
-            _plot(result, str(plot))
-    except ImportError as exc:
-        raise UsageError(describe(exc), "install xarray, or write --out as .csv") from exc
-    except OSError as exc:
-        raise CommandFailure(f"cannot write: {describe(exc)}", "choose another path") from exc
-    if args.json:
-        summary = result.summary()
-        summary["info"] = {k: v for k, v in result.info.items() if _plain(v)}
-        summary["input"] = {"law": list(args.law), "at": fixed, "correlation": args.correlation}
-        if stick is not None:
-            summary["stick_slip"] = {k: stick.info[k] for k in ("probability", "probability_error")}
-        for key, path in (("out", out), ("plot", plot)):
-            if path is not None:
-                summary[key] = str(path)
-        print(json.dumps(summary, indent=2))
-        return 0
-    lines = _nd_sentences(result, stick, args, fixed, db)
-    for what, path in (("the output law", out), ("the plot", plot)):
-        if path is not None:
-            lines.append(f"  wrote {what} to {path}.")
-    print("\n".join(lines))
-    return 0
 
 
 def _plain(value: Any) -> bool:

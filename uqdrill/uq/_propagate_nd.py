@@ -36,7 +36,7 @@ from uqdrill.uq._nd import (
 )
 from uqdrill.uq._propagated import PropagatedDistribution
 
-__all__ = ["fit_nd_surrogate", "propagate_nd", "sobol"]
+__all__ = ["fit_surrogate", "propagate_nd", "sobol"]
 
 #: Quantile levels per sample of a pooled channel.
 N_LEVELS = 200
@@ -164,7 +164,7 @@ def _pooled_rows(db: Any, qoi: Any) -> NDArray[np.float64]:
     return np.array([np.interp(target, levels, row) for row in q])
 
 
-def fit_nd_surrogate(
+def fit_surrogate(
     db: Any, qoi: Any, *, method: str = "gp", regime: str = "stick_slip", random_state: int = 0
 ) -> Any:
     """Fit (or take from the cache) the surrogate of ``qoi`` over the database's space.
@@ -225,6 +225,10 @@ def fit_nd_surrogate(
     _CACHE[key] = model
     _disk_store(key, model)
     return model
+
+
+#: The name the study scripts used before there was one `fit_surrogate`.
+fit_nd_surrogate = fit_surrogate
 
 
 def _draws(
@@ -347,7 +351,7 @@ def propagate_nd(
     if isinstance(n_draws, bool) or not isinstance(n_draws, int) or n_draws < 10:
         raise ValueError(f"n_draws must be an integer >= 10, got {n_draws!r}")
     name = _qoi_name(qoi)
-    model = fit_nd_surrogate(db, qoi, method=method)
+    model = fit_surrogate(db, qoi, method=method)
     points, outside = _draws(db, law, design_point, n_draws, random_state, mass_tol, truncate)
     u = db.space.to_unit(points)
     common: dict[str, Any] = {
@@ -453,7 +457,7 @@ def sobol(
 
     if _qoi_name(qoi).startswith("pooled:"):
         raise ValueError("Sobol indices need a scalar QoI; use e.g. 'mean_bit_speed'")
-    model = fit_nd_surrogate(db, qoi, method=surrogate)
+    model = fit_surrogate(db, qoi, method=surrogate)
     space = db.space
     fixed = dict(design_point or {})
     _draws(db, law, fixed, 10, random_state, 1.0 - 1e-12, True)  # validates names and roles

@@ -1,4 +1,4 @@
-"""Accuracy report: every propagation method against direct Monte Carlo (issue 4, item 5).
+"""Accuracy report: every propagation method against direct Monte Carlo.
 
 For each input law (by default the paper's uniform, gamma and lognormal at the paper's mean and
 variance), ``n_mc`` values of ``a1`` are drawn, simulated directly, and the surrogates' output
@@ -28,16 +28,33 @@ import chaospy
 import numpy as np
 
 from uqdrill.uq._base import as_qoi
+from uqdrill.uq._gp import GPPropagator
+from uqdrill.uq._pce import PCEPropagator
+from uqdrill.uq._propagate import ONE_AXIS_METHODS
 from uqdrill.uq._threshold import detect_thresholds
+from uqdrill.uq._validate import monte_carlo_from_results, validate
 from uqdrill.uq.distributions import PAPER_MEAN, PAPER_VARIANCE, paper_distributions
-from uqdrill.uq.propagate import make_propagator
-from uqdrill.uq.validate import monte_carlo_from_results, validate
 
 __all__ = ["DEFAULT_METHODS", "TARGET_KS", "accuracy_report", "main", "write_report"]
 
 #: Methods compared by default (``gp`` is added for scalar QoIs).
 DEFAULT_METHODS = ("reweight", "interpolate", "pce", "pce_piecewise")
-#: Issue 4's target for the best method.
+#: The one-axis estimators the report compares: `uqdrill.uq.propagate`'s one-axis methods and
+#: two baselines that do not earn a place in it (``pce``: one global chaospy expansion in a1,
+#: ten times the KS of ``interpolate``; ``gp``: a Gaussian process of a scalar in a1), kept
+#: here to show why; ``propagate``'s ``gp`` and ``pce`` are the regime-split surrogates.
+ESTIMATORS: dict[str, tuple[type, dict[str, Any]]] = {
+    **ONE_AXIS_METHODS,
+    "pce": (PCEPropagator, {"piecewise": False}),
+    "gp": (GPPropagator, {}),
+}
+
+
+def make_estimator(method: str, **settings: Any) -> Any:
+    """The (unfitted) one-axis estimator the report names ``method``."""
+    cls, fixed = ESTIMATORS[method]
+    return cls(**fixed, **settings)
+#: The KS distance the best method meets against the direct runs, for every law and QoI.
 TARGET_KS = 0.02
 
 
@@ -67,7 +84,7 @@ def accuracy_report(
     simulate_fn : callable
         ``simulate_fn(a1) -> SimulationResult``-like, for the direct Monte Carlo runs.
     n_mc : int
-        Simulations per input law (issue 4 asks for >= 200).
+        Simulations per input law (200 in the committed report).
     rng : numpy Generator or seed
         Draws of ``a1``; the same simulations serve all QoIs and methods of one law.
     distributions : mapping, optional
@@ -133,7 +150,7 @@ def accuracy_report(
             per_method = {}
             names = list(methods) + (["gp"] if laws.scalar and "gp" not in methods else [])
             for method in names:
-                estimator = make_propagator(
+                estimator = make_estimator(
                     method, truncate=truncate, mass_tol=mass_tol, **options.get(method, {})
                 )
                 start = time.perf_counter()

@@ -125,6 +125,22 @@ class SyntheticSweep:
         return np.sort(np.asarray(self.a1_values, dtype=float).ravel())
 
     @property
+    def space(self) -> Any:
+        """The one-axis space of ``a1`` over the sweep's range (as 1-D databases read)."""
+        from uqdrill.space import ParameterSpace
+
+        a1 = self.a1
+        return ParameterSpace.a1_only(float(a1[0]), float(a1[-1]))
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """``(n, 1)`` sample points (``a1``, ascending)."""
+        return self.a1[:, None]
+
+    def __len__(self) -> int:
+        return int(self.a1.size)
+
+    @property
     def t(self) -> NDArray[np.float64]:
         if self.t_grid is None:
             return np.round(0.1 * np.arange(1001), 10)

@@ -33,7 +33,6 @@ from scipy import optimize, special
 __all__ = [
     "PAPER_MEAN",
     "PAPER_VARIANCE",
-    "distribution_from_moments",
     "gamma_from_moments",
     "gamma_maxent",
     "lognormal_from_moments",
@@ -157,19 +156,6 @@ _FROM_MOMENTS = {
     "gamma": gamma_from_moments,
     "lognormal": lognormal_from_moments,
 }
-
-
-def distribution_from_moments(kind: str, mean: float, variance: float) -> chaospy.Distribution:
-    """Moment-matched law by name (``"uniform"``, ``"gamma"``, ``"lognormal"`` or
-    ``"truncnormal"``, the last being the maximum-entropy law for that mean and variance).
-    """
-    if kind == "truncnormal":
-        return truncnorm_maxent(mean, variance)
-    try:
-        return _FROM_MOMENTS[kind](mean, variance)
-    except KeyError:
-        known = sorted([*_FROM_MOMENTS, "truncnormal"])
-        raise ValueError(f"unknown distribution {kind!r}; choose one of {known}") from None
 
 
 def paper_distributions(

@@ -1,0 +1,357 @@
+"""The one grammar of input laws, shared by the command line, TOML files and Python.
+
+A marginal law is written ``FAMILY:KEY=VALUE,...``:
+
+``FAMILY:mean=M,variance=V`` or ``FAMILY:mean=M,std=S``
+    moment-matched, ``FAMILY`` one of `LAW_FAMILIES`: ``uniform``, ``gamma``, ``lognormal``,
+    ``normal`` and ``truncnorm`` (the maximum-entropy law on ``[0, inf)`` for that mean and
+    variance);
+``uniform:lo=A,hi=B``
+    a uniform law between bounds;
+``samples:FILE.csv[#column]``
+    a law from measured values (the first numeric column of the file, or the named one),
+    a bounded kernel density or the best of a few fitted families.
+
+Values may carry units (``mean=100kN,std=5kN``, ``lo=60rpm,hi=160rpm``) when the parameter's
+field is known (`uqdrill.params.parse_quantity`); a plain number is in the field's SI unit. A
+variance is a plain number in the SI unit squared (``std`` takes units). A joint law is one
+``NAME=SPEC`` per parameter (`parse_law`), or a mapping ``{name: spec}`` (`law_from_spec`,
+e.g. the ``[law]`` table of a TOML file, `load_law`), with optional correlations of the normal
+scores (a Gaussian copula).
+
+Every error is a `LawSpecError` whose message quotes the text and says what to write instead.
+
+Examples
+--------
+>>> law = parse_marginal("lognormal:mean=3.429e-3,variance=7.9474e-7", field="bit_torque.a1")
+>>> round(float(law.mom(1)), 6)
+0.003429
+>>> lo, hi = parse_marginal("uniform:lo=80kN,hi=120kN", field="bit_torque.wob").support()
+>>> lo, hi
+(80000.0, 120000.0)
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "LAW_FAMILIES",
+    "LawSpecError",
+    "from_moments",
+    "law_from_spec",
+    "load_law",
+    "parse_law",
+    "parse_marginal",
+]
+
+#: Families of a moment-matched law (``uniform`` also takes ``lo``/``hi``).
+LAW_FAMILIES = ("uniform", "gamma", "lognormal", "normal", "truncnorm")
+_SAMPLES = "samples"
+_EXAMPLE = (
+    "write e.g. lognormal:mean=3.429e-3,variance=7.9474e-7, normal:mean=100kN,std=5kN, "
+    "uniform:lo=2e-3,hi=5e-3 or samples:FILE.csv#column"
+)
+
+
+class LawSpecError(ValueError):
+    """A law written in the grammar of `uqdrill.uq` cannot be read (the message says how to
+    write it)."""
+
+
+def from_moments(family: str, mean: float, variance: float) -> Any:
+    """The law of ``family`` (`LAW_FAMILIES`) with this mean and variance (SI).
+
+    ``uniform``, ``gamma``, ``lognormal`` and ``truncnorm`` are chaospy laws (the last the
+    maximum-entropy law on ``[0, inf)``), ``normal`` a frozen ``scipy.stats.norm``.
+    """
+    from uqdrill.uq.distributions import (
+        gamma_from_moments,
+        lognormal_from_moments,
+        truncnorm_maxent,
+        uniform_from_moments,
+    )
+
+    if family == "normal":
+        from scipy import stats
+
+        if not (math.isfinite(mean) and math.isfinite(variance) and variance > 0):
+            raise LawSpecError(f"normal: mean {mean!r} and variance {variance!r} must be finite")
+        return stats.norm(mean, math.sqrt(variance))
+    makers = {
+        "uniform": uniform_from_moments,
+        "gamma": gamma_from_moments,
+        "lognormal": lognormal_from_moments,
+        "truncnorm": truncnorm_maxent,
+    }
+    if family not in makers:
+        raise LawSpecError(
+            f"unknown family {family!r}; the families are {', '.join(LAW_FAMILIES)}, or "
+            "samples:FILE.csv"
+        )
+    try:
+        return makers[family](mean, variance)
+    except (ValueError, TypeError) as exc:
+        raise LawSpecError(f"{family}: {exc}") from None
+
+
+def _number(value: str, key: str, field: str | None, spec: str) -> float:
+    """A value of the grammar in SI: a plain number, or (for a known field) a quantity."""
+    text = value.strip()
+    try:
+        number = float(text)
+    except ValueError:
+        if field is None:
+            raise LawSpecError(
+                f"{spec!r}: {key}={text!r} is not a number (units need a known parameter)"
+            ) from None
+        from uqdrill.params import parse_quantity
+
+        try:
+            number = parse_quantity(text, field)
+        except ValueError as exc:
+            raise LawSpecError(f"{spec!r}: {key}={text!r}: {exc}") from None
+    if not math.isfinite(number):
+        raise LawSpecError(f"{spec!r}: {key}={text!r} is not finite")
+    return number
+
+
+def _items(body: str, spec: str) -> dict[str, str]:
+    given: dict[str, str] = {}
+    for item in body.split(","):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key or not value.strip():
+            raise LawSpecError(
+                f"{spec!r}: cannot read {item.strip()!r}: the values are KEY=VALUE, separated "
+                f"by commas; {_EXAMPLE}"
+            )
+        if key in given:
+            raise LawSpecError(f"{spec!r}: {key} is given twice")
+        given[key] = value
+    return given
+
+
+def read_samples(spec: str) -> np.ndarray:
+    """Values of ``FILE.csv`` (its first numeric column) or ``FILE.csv#column`` (by header
+    name or index)."""
+    file, _, column = spec.partition("#")
+    path = Path(file.strip())
+    if not path.is_file():
+        raise LawSpecError(f"samples:{spec}: no CSV file {str(path)!r}; give a file of values")
+    try:
+        with path.open(newline="") as fh:
+            rows = [row for row in csv.reader(fh) if any(cell.strip() for cell in row)]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LawSpecError(f"samples:{spec}: cannot read {path}: {exc}") from None
+    if not rows:
+        raise LawSpecError(f"samples:{spec}: {path} is empty; give a CSV file of values")
+
+    def number(cell: str) -> float | None:
+        try:
+            return float(cell)
+        except ValueError:
+            return None
+
+    header = [c.strip() for c in rows[0]]
+    has_header = any(number(c) is None for c in header)
+    body = rows[1:] if has_header else rows
+    width = max(len(r) for r in rows)
+    columns = [[r[j].strip() if j < len(r) else "" for r in body] for j in range(width)]
+    names = header if has_header else [str(j) for j in range(width)]
+    if column:
+        if column in names:
+            j = names.index(column)
+        elif column.isdigit() and int(column) < width:
+            j = int(column)
+        else:
+            raise LawSpecError(
+                f"samples:{spec}: {path} has no column {column!r}; its columns: {', '.join(names)}"
+            )
+    else:
+        numeric = [
+            j
+            for j, col in enumerate(columns)
+            if any(col) and all(number(c) is not None for c in col if c)
+        ]
+        if not numeric:
+            raise LawSpecError(
+                f"samples:{spec}: {path} has no column of numbers; give a CSV file with a "
+                "column of values (SI units), or FILE.csv#column"
+            )
+        j = numeric[0]
+    cells = [c for c in columns[j] if c != ""]
+    values = [number(c) for c in cells]
+    bad = [c for c, v in zip(cells, values, strict=True) if v is None]
+    if bad:
+        raise LawSpecError(
+            f"samples:{spec}: column {names[j]!r} of {path} holds values that are not numbers "
+            f"(e.g. {bad[0]!r})"
+        )
+    out = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(out)):
+        raise LawSpecError(f"samples:{spec}: column {names[j]!r} of {path} holds NaN or inf")
+    return out
+
+
+def parse_marginal(spec: str, *, field: str | None = None, samples_method: str = "kde") -> Any:
+    """The marginal law written as ``spec`` (module docstring) of the parameter ``field``
+    (``"section.field"``, for units; None: plain SI numbers only)."""
+    if not isinstance(spec, str):
+        raise LawSpecError(f"a law is written as text, got {type(spec).__name__}; {_EXAMPLE}")
+    family, sep, body = spec.strip().partition(":")
+    family = family.strip()
+    if not (sep and family and body.strip()):
+        raise LawSpecError(f"{spec!r}: expected FAMILY:KEY=VALUE,...; {_EXAMPLE}")
+    if family == _SAMPLES:
+        from uqdrill.uq._joint import law_from_samples
+
+        values = read_samples(body.strip())
+        try:
+            return law_from_samples(values, method=samples_method)
+        except ValueError as exc:
+            raise LawSpecError(f"{spec!r}: {exc}") from None
+    if family not in LAW_FAMILIES:
+        raise LawSpecError(
+            f"{spec!r}: unknown family {family!r}; the families are "
+            f"{', '.join(LAW_FAMILIES)}, or samples:FILE.csv"
+        )
+    given = _items(body, spec)
+    keys = set(given)
+    unknown = [k for k in given if k not in ("mean", "variance", "std", "lo", "hi")]
+    if unknown:
+        raise LawSpecError(
+            f"{spec!r}: cannot read {unknown[0] + '=' + given[unknown[0]].strip()!r}: the keys are "
+            "mean with variance or std, or lo and hi (uniform)"
+        )
+    if keys == {"lo", "hi"}:
+        if family != "uniform":
+            raise LawSpecError(
+                f"{spec!r}: lo and hi are the bounds of a uniform law; write "
+                f"{family}:mean=M,variance=V (or std=S)"
+            )
+        lo = _number(given["lo"], "lo", field, spec)
+        hi = _number(given["hi"], "hi", field, spec)
+        if not hi > lo:
+            raise LawSpecError(f"{spec!r}: the upper bound hi must exceed the lower bound lo")
+        import chaospy
+
+        return chaospy.Uniform(lo, hi)
+    if keys not in ({"mean", "variance"}, {"mean", "std"}):
+        raise LawSpecError(
+            f"{spec!r}: a moment-matched {family} law needs mean and one of variance, std "
+            f"(mean=M,variance=V or mean=M,std=S"
+            + ("; or lo=A,hi=B" if family == "uniform" else "")
+            + f"), got {', '.join(sorted(keys))}"
+        )
+    mean = _number(given["mean"], "mean", field, spec)
+    if "std" in given:
+        std = _number(given["std"], "std", field, spec)
+        if not std > 0:
+            raise LawSpecError(
+                f"{spec!r}: std must be > 0 (a fixed value is not a law: fix the parameter instead)"
+            )
+        variance = std * std
+    else:
+        try:
+            variance = float(given["variance"])
+        except ValueError:
+            raise LawSpecError(
+                f"{spec!r}: variance={given['variance'].strip()!r} is a plain number in SI "
+                "units squared; to give units, write std=S with units"
+            ) from None
+        if not (math.isfinite(variance) and variance > 0):
+            raise LawSpecError(
+                f"{spec!r}: the variance must be a finite number > 0 (a fixed value is not a "
+                "law: fix the parameter instead)"
+            )
+    try:
+        return from_moments(family, mean, variance)
+    except LawSpecError as exc:
+        raise LawSpecError(f"{spec!r}: {exc}") from None
+
+
+def parse_law(text: str, **options: Any) -> tuple[str, Any]:
+    """``NAME=SPEC`` -> ``(NAME, marginal law)``; ``options`` as `parse_marginal`."""
+    name, sep, spec = text.partition("=")
+    name = name.strip()
+    if not (sep and name and spec.strip()):
+        raise LawSpecError(f"{text!r}: expected NAME=FAMILY:KEY=VALUE,...; {_EXAMPLE}")
+    return name, parse_marginal(spec, **options)
+
+
+def law_from_spec(
+    spec: Mapping[str, str],
+    *,
+    correlation: Mapping[str, float] | None = None,
+    fields: Mapping[str, str] | None = None,
+    samples_method: str = "kde",
+) -> Any:
+    """The `uqdrill.uq.JointLaw` of ``{name: "FAMILY:..."}``.
+
+    ``correlation`` maps ``"NAME1,NAME2"`` to the correlation of the two parameters' normal
+    scores; ``fields`` maps a name to its parameter field (``"bit_torque.wob"``) for values
+    with units.
+
+    Examples
+    --------
+    >>> law = law_from_spec(
+    ...     {"a1": "lognormal:mean=3.429e-3,std=8.915e-4", "wob": "normal:mean=100kN,std=5kN"},
+    ...     correlation={"a1,wob": 0.3},
+    ...     fields={"wob": "bit_torque.wob"},
+    ... )
+    >>> law.names, law.correlation[0, 1]
+    (('a1', 'wob'), np.float64(0.3))
+    """
+    from uqdrill.uq._joint import JointLaw
+
+    if not isinstance(spec, Mapping) or not spec:
+        raise LawSpecError("a joint law is a non-empty mapping name -> 'FAMILY:...'")
+    fields = dict(fields or {})
+    marginals = {
+        str(name): parse_marginal(text, field=fields.get(name), samples_method=samples_method)
+        for name, text in spec.items()
+    }
+    names = tuple(marginals)
+    matrix = None
+    if correlation:
+        matrix = np.eye(len(names))
+        for pair, rho in correlation.items():
+            a, sep, b = str(pair).partition(",")
+            a, b = a.strip(), b.strip()
+            if not sep or a not in names or b not in names or a == b:
+                raise LawSpecError(
+                    f"correlation {pair!r}: name two different parameters of the law, "
+                    f"'NAME1,NAME2' (the law's parameters: {', '.join(names)})"
+                )
+            if isinstance(rho, bool) or not isinstance(rho, int | float) or not -1 < rho < 1:
+                raise LawSpecError(f"correlation {pair!r} = {rho!r}: give a number in (-1, 1)")
+            i, j = names.index(a), names.index(b)
+            matrix[i, j] = matrix[j, i] = float(rho)
+    try:
+        return JointLaw(marginals, correlation=matrix)
+    except (ValueError, TypeError) as exc:
+        raise LawSpecError(f"the joint law: {exc}") from None
+
+
+def load_law(path: str | Path, **options: Any) -> Any:
+    """The joint law of a TOML file: a ``[law]`` table ``name = "FAMILY:..."`` and an optional
+    ``[correlation]`` table ``"NAME1,NAME2" = rho``; ``options`` as `law_from_spec`."""
+    import tomllib
+
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise LawSpecError(f"cannot read the law file {str(path)!r}: {exc}") from None
+    if not isinstance(data.get("law"), dict):
+        raise LawSpecError(
+            f'{str(path)!r} has no [law] table; write e.g. [law] a1 = "lognormal:mean=3.429e-3,'
+            'variance=7.9474e-7"'
+        )
+    return law_from_spec(data["law"], correlation=data.get("correlation"), **options)

@@ -71,3 +71,9 @@ CALIBRATE_ND_COV_RTOL = 0.15  # emcee sd (relative) and correlation (absolute) v
 # data/step_study.json): relative error for every studied string, and for the paper's pipe
 STEP_STUDY_THRESHOLD_RTOL = 0.015
 STEP_STUDY_PAPER_THRESHOLD_RTOL = 3e-3
+# bisected a1 thresholds of sustained stick-slip (data/thresholds_bisected.json): the bracket's
+# relative width hi / lo - 1 (the study's target; the brackets are 0.41 %); a probability
+# recomputed from the threshold by the lognormal's closed form vs the study's chaospy law
+# (round-off only: measured 6e-16)
+THRESHOLD_BRACKET_RTOL = 5e-3
+THRESHOLD_P_ATOL = 1e-12

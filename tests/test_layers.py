@@ -160,8 +160,8 @@ def test_the_checker_finds_each_kind_of_broken_rule():
     assert _violations([("uqdrill.space._probe", False, good)]) == []
 
 
-def test_import_linter_contracts_hold():
-    pytest.importorskip("importlinter")
+def _run_import_linter() -> subprocess.CompletedProcess[str]:
+    """import-linter on the source tree, in an interpreter without ``site`` (see above)."""
     paths = sysconfig.get_paths()
     script = (
         "import sys\n"
@@ -169,8 +169,19 @@ def test_import_linter_contracts_hold():
         "from importlinter.cli import lint_imports\n"
         "sys.exit(lint_imports(no_cache=True, no_logo=True))\n"
     )
-    run = subprocess.run(
+    return subprocess.run(
         [sys.executable, "-S", "-c", script], cwd=ROOT, capture_output=True, text=True
     )
+
+
+def test_import_linter_contracts_hold():
+    pytest.importorskip("importlinter")
+    run = _run_import_linter()
     assert "Analyzed" in run.stdout, run.stdout + run.stderr
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+if __name__ == "__main__":  # `python tests/test_layers.py`: the import-linter report, for CI
+    result = _run_import_linter()
+    print(result.stdout + result.stderr, end="")
+    sys.exit(result.returncode)

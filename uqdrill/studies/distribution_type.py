@@ -21,7 +21,7 @@ from uqdrill._io import write_json
 from uqdrill.studies._analysis import plot_law
 from uqdrill.studies._common import open_database, write_bit_speed_cdfs
 from uqdrill.studies._laws import output_laws
-from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, ks_distance, paper_distributions, w1_distance
+from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, paper_distributions, validate
 
 COLORS = {"uniform": "C0", "gamma": "C1", "lognormal": "C2"}
 
@@ -82,7 +82,8 @@ def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[st
     pairs = {}
     for a, b in itertools.combinations(laws, 2):
         la, lb = laws[a].bit_speed_rpm, laws[b].bit_speed_rpm
-        pairs[f"{a}-{b}"] = {"ks": ks_distance(la, lb), "w1_rpm": w1_distance(la, lb)}
+        report = validate(la, lb)  # the KS and Wasserstein-1 distances between the two laws
+        pairs[f"{a}-{b}"] = {"ks": report.ks, "w1_rpm": report.w1}
     result = {
         "mean": PAPER_MEAN,
         "variance": PAPER_VARIANCE,

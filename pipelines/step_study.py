@@ -17,8 +17,8 @@ Strings: the paper's uniform pipe with its lumped BHA (394 kg m^2), and the fiel
 version's defaults (dt_max 0.01 s, rho_inf 0.6, newton_tol 1e-8, the shipped databases'), and
 larger steps with generalized-alpha's spectral radius ``rho_inf`` on the axial and torsional
 components and ``rho_inf_lateral`` on the lateral ones (displacements and bending rotations),
-the same or split. Prints and writes JSON; ``tests/simulation/test_step_study.py`` reads the
-file.
+the same or split. Prints and writes JSON; ``tests/audit/test_audit_step_study.py`` audits the
+file and ``tests/simulation/test_step_study.py`` re-runs the field string's bracket.
 """
 
 from __future__ import annotations

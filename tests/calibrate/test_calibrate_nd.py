@@ -77,6 +77,7 @@ def _check(samples, mean, cov):
     assert abs(np.corrcoef(samples.T)[0, 1] - rho) < CALIBRATE_ND_COV_RTOL
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("err", [0.0, 20.0])
 def test_emcee_matches_the_analytic_two_parameter_posterior(err):
     truth, wob = np.array([4e-3, 1480.0]), 1e5
@@ -102,6 +103,7 @@ def test_emcee_matches_the_analytic_two_parameter_posterior(err):
     assert 0.15 < diag["acceptance_fraction"] < 0.95
 
 
+@pytest.mark.slow
 def test_the_nd_gp_surrogate_recovers_the_analytic_posterior_conditioned_on_wob():
     """The real N-D machinery (regime-split GPs, CV-scaled error, mixture likelihood) on
     statistics that are linear in the space: the GP is exact to far below the noise, so the

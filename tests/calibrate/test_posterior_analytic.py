@@ -44,6 +44,7 @@ def _analytic(a, b, var, y):
     return mean, 1.0 / math.sqrt(precision)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("err", [0.0, 0.8])
 def test_grid_and_emcee_match_the_analytic_posterior(err):
     a, b = np.array([2.0, -1.0]), np.array([40.0, 16.0])
@@ -75,6 +76,7 @@ def test_grid_and_emcee_match_the_analytic_posterior(err):
     assert post.ess[0] > 500
 
 
+@pytest.mark.slow
 def test_the_surrogate_error_widens_the_posterior():
     a, b = np.array([0.0, 0.0]), np.array([10.0, 4.0])
     obs = SummaryStatistics({"torque_mean": 4.0, "speed_std": 1.6})

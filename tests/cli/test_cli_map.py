@@ -21,6 +21,7 @@ def _run(capsys, *argv):
     return code, out.out, out.err
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not ENVELOPE.exists(), reason="no shipped envelope database")
 def test_map_of_the_shipped_envelope(tmp_path, capsys):
     code, out, err = _run(

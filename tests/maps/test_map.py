@@ -33,6 +33,7 @@ def _truth(m, law):
     return p_sustained_true(law, w, o)
 
 
+@pytest.mark.slow
 def test_map_recovers_the_probability_of_sustained_stick_slip(paper_map):
     m = paper_map
     assert m.p_sustained.shape == (60, 60)
@@ -42,11 +43,13 @@ def test_map_recovers_the_probability_of_sustained_stick_slip(paper_map):
     assert np.mean(err <= m.p_sustained_error) >= MAP_BAND_COVERAGE
 
 
+@pytest.mark.slow
 def test_map_band_is_not_vacuous(paper_map):
     """A band that covers by being wide would make the coverage test meaningless."""
     assert np.median(paper_map.p_sustained_error) < 0.1
 
 
+@pytest.mark.slow
 def test_deterministic_boundary_matches_the_analytic_one(paper_map):
     a1 = paper_map.nominal["a1"]
     assert a1 == pytest.approx(PAPER_MEAN, rel=1e-4)
@@ -60,6 +63,7 @@ def test_deterministic_boundary_matches_the_analytic_one(paper_map):
         assert abs(got - exact) / RPM <= MAP_BOUNDARY_RPM
 
 
+@pytest.mark.slow
 def test_window_is_safe_and_maximal(paper_map):
     win = paper_map.window(0.05)
     assert win.x_range is not None and win.n_cells > 0
@@ -74,6 +78,7 @@ def test_window_is_safe_and_maximal(paper_map):
     assert paper_map.window(0.0).n_cells <= win.n_cells
 
 
+@pytest.mark.slow
 def test_other_fields_are_consistent(paper_map):
     m = paper_map
     for name in ("p_stick", "p_in_band"):
@@ -87,6 +92,7 @@ def test_other_fields_are_consistent(paper_map):
         assert np.all(m.fields[name + "_error"] >= 0)
 
 
+@pytest.mark.slow
 def test_low_bit_speed_is_the_quantile_of_the_pooled_law(paper_map):
     """The 5 % quantile of the mixture over the law of a1 (exact on the stand-in), not the
     law's average of each sample's 5 % quantile, which is far higher where the regime is mixed
@@ -110,6 +116,7 @@ def test_low_bit_speed_is_the_quantile_of_the_pooled_law(paper_map):
     assert np.median(m.low_bit_speed_error / m.y[None, :]) < 0.05  # the band is not vacuous
 
 
+@pytest.mark.slow
 def test_variance_moves_the_risk_away_from_the_boundary(standin_db, hyper_file):
     """A wider law spreads the risk: more cells are neither safe nor certain."""
     grid = {"wob": 30, "omega_target": 30}
@@ -122,6 +129,7 @@ def test_variance_moves_the_risk_away_from_the_boundary(standin_db, hyper_file):
     assert err.max() <= MAP_P_ATOL
 
 
+@pytest.mark.slow
 def test_kernels_file_gives_the_same_map(standin_db, hyper_file, paper_map):
     from uqdrill.maps._models import _CACHE
 
@@ -176,11 +184,13 @@ def test_largest_rectangle_against_brute_force():
         ({"design_point": {"wob": 1e5}}, "already on the grid"),
     ],
 )
+@pytest.mark.slow
 def test_bad_grids_and_options_get_clear_errors(standin_db, hyper_file, kwargs, match):
     with pytest.raises(MapError, match=match):
         stability_map(standin_db, {"a1": lognormal()}, hyperparameters=hyper_file, **kwargs)
 
 
+@pytest.mark.slow
 def test_bad_laws_get_clear_errors(standin_db, hyper_file):
     from scipy import stats
 
@@ -198,11 +208,13 @@ def test_bad_laws_get_clear_errors(standin_db, hyper_file):
     assert m.info["mass_outside"] > 0.1 and m.info["truncated"]
 
 
+@pytest.mark.slow
 def test_a_univariate_law_is_accepted_for_one_uncertain_axis(standin_db, hyper_file, paper_map):
     m = stability_map(standin_db, lognormal(), hyperparameters=hyper_file)
     np.testing.assert_allclose(m.p_sustained, paper_map.p_sustained, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_plots_are_written(tmp_path, paper_map):
     from uqdrill.maps import plot_map, plot_variance_sensitivity
 
@@ -218,6 +230,7 @@ def test_plots_are_written(tmp_path, paper_map):
         plot_map(paper_map, tmp_path / "x.png", field="nope")
 
 
+@pytest.mark.slow
 def test_fast_gp_means_agree_with_scikit_learn(standin_db, hyper_file):
     from uqdrill.maps._fastgp import gp_means
     from uqdrill.maps._models import fit_map_models
@@ -254,11 +267,13 @@ def test_find_slice_takes_only_a_designed_slice():
     assert not mask.any()
 
 
+@pytest.mark.slow
 def test_a_map_without_a_slice_says_where_its_boundary_comes_from(paper_map):
     assert paper_map.info["n_law_samples"] == paper_map.info["n_samples"]
     assert "law's samples" in paper_map.info["deterministic_boundary_from"]
 
 
+@pytest.mark.slow
 def test_a_designed_slice_gives_the_deterministic_boundary(tmp_path):
     """Samples at exactly the nominal a1 straddling the boundary: the map's deterministic
     boundary comes from their own classifier, the law's surrogates from the other samples."""

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
+
 from uqdrill.report._beyond import beyond_blocks, run_beyond
 from uqdrill.studies.stability_map import main
 
 
+@pytest.mark.slow
 def test_study_writes_the_maps(tmp_path, standin_db, hyper_file, monkeypatch):
     res = main(tmp_path / "s", standin_db, small=True)
     assert res["available"]
@@ -20,6 +23,7 @@ def test_study_writes_the_maps(tmp_path, standin_db, hyper_file, monkeypatch):
     assert any(v is not None for v in b.values())
 
 
+@pytest.mark.slow
 def test_beyond_section_blocks(tmp_path, standin_db, hyper_file):
     res = run_beyond(tmp_path, standin_db, small=True)
     blocks = beyond_blocks(res)

@@ -32,6 +32,7 @@ def summary(tmp_path_factory):
     return reproduce(out, db, small=True, accuracy_report=out / "missing.json")
 
 
+@pytest.mark.slow
 def test_report_written(summary):
     text = summary.report_path.read_text()
     assert summary.report_path.name == "report.md"
@@ -47,6 +48,7 @@ def test_report_written(summary):
     assert "bracketed by the samples [" in nominal and "located threshold a1* = " in nominal
 
 
+@pytest.mark.slow
 def test_figures_next_to_report(summary):
     text = summary.report_path.read_text()
     for name in STUDIES:
@@ -55,6 +57,7 @@ def test_figures_next_to_report(summary):
             assert f"]({fig})" in text
 
 
+@pytest.mark.slow
 def test_calibration_section_from_the_shipped_twins(summary):
     text = summary.report_path.read_text()
     assert "calibrating the friction law on surface records" in text
@@ -71,6 +74,7 @@ def test_calibration_section_from_the_shipped_twins(summary):
             assert 0.8 <= q["coverage_90"] <= 1.0, p
 
 
+@pytest.mark.slow
 def test_summary_table(summary):
     laws = [row["law"] for row in summary.table]
     assert any(law.startswith("uniform") for law in laws)
@@ -89,6 +93,7 @@ def test_missing_database_is_clear(tmp_path, capsys):
     assert "no sweep database" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_html_report_is_self_contained(summary):
     page = summary.html_path.read_text(encoding="utf-8")
     assert summary.html_path.name == "report.html"
@@ -113,6 +118,7 @@ def _require_browser():
         pytest.skip("no chromium on PATH (.ci/run installs it)")
 
 
+@pytest.mark.slow
 def test_html_report_renders_in_a_browser(summary, tmp_path):
     _require_browser()
     check = check_page(summary.html_path, tmp_path)

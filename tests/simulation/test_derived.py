@@ -191,6 +191,7 @@ def signals(draw):
     return t, omega, threshold, window
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(signals())
 def test_invariants(signal):

@@ -240,6 +240,7 @@ def _tensioned_beam_frequencies(length, m_bit, n_modes, m=1500):
     return np.sqrt(w2)
 
 
+@pytest.mark.slow
 def test_lateral_frequencies_of_a_tensioned_string():
     """Lateral modes of a hanging string under a heavy bit vs a converged beam reference."""
     length, n, m_bit = 200.0, 50, 2.0e4
@@ -378,6 +379,7 @@ def test_time_step_convergence_order():
     assert order >= tol.DT_ORDER_MIN
 
 
+@pytest.mark.slow
 def test_implicit_matches_explicit_reference():
     common = dict(n=20, t_end=3.0, bit_torque={"a1": 0.0})
     implicit = simulate(_params(dt_max=2e-3, **common))

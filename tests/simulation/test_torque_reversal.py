@@ -29,6 +29,7 @@ def test_paper_law_has_no_reversal_at_its_own_a1():
     assert torque_reversal_speeds(P) is None
 
 
+@pytest.mark.slow
 def test_onset_of_paper_law_matches_a_grid_search():
     onset = torque_reversal_onset(P)
     # bisection of "the grid has a negative torque" in a1: independent of the closed form

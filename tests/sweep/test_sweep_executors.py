@@ -33,6 +33,7 @@ def test_thread_and_process_pools_give_identical_data(tmp_path):
         assert_same_arrays(database_arrays(tmp_path / f"{kind}.h5"), reference)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
     with (

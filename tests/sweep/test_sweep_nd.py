@@ -100,6 +100,7 @@ def test_nd_refusals(tmp_path):
         run_sweep(PARAMS, [2e-3], tmp_path / "c.h5", tmp_path / "d.h5", progress=False)
 
 
+@pytest.mark.slow
 def test_nd_sweep_killed_and_resumed_equals_an_uninterrupted_one(tmp_path):
     """Write, SIGKILL, resume, read: the N-D round trip, on the process pool."""
     path, log = tmp_path / "nd.h5", tmp_path / "calls.log"

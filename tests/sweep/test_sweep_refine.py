@@ -32,6 +32,7 @@ def _initial(path, n=11, **kwargs):
     )
 
 
+@pytest.mark.slow
 def test_refinement_brackets_the_threshold(tmp_path):
     path = tmp_path / "sweep.h5"
     coarse = _initial(path)
@@ -58,6 +59,7 @@ def test_refinement_brackets_the_threshold(tmp_path):
     assert f"{threshold.estimate:.6e}" in str(summary)
 
 
+@pytest.mark.slow
 def test_refinement_is_resumable(tmp_path):
     path = tmp_path / "sweep.h5"
     _initial(path)
@@ -111,6 +113,7 @@ def _refine_steep(path, max_new_points):
     )
 
 
+@pytest.mark.slow
 def test_steep_derived_quantities_are_refined_until_within_tolerance(tmp_path):
     path = tmp_path / "sweep.h5"
     _initial(path, n=5)  # 2.5e-3 spacing: the stick fraction changes by ~0.1 between neighbours
@@ -199,6 +202,7 @@ def test_the_default_law_is_the_papers_lognormal():
     assert law.var() == pytest.approx(PAPER_VARIANCE, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_refinement_is_weighted_by_the_input_law(tmp_path):
     """No sample is spent where the law has (almost) no mass; the threshold is still bracketed."""
     path = tmp_path / "s.h5"

@@ -246,6 +246,7 @@ def test_workers_exit_when_the_writer_is_killed(tmp_path):
         proc.communicate()
 
 
+@pytest.mark.slow
 def test_the_process_pool_needs_no_main_guard(tmp_path):
     """A script calling run_sweep at top level (no ``if __name__ == "__main__"``) works."""
     script = tmp_path / "no_guard.py"

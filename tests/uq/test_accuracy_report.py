@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from conftest import sweep
 
 from uqdrill.uq import paper_distributions
 from uqdrill.uq._report import accuracy_report, write_report
 
 
+@pytest.mark.slow
 def test_accuracy_report_synthetic(tmp_path):
     db = sweep(200)
     dists = {k: v for k, v in paper_distributions().items() if k != "uniform"}

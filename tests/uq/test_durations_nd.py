@@ -48,6 +48,7 @@ def _fit(n):
     return model, ks, model.errors(draws)
 
 
+@pytest.mark.slow
 def test_the_branches_are_separate_classes_and_the_law_is_resolved():
     model, ks, err = _fit(64)
     # short (typical phase count), short with fewer phases (the late onset), long
@@ -63,6 +64,7 @@ def test_the_branches_are_separate_classes_and_the_law_is_resolved():
     assert err["resolved"] and ks <= ND_ERROR_BAND_FACTOR * err["ks_error"]
 
 
+@pytest.mark.slow
 def test_too_few_samples_are_reported_unresolved():
     _, ks, err = _fit(16)
     assert not err["resolved"]

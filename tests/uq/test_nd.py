@@ -44,6 +44,7 @@ def _p_error(db):
     return abs(out.info["probability"] - truth), out.info
 
 
+@pytest.mark.slow
 def test_boundary_refinement_beats_a_plain_design_of_the_same_size(sobol_db, adaptive_db):
     err_sobol, _ = _p_error(sobol_db)
     err_adaptive, info = _p_error(adaptive_db)
@@ -68,6 +69,7 @@ def test_refinement_spends_nothing_where_the_law_has_no_mass(adaptive_db):
     assert np.median(rel) < 0.25
 
 
+@pytest.mark.slow
 def test_scalar_qoi_mean_within_its_band(adaptive_db):
     out = propagate_nd(adaptive_db, LAW, "ssi", truncate=True, random_state=4)
     truth = float(StandInND(_truth(6000)).derived("ssi").mean())
@@ -75,6 +77,7 @@ def test_scalar_qoi_mean_within_its_band(adaptive_db):
     assert out.info["cv_rmse"] > 0
 
 
+@pytest.mark.slow
 def test_pooled_bit_speed_law(adaptive_db):
     out = propagate_nd(adaptive_db, LAW, PooledChannel("bit_speed"), truncate=True)
     x = _truth(3000)
@@ -129,6 +132,7 @@ def test_draws_respect_the_box_and_report_the_outside_mass(adaptive_db):
     assert 0 < outside < 1e-3
 
 
+@pytest.mark.slow
 def test_fitted_surrogates_are_kept_on_disk(tmp_path, monkeypatch, adaptive_db):
     from uqdrill.uq import _propagate_nd as nd
 
@@ -150,6 +154,7 @@ def test_fitted_surrogates_are_kept_on_disk(tmp_path, monkeypatch, adaptive_db):
         nd.fit_nd_surrogate(db, "ssi")
 
 
+@pytest.mark.slow
 def test_stick_duration_law_with_its_no_stick_atom(adaptive_db):
     from _nd_standin import stick_duration
 

@@ -29,7 +29,9 @@ def ishigami_exact():
 LAW = JointLaw({f"x{i}": chaospy.Uniform(-np.pi, np.pi) for i in (1, 2, 3)})
 
 
-@pytest.mark.parametrize(("method", "n"), [("saltelli", 8192), ("pce", 600)])
+@pytest.mark.parametrize(
+    ("method", "n"), [("saltelli", 8192), pytest.param("pce", 600, marks=pytest.mark.slow)]
+)
 def test_ishigami_indices(method, n):
     first, total = ishigami_exact()
     s = sobol_indices(ishigami, LAW, n=n, method=method, pce_order=10, num_resamples=100)

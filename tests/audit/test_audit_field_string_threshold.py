@@ -1,5 +1,6 @@
-"""The committed bisection of the strings' stick-slip thresholds (pipelines/field_string_threshold.py)
-against the shipped sweep, and as the model-sensitivity study reports it."""
+"""Data audit of the committed bisection of the strings' stick-slip thresholds
+(pipelines/field_string_threshold.py): against the shipped sweep, and as the model-sensitivity
+study reports it."""
 
 from __future__ import annotations
 

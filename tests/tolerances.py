@@ -77,3 +77,13 @@ STEP_STUDY_PAPER_THRESHOLD_RTOL = 3e-3
 # (round-off only: measured 6e-16)
 THRESHOLD_BRACKET_RTOL = 5e-3
 THRESHOLD_P_ATOL = 1e-12
+# N-D pooled bit-speed law vs 200 i.i.d. direct runs of a law no study uses
+# (data/pooled_law_direct.json, bench/pooled_law_check.py; measured in data/pooled_law_check.json)
+POOLED_DIRECT_KS_OVER_NOISE95 = 1.0  # KS <= the runs' bootstrap 95 % noise quantile (0.0125/0.0238)
+# honest stated error: |KS| <= factor x (law_error + the runs' median noise) (0.0125 vs 2 x 0.0168),
+# and at the runs' own points |KS| <= factor x law_error (0.0057 vs 2 x 0.0062)
+POOLED_HONEST_FACTOR = 2.0
+# analytic stand-in with a gap (0, 0.3 Omega) between its stick atom and its slip values, 40 samples
+POOLED_GAP_MASS = 0.0  # mass the pooled law puts in the gap (regressing whole rows: 0.0098)
+POOLED_STANDIN_ATOM_ATOL = 0.01  # |P(speed = 0)| vs exact (measured 0.0042; whole rows: 0.011)
+POOLED_STANDIN_KS = 0.02  # KS vs the exact pooled law (measured 0.0125, law_error 0.0149)

@@ -10,8 +10,10 @@ Everything works in the space's unit cube (`uqdrill.space.ParameterSpace.to_unit
   not smeared; the prediction mixes the two by ``p(x)``.
 - `QuantileSurrogate`: a distribution-valued QoI (the pooled bit speed): each sample's law as
   its quantile function on fixed levels, reduced by principal components, the component scores
-  regressed by Gaussian processes per regime; the output law is the mixture of the predicted
-  quantile functions over draws of the input law.
+  regressed by Gaussian processes per regime (exact atoms, e.g. a bit stuck at 0 rad/s, by
+  their masses apart from the continuous part); the output law is the mixture of the
+  predicted laws over draws of the input law, with its own error (`law_error`, a K-fold
+  jackknife of the pooled CDF).
 
 Each surrogate reports its own error: K-fold cross-validation (RMSE, misclassification rate,
 per-sample KS) and the Gaussian-process predictive standard deviation.
@@ -50,9 +52,6 @@ SCALAR_QOIS = {
     "sustained_stick_slip": "1",
 }
 FLAG_QOIS = ("stick_slip", "sustained_stick_slip")
-#: Predicted quantiles this close to a point mass of the training laws (relative to the
-#: range of the values) are put on it: the regression of a quantile function blurs an atom.
-ATOM_SNAP = 5e-3
 _CV_FOLDS = 5
 
 
@@ -409,25 +408,51 @@ class _PCA:
 class QuantileSurrogate:
     """A per-sample law over the unit cube, as quantile functions regressed per regime.
 
+    Each training sample's law (its quantile row) splits into its *atoms* (values that repeat
+    exactly in at least 1 % of all the training values, e.g. an exactly stuck bit at 0 rad/s)
+    and its *continuous part* (the other values, as a quantile row on the same levels). Per
+    regime, the continuous rows are reduced by principal components and the scores regressed
+    by Gaussian processes; each atom's mass is a Gaussian process of its own. A predicted law
+    is the mixture of the atoms (at their masses) and the predicted continuous part, so it
+    puts no mass between an atom and the continuous values, wherever the atom masses of the
+    training laws differ (regressing whole quantile rows would: at the levels between two
+    samples' atom masses it averages the atom with slip values). Without atoms (a real
+    drill-string never sits exactly still) the model is the quantile-row regression itself:
+    on the shipped N-D database, against the 200 direct runs of `bench/pooled_law_check.py`,
+    it was sharper than regressing the CDFs on a grid or splitting the rows at the stick
+    threshold (KS of the pooled law at the runs' own points 0.006, against 0.012 and 0.013).
+
     Parameters
     ----------
     random_state
         Seed.
+    kernels
+        ``{(regime, j): kernel}`` for the continuous part's component ``j`` and
+        ``{(regime, "atom<k>"): kernel}`` for atom ``k``'s mass: fitted kernels used as they
+        are (no optimisation).
 
     Attributes
     ----------
     levels_ : ndarray, shape (m,)
         Probability levels of the quantile functions.
+    atoms_ : ndarray, shape (a,)
+        The atoms' values (empty without atoms).
     cv_ks_ : float
         K-fold mean KS distance between a held-out sample's law and its prediction (the error
-        of one conditional law; the output law of a mixture errs less).
+        of one conditional law; the output law of a mixture errs less, see `law_error`).
+    fold_models_ : list of QuantileSurrogate
+        The K-fold fits (same folds as the regime classifier's when it was fitted on the same
+        samples and flags), for `law_error`.
     """
+
+    #: Version of the fitted state (a cached fit of another version is refitted).
+    FORMAT = 2
 
     def __init__(self, random_state: int = 0, *, kernels: dict | None = None) -> None:
         self.random_state = random_state
-        self.kernels = kernels  # {(regime, component): fitted kernel}, used as they are
+        self.kernels = kernels  # {(regime, component or "atom<k>"): fitted kernel}
 
-    def _kernel(self, g: bool, j: int) -> Any:
+    def _kernel(self, g: bool, j: int | str) -> Any:
         return (self.kernels or {}).get((g, j))
 
     def fit(
@@ -446,45 +471,74 @@ class QuantileSurrogate:
         regime = np.asarray(regime, dtype=bool).reshape(-1)
         if q.ndim != 2 or q.shape[0] != u.shape[0] or regime.size != u.shape[0]:
             raise ValueError(f"shapes do not match: points {u.shape}, quantiles {q.shape}")
-        self.levels_ = (np.arange(q.shape[1]) + 0.5) / q.shape[1]
+        m = q.shape[1]
+        self.levels_ = (np.arange(m) + 0.5) / m
         self.classifier_ = classifier or RegimeClassifier(self.random_state).fit(
             u, regime, estimate_error=estimate_error
         )
-        self.parts_: dict[bool, tuple[_PCA, list[_Regressor]]] = {}
-        # values that repeat exactly in many quantiles (an exactly stuck bit): point masses,
-        # which predicted quantiles within `ATOM_SNAP` of the range are snapped back onto
         values, counts = np.unique(q, return_counts=True)
         self.atoms_ = values[counts >= 0.01 * q.size]
-        self.range_ = (float(q.min()), float(q.max()))
+        mass, cont = _split_atoms(q, self.atoms_)
+        finite = np.isfinite(cont[:, 0])
+        self.range_ = (
+            (float(q[~np.isin(q, self.atoms_)].min()), float(q[~np.isin(q, self.atoms_)].max()))
+            if finite.any()
+            else (float(q.min()), float(q.max()))
+        )
+        self.parts_: dict[bool, tuple[_PCA, list[_Regressor]]] = {}
+        self.atom_parts_: dict[bool, list[_Regressor]] = {}
         for g in (True, False):
             sel = regime == g
             if not sel.any():
                 continue
-            pca = _PCA.fit(q[sel])
-            scores = pca.scores(q[sel])
-            regs = [
-                _Regressor("gp", 0, self.random_state, self._kernel(g, j)).fit(u[sel], scores[:, j])
-                for j in range(scores.shape[1])
-            ]
+            # a regime whose samples are all atoms borrows the other regime's continuous part
+            cs = sel & finite if (sel & finite).any() else finite
+            if cs.any():
+                pca = _PCA.fit(cont[cs])
+                scores = pca.scores(cont[cs])
+                regs = [
+                    _Regressor("gp", 0, self.random_state, self._kernel(g, j)).fit(
+                        u[cs], scores[:, j]
+                    )
+                    for j in range(scores.shape[1])
+                ]
+            else:
+                pca, regs = _PCA(np.zeros(m), np.zeros((0, m))), []
             self.parts_[g] = (pca, regs)
+            self.atom_parts_[g] = [
+                _Regressor("gp", 0, self.random_state, self._kernel(g, f"atom{k}")).fit(
+                    u[sel], mass[sel, k]
+                )
+                for k in range(self.atoms_.size)
+            ]
+        self.has_continuous_ = bool(finite.any())
+        self.fold_models_: list[QuantileSurrogate] = []
         self.cv_ks_ = self._cv(u, q, regime) if estimate_error else float("nan")
         return self
 
     def _rows(self, g: bool, u: NDArray) -> NDArray[np.float64]:
         pca, regs = self.parts_[g]
         scores = np.column_stack([r.predict(u)[0] for r in regs]) if regs else np.zeros((len(u), 0))
-        rows = np.clip(pca.rows(scores), *self.range_)  # never beyond the values observed
-        tol = ATOM_SNAP * (self.range_[1] - self.range_[0])
-        for v in self.atoms_:
-            rows[np.abs(rows - v) <= tol] = v
-        return np.sort(rows, axis=1)
+        # never beyond the continuous values observed
+        cont = np.sort(np.clip(pca.rows(scores), *self.range_), axis=1)
+        if self.atoms_.size == 0:
+            return cont
+        mass = np.column_stack([np.clip(r.predict(u)[0], 0.0, 1.0) for r in self.atom_parts_[g]])
+        total = mass.sum(axis=1, keepdims=True)
+        if self.has_continuous_:
+            mass = mass / np.maximum(total, 1.0)
+        else:  # every training value is an atom
+            mass = np.where(total > 0, mass / np.where(total > 0, total, 1.0), 1.0 / mass.shape[1])
+        return _mixture_rows(self.atoms_, mass, cont, self.levels_)
 
     def predict(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(rows, weights)``: ``(m_points * r, m)`` predicted quantile rows and the weight of
         each row (``p`` for the stick-slip regime's row, ``1 - p`` for the other), so that
         ``sum(weights) = m_points``."""
         u = np.atleast_2d(np.asarray(u, dtype=float))
-        p = self.classifier_.predict_proba(u)
+        return self._predict(u, self.classifier_.predict_proba(u))
+
+    def _predict(self, u: NDArray, p: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         rows, weights = [], []
         for g, w in ((True, p), (False, 1.0 - p)):
             if g in self.parts_:
@@ -492,27 +546,148 @@ class QuantileSurrogate:
                 weights.append(w if len(self.parts_) == 2 else np.ones_like(w))
         return np.vstack(rows), np.concatenate(weights)
 
+    def law_error(
+        self, u: ArrayLike, weights: ArrayLike | None = None, *, max_points: int = 1000
+    ) -> float:
+        """One standard error of the pooled law's CDF at its worst point, owed to the training
+        set: ``sup_x SE(F(x))`` of the mixture of the predicted laws at the points ``u``
+        (e.g. draws or quadrature nodes of an input law, with their ``weights``; default
+        equal), the law `uqdrill.uq.propagate_nd` returns.
+
+        The delete-d jackknife over the K folds of the cross-validation (each fold's fit
+        leaves out ``n / K`` samples, its regime probabilities from the classifier's fit on
+        the same fold when it has one): ``SE(x)^2 = (K - 1) / K sum_k (F_k(x) - F_mean(x))^2``,
+        as `RegimeClassifier.probability_error` does for a probability. The finite number of
+        draws is not in it (the caller's sampling error). At most ``max_points`` of the
+        points, evenly spaced, are used. NaN when fitted without error estimate.
+        """
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        w = np.ones(u.shape[0]) if weights is None else np.asarray(weights, float).reshape(-1)
+        if w.size != u.shape[0]:
+            raise ValueError(f"{u.shape[0]} points but {w.size} weights")
+        folds = self.fold_models_
+        if len(folds) < 2:
+            return float("nan")
+        step = max(1, math.ceil(u.shape[0] / max_points))
+        u, w = u[::step], w[::step]
+        rows, _ = self.predict(u)
+        grid = np.unique(np.quantile(rows, np.linspace(0.0, 1.0, 1001)))
+        clf_folds = self._classifier_folds()
+        cdfs = []
+        for k, part in enumerate(folds):
+            if clf_folds is not None:
+                p = np.clip(0.5 * (_latent(clf_folds[k], u)[0] + 1.0), 0.0, 1.0)
+            else:
+                p = self.classifier_.predict_proba(u)
+            rows, row_w = part._predict(u, p)
+            cdfs.append(_pooled_cdf(rows, row_w * np.tile(w, row_w.size // w.size), grid))
+        f = np.array(cdfs)
+        k = f.shape[0]
+        se = np.sqrt((k - 1) / k * np.sum((f - f.mean(axis=0)) ** 2, axis=0))
+        return float(se.max())
+
+    def _classifier_folds(self) -> list[Any] | None:
+        """The classifier's K-fold GPs when they left out the same samples as ours."""
+        clf_folds = getattr(self.classifier_, "fold_models_", [])
+        if getattr(self, "folds_aligned_", False) and len(clf_folds) == len(self.fold_models_):
+            return list(clf_folds)
+        return None
+
     def _cv(self, u: NDArray, q: NDArray, regime: NDArray) -> float:
-        from sklearn.model_selection import KFold
+        from sklearn.model_selection import KFold, StratifiedKFold
 
         # the folds condition on the full fit's kernels (a Cholesky each, no optimisation)
-        kernels = {
+        kernels: dict[tuple[bool, int | str], Any] = {
             (g, j): r.model_.kernel_
             for g, (_, regs) in self.parts_.items()
             for j, r in enumerate(regs)
             if r.const_ is None
         }
+        kernels.update(
+            {
+                (g, f"atom{k}"): r.model_.kernel_
+                for g, regs in self.atom_parts_.items()
+                for k, r in enumerate(regs)
+                if r.const_ is None
+            }
+        )
+        # the regime classifier's own folds (`RegimeClassifier._cv`), so that a fold of the
+        # laws and a fold of the regime probability leave out the same samples
+        n_folds = min(_CV_FOLDS, int(regime.sum()), int((~regime).sum()))
+        self.folds_aligned_ = n_folds >= 2 and self._same_training_set(u, regime)
+        splits = (
+            StratifiedKFold(n_folds, shuffle=True, random_state=0).split(u, regime)
+            if n_folds >= 2
+            else KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u)
+        )
         ks = []
-        for tr, te in KFold(_CV_FOLDS, shuffle=True, random_state=0).split(u):
+        for tr, te in splits:
             part = QuantileSurrogate(self.random_state, kernels=kernels).fit(
                 u[tr], q[tr], regime[tr], classifier=self.classifier_, estimate_error=False
             )
+            self.fold_models_.append(part)
             g_pred = self.classifier_.predict_proba(u[te]) >= 0.5
             for k, i in enumerate(te):
                 g = bool(g_pred[k]) if bool(g_pred[k]) in part.parts_ else next(iter(part.parts_))
                 pred = part._rows(g, u[i : i + 1])[0]
                 ks.append(_ks_quantiles(pred, q[i]))
         return float(np.mean(ks))
+
+    def _same_training_set(self, u: NDArray, regime: NDArray) -> bool:
+        model = getattr(self.classifier_, "model_", None)
+        if model is None:
+            return False
+        x, y = np.asarray(model.X_train_), np.asarray(model.y_train_).reshape(-1)
+        return x.shape == u.shape and np.array_equal(x, u) and np.array_equal(y > 0, regime)
+
+
+def _split_atoms(
+    q: NDArray[np.float64], atoms: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(mass (n, a), continuous (n, m))``: each row's fraction at each atom and the quantile
+    row (same levels) of its other values (NaN where a row is all atoms)."""
+    if atoms.size == 0:
+        return np.zeros((q.shape[0], 0)), q
+    mass = np.stack([np.mean(q == a, axis=1) for a in atoms], axis=1)
+    cont = np.full(q.shape, np.nan)
+    levels = (np.arange(q.shape[1]) + 0.5) / q.shape[1]
+    for i, row in enumerate(q):
+        rest = row[~np.isin(row, atoms)]
+        if rest.size:
+            cont[i] = np.quantile(rest, levels, method="inverted_cdf")
+    return mass, cont
+
+
+def _mixture_rows(
+    atoms: NDArray[np.float64],
+    mass: NDArray[np.float64],
+    cont: NDArray[np.float64],
+    levels: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Quantile rows at ``levels`` of the mixtures ``sum_k mass_k delta(atoms_k) + (1 -
+    sum_k mass_k) cont`` (``cont`` a quantile row on ``levels``), inverted CDF."""
+    n, m = cont.shape
+    values = np.hstack([np.broadcast_to(atoms, (n, atoms.size)), cont])
+    weights = np.hstack([mass, np.repeat((1.0 - mass.sum(axis=1, keepdims=True)) / m, m, axis=1)])
+    order = np.argsort(values, axis=1, kind="stable")
+    values = np.take_along_axis(values, order, axis=1)
+    cum = np.cumsum(np.take_along_axis(weights, order, axis=1), axis=1)
+    # one search for all rows: row i's CDF (values in [0, 1]) shifted by 2 i stays sorted
+    width = cum.shape[1]
+    shift = 2.0 * np.arange(n)[:, None]
+    k = np.searchsorted((cum + shift).ravel(), (levels[None, :] - 1e-12 + shift).ravel())
+    k = np.minimum(k.reshape(n, levels.size) - width * np.arange(n)[:, None], width - 1)
+    return np.take_along_axis(values, k, axis=1)
+
+
+def _pooled_cdf(rows: NDArray, weights: NDArray, grid: NDArray) -> NDArray[np.float64]:
+    """CDF on ``grid`` of the mixture of quantile rows (each row's law weighted by
+    ``weights``), the pooled law `uqdrill.uq.propagate_nd` returns."""
+    values = rows.ravel()
+    w = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
+    order = np.argsort(values, kind="stable")
+    cum = np.concatenate([[0.0], np.cumsum(w[order])])
+    return cum[np.searchsorted(values[order], grid, side="right")]
 
 
 def _ks_quantiles(a: NDArray, b: NDArray) -> float:

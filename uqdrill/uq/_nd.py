@@ -565,7 +565,7 @@ class QuantileSurrogate:
         w = np.ones(u.shape[0]) if weights is None else np.asarray(weights, float).reshape(-1)
         if w.size != u.shape[0]:
             raise ValueError(f"{u.shape[0]} points but {w.size} weights")
-        folds = self.fold_models_
+        folds = getattr(self, "fold_models_", [])  # none in a fit of an earlier FORMAT
         if len(folds) < 2:
             return float("nan")
         step = max(1, math.ceil(u.shape[0] / max_points))

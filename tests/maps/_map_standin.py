@@ -32,6 +32,7 @@ SPACE = ParameterSpace(
     ]
 )
 LEVELS = np.linspace(0.0, 1.0, 201)
+T_GRID = np.round(np.arange(0.0, 100.05, 0.1), 10)  # output grid of the runs (window 20-100 s)
 _PHASE = (np.arange(4000) + 0.5) / 4000
 
 
@@ -52,6 +53,7 @@ class StandInMap:
     path = None
     space = SPACE
     channels = ()
+    t = T_GRID
 
     def __init__(self, points):
         self.points = SPACE.check_points(points)
@@ -63,6 +65,11 @@ class StandInMap:
 
     def __len__(self):
         return self.points.shape[0]
+
+    @property
+    def a1(self):
+        """The ``a1`` of each sample, m/s (axis 0 of the space)."""
+        return self.points[:, 0]
 
     @property
     def quantile_levels(self):

@@ -65,6 +65,11 @@ class StandInND:
         return self.points.shape[0]
 
     @property
+    def a1(self):
+        """The ``a1`` of each sample, m/s (axis 0 of the space)."""
+        return self.points[:, 0]
+
+    @property
     def stick_durations(self):
         d = stick_duration(self.points)
         n_phases = int(WINDOW[1] - WINDOW[0]) // 8  # about one phase per period

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import chaospy
 import numpy as np
@@ -39,6 +39,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from uqdrill.uq._input import restrict
 from uqdrill.uq._propagated import PropagatedDistribution
+
+if TYPE_CHECKING:
+    from uqdrill.space import ParameterSpace
 
 __all__ = ["SyntheticResult", "SyntheticStick", "SyntheticSweep"]
 
@@ -125,7 +128,7 @@ class SyntheticSweep:
         return np.sort(np.asarray(self.a1_values, dtype=float).ravel())
 
     @property
-    def space(self) -> Any:
+    def space(self) -> ParameterSpace:
         """The one-axis space of ``a1`` over the sweep's range (as 1-D databases read)."""
         from uqdrill.space import ParameterSpace
 
@@ -149,6 +152,11 @@ class SyntheticSweep:
     @property
     def failed(self) -> list:
         return []
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        """The channels `channel` returns (as `uqdrill.sweep.SweepDatabase.channels`)."""
+        return ("bit_speed", "top_speed")
 
     def channel(self, name: str) -> NDArray[np.float64]:
         """Stored channel ``(n, n_t)``; only ``bit_speed`` and ``top_speed`` exist here."""

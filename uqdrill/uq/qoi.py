@@ -5,11 +5,11 @@ A QoI turns each sweep sample (one value of ``a1``) into a *conditional law*: po
 by equally weighted values (the per-sample empirical distribution). The propagation methods of
 :mod:`uqdrill.uq.propagate` mix these conditional laws over the input law of ``a1``.
 
-The database is only used through its reader interface (``DESIGN.md``): ``.a1 (n,)`` ascending,
-``.t (n_t,)``, ``.channel(name) -> (n, n_t)``, ``.derived(name) -> (n,)``,
-``.stick_durations`` (list of ``(k_i,)``) and ``.stick_censored``. Simulation results are used
-through ``.t``, ``.channels[name]`` and ``.stick`` (``durations``, ``censored``, ``fraction``,
-``ssi``, ``stick_slip``).
+The database is only used through its reader interface (``DESIGN.md``; the protocols of
+`uqdrill._types`): ``.a1 (n,)`` ascending, ``.t (n_t,)``, ``.channel(name) -> (n, n_t)``,
+``.derived(name) -> (n,)``, ``.stick_durations`` (list of ``(k_i,)``) and ``.stick_censored``.
+Simulation results are used through ``.t``, ``.channels[name]`` and ``.stick`` (``durations``,
+``censored``, ``fraction``, ``ssi``, ``stick_slip``).
 
 Values are in SI units (speeds in rad/s); :func:`to_rpm` / :func:`from_rpm` convert for display.
 """
@@ -19,10 +19,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from uqdrill._types import FullSweepReader, QoI, StickReader, SweepReader
 
 __all__ = [
     "CHANNEL_UNITS",
@@ -205,17 +207,9 @@ class ConditionalLaws:
         )
 
 
-class QuantityOfInterest(Protocol):
-    """What a propagation method needs from a QoI."""
-
-    name: str
-    unit: str
-
-    def conditional(self, db: Any) -> ConditionalLaws: ...
-
-    def conditional_from_results(
-        self, a1: ArrayLike, results: Sequence[Any]
-    ) -> ConditionalLaws: ...
+#: What a propagation method needs from a QoI (`uqdrill._types.QoI`, returning the conditional
+#: laws of this module).
+QuantityOfInterest = QoI[ConditionalLaws]
 
 
 def _window_index(t: NDArray, t_start: float, t_end: float, step: float):
@@ -340,7 +334,7 @@ class PooledChannel:
         labels = {v: f"{self.name} = {v:g} {self.unit}" for d in atoms for v in d}
         return ConditionalLaws.from_samples(a1, cont, atoms, labels, name=self.name, unit=self.unit)
 
-    def conditional(self, db: Any) -> ConditionalLaws:
+    def conditional(self, db: FullSweepReader) -> ConditionalLaws:
         pooled = self._pool(db.t, np.asarray(db.channel(self.name), dtype=float))
         return self._build(np.asarray(db.a1, dtype=float), pooled)
 
@@ -395,7 +389,7 @@ class StickDurations:
             regime=regime,
         )
 
-    def conditional(self, db: Any) -> ConditionalLaws:
+    def conditional(self, db: StickReader) -> ConditionalLaws:
         censored = getattr(db, "stick_censored", None)
         durations = list(db.stick_durations)
         if censored is None:
@@ -497,7 +491,7 @@ class ScalarDerived:
             a1, cont, atoms, labels, name=self.name, unit=self.unit, scalar=True
         )
 
-    def conditional(self, db: Any) -> ConditionalLaws:
+    def conditional(self, db: SweepReader) -> ConditionalLaws:
         return self._build(np.asarray(db.a1, dtype=float), np.asarray(db.derived(self.name)))
 
     def conditional_from_results(self, a1: ArrayLike, results: Sequence[Any]) -> ConditionalLaws:

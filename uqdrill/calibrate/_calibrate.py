@@ -10,12 +10,13 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import stats as sps
 
+from uqdrill._types import CompactSweepReader, FullSweepReader, SweepReader
 from uqdrill.calibrate._likelihood import GaussianSummaryLikelihood, NoiseModel
 from uqdrill.calibrate._nd import fit_nd_surrogate, friction_axes, inside_axis
 from uqdrill.calibrate._posterior import (
@@ -35,6 +36,9 @@ from uqdrill.calibrate._stats import (
     record_statistics,
 )
 from uqdrill.calibrate._surrogate import SummarySurrogate, fit_database_surrogate
+
+if TYPE_CHECKING:
+    from uqdrill.uq import JointLaw, PropagatedDistribution
 
 __all__ = [
     "CalibrationResult",
@@ -286,7 +290,7 @@ def posterior_law(result: CalibrationResult, *, n: int = 500) -> Any:
     return chaospy.GaussianKDE(s[:, 0])
 
 
-def posterior_joint_law(result: CalibrationResult, *, n: int = 2000) -> Any:
+def posterior_joint_law(result: CalibrationResult, *, n: int = 2000) -> JointLaw:
     """The posterior of several parameters as a `uqdrill.uq.JointLaw`: each marginal a
     bounded kernel density of (at most ``n``) samples on the database's range, joined by a
     Gaussian copula with the samples' rank (Spearman) correlation. The copula keeps the
@@ -307,7 +311,9 @@ def posterior_joint_law(result: CalibrationResult, *, n: int = 2000) -> Any:
     return JointLaw(marginals, correlation=rho, correlation_kind="spearman")
 
 
-def predictive(db: Any, result: CalibrationResult, qoi: Any = None, **opts: Any) -> Any:
+def predictive(
+    db: SweepReader, result: CalibrationResult, qoi: Any = None, **opts: Any
+) -> PropagatedDistribution:
     """Posterior predictive output law of ``qoi`` (default the pooled bit speed), through
     :func:`uqdrill.uq.propagate` (its default method for the database at hand): with
     :func:`posterior_law` on a 1-D database, with :func:`posterior_joint_law` at the values the
@@ -425,7 +431,7 @@ def _edge_warnings(
 
 
 def calibrate(
-    db: Any,
+    db: FullSweepReader | CompactSweepReader | None,
     observed: SurfaceRecord | SummaryStatistics,
     *,
     noise: NoiseModel | None = None,
@@ -493,17 +499,18 @@ def calibrate(
         observed = record_statistics(observed, window=window, white_sd=noise.white_sd)
     warnings: list[str] = []
     stated = params if params is not None else observed.params
-    if stated is not None and getattr(db, "params", None) is not None:
+    db_params: Any = getattr(db, "params", None)  # optional (a stand-in may have none)
+    if stated is not None and db_params is not None:
         try:
-            check_params(db.params, stated, swept=getattr(getattr(db, "space", None), "paths", ()))
+            check_params(db_params, stated, swept=getattr(getattr(db, "space", None), "paths", ()))
         except RecordOutsideDatabase as exc:
             if not allow_outside:
                 raise
             warnings.append(str(exc))
     db_window = None
-    if getattr(db, "store", "full") == "compact":
+    if db is not None and getattr(db, "store", "full") == "compact":
         t = np.asarray(db.t, dtype=float)
-        span = float(t[-1]) - float(db.params.analysis.analysis_start)
+        span = float(t[-1]) - float(db_params.analysis.analysis_start)
         if math.isfinite(observed.duration) and observed.duration < 0.9 * span:
             warnings.append(
                 f"the database is a compact store: its statistics cover the whole analysis "
@@ -511,8 +518,11 @@ def calibrate(
                 "where oscillations still decay the two differ"
             )
     if surrogate is None:
+        if db is None:
+            raise ValueError("calibrate needs a database, or a surrogate fitted to one")
         names_all = tuple(statistics) if statistics is not None else DEFAULT_STATISTICS
         db_window = database_window(db, observed.duration)
+
         space = getattr(db, "space", None)
         if space is not None and space.dim > 1:
             infer, fixed = resolve_roles(space, infer, fixed)

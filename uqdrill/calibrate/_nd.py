@@ -33,6 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import solve_triangular
 
+from uqdrill._types import CompactSweepReader, FullSweepReader
+
 __all__ = ["NdSummarySurrogate", "fit_nd_surrogate", "friction_axes"]
 
 #: Folds of the cross-validation that scales the surrogate's standard deviation.
@@ -351,7 +353,7 @@ class NdSummarySurrogate:
 
 
 def fit_nd_surrogate(
-    db: Any,
+    db: FullSweepReader | CompactSweepReader,
     names: Sequence[str],
     *,
     infer: Sequence[str],

@@ -16,11 +16,12 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import CompactSweepReader, FullSweepReader, SweepReader
 from uqdrill.calibrate._record import RecordError, SurfaceRecord, _registry
 
 __all__ = [
@@ -181,7 +182,7 @@ def record_statistics(
     )
 
 
-def database_window(db: Any, duration: float | None = None) -> tuple[float, float]:
+def database_window(db: SweepReader, duration: float | None = None) -> tuple[float, float]:
     """The part of a database's runs that a record of ``duration`` seconds is compared with.
 
     The last ``duration`` seconds of the analysis window ``[analysis_start, t_end]`` (the
@@ -191,7 +192,9 @@ def database_window(db: Any, duration: float | None = None) -> tuple[float, floa
     their amplitude depends on which part is compared).
     """
     t = np.asarray(db.t, dtype=float)
-    t0 = float(db.params.analysis.analysis_start) if hasattr(db, "params") else float(t[0])
+    params: Any = getattr(db, "params", None)  # optional: a stand-in may have none
+    t0 = float(params.analysis.analysis_start) if hasattr(db, "params") else float(t[0])
+
     t1 = float(t[-1])
     compact = getattr(db, "store", "full") == "compact"  # quantiles over the whole window only
     if compact or duration is None or not math.isfinite(duration) or duration >= t1 - t0:
@@ -200,7 +203,10 @@ def database_window(db: Any, duration: float | None = None) -> tuple[float, floa
 
 
 def database_statistics(
-    db: Any, names: Sequence[str] = tuple(STATISTICS), *, window: tuple[float, float] | None = None
+    db: FullSweepReader | CompactSweepReader,
+    names: Sequence[str] = tuple(STATISTICS),
+    *,
+    window: tuple[float, float] | None = None,
 ) -> NDArray[np.float64]:
     """Statistics ``names`` of every sample of a sweep database, shape ``(n, len(names))``.
 
@@ -210,7 +216,8 @@ def database_statistics(
     period that cannot be measured (fewer than three cycles) is ``nan``.
     """
     if getattr(db, "store", "full") == "compact":
-        return compact_statistics(db, names)
+        return compact_statistics(cast(CompactSweepReader, db), names)
+    db = cast(FullSweepReader, db)
     t = np.asarray(db.t, dtype=float)
     if window is None:
         window = database_window(db)
@@ -231,7 +238,7 @@ def database_statistics(
 COMPACT_STATISTICS = ("torque_mean", "torque_std", "speed_mean", "speed_std")
 
 
-def compact_statistics(db: Any, names: Sequence[str]) -> NDArray[np.float64]:
+def compact_statistics(db: CompactSweepReader, names: Sequence[str]) -> NDArray[np.float64]:
     """Statistics ``names`` of every sample of a *compact* database, from its quantiles.
 
     A compact store keeps, per sample, quantiles of each channel over the whole analysis

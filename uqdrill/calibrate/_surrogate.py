@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import PchipInterpolator
 
+from uqdrill._types import CompactSweepReader, FullSweepReader
 from uqdrill.calibrate._stats import DEFAULT_STATISTICS, database_statistics
 
 __all__ = ["RegimeInterpolant", "SummarySurrogate", "fit_database_surrogate"]
@@ -157,7 +158,7 @@ class RegimeInterpolant:
 
 
 def fit_database_surrogate(
-    db: Any,
+    db: FullSweepReader | CompactSweepReader,
     names: Sequence[str] = DEFAULT_STATISTICS,
     *,
     exclude: Sequence[int] = (),

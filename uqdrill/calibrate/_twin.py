@@ -16,7 +16,9 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from uqdrill._types import CompactSweepReader, FullSweepReader, ParamsReader
 from uqdrill.calibrate._likelihood import NoiseModel
 from uqdrill.calibrate._record import SurfaceRecord
 from uqdrill.calibrate._stats import DEFAULT_STATISTICS, database_statistics, database_window
@@ -86,7 +88,7 @@ class TwinNoise:
 
 
 def twin_record(
-    db: Any,
+    db: FullSweepReader,
     index: int,
     noise: TwinNoise,
     rng: np.random.Generator,
@@ -141,7 +143,7 @@ def noisy_record(
     )
 
 
-def simulate_surface(db: Any, point: Any) -> dict[str, Any]:
+def simulate_surface(db: ParamsReader, point: ArrayLike) -> dict[str, Any]:
     """Run the solver at ``point`` (SI, the database's axes) with the database's parameters.
 
     Returns the top-drive channels over the database's analysis window (``t``,
@@ -166,7 +168,7 @@ def simulate_surface(db: Any, point: Any) -> dict[str, Any]:
 
 
 def coverage_experiment(
-    db: Any,
+    db: FullSweepReader,
     *,
     n_twins: int = 24,
     noise: TwinNoise | None = None,
@@ -257,7 +259,7 @@ def coverage_experiment(
 
 
 def coverage_experiment_nd(
-    db: Any,
+    db: FullSweepReader | CompactSweepReader,
     truths: Any,
     runs: Sequence[Mapping[str, Any]],
     *,

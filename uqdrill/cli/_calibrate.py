@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from uqdrill.cli._common import (
     CommandFailure,
@@ -17,6 +17,10 @@ from uqdrill.cli._common import (
     describe,
     usage_errors,
 )
+
+if TYPE_CHECKING:
+    from uqdrill._types import SweepReader
+    from uqdrill.calibrate import Prior
 
 _EPILOG = """examples:
   uqdrill calibrate --db data/paper_sweep.h5 --record rig.csv --out cal/
@@ -215,7 +219,7 @@ def _read_source(args: argparse.Namespace, source: Path, units: dict[str, str], 
         raise UsageError(f"cannot read {source}: {describe(exc)}", "check the file") from exc
 
 
-def _prior_1d(args: argparse.Namespace, db: Any, surrogate: Any) -> Any:
+def _prior_1d(args: argparse.Namespace, db: SweepReader, surrogate: Any) -> Prior:
     from uqdrill.calibrate import Prior
     from uqdrill.cli._laws import parse_law
 
@@ -230,7 +234,7 @@ def _prior_1d(args: argparse.Namespace, db: Any, surrogate: Any) -> Any:
         return Prior(surrogate.bounds, parse_law(text, db.space, option="--prior")[1])
 
 
-def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any) -> Any:
+def _prior_nd(texts: list[str], space: Any, infer: tuple[str, ...], bounds: Any) -> Prior:
     """Independent marginals from ``NAME=...`` texts (uniform over the range by default)."""
     from uqdrill.calibrate import Prior
     from uqdrill.cli._laws import parse_law, resolve_axis

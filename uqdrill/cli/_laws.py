@@ -13,9 +13,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from uqdrill.cli._common import UsageError, check_input_file, describe
+
+if TYPE_CHECKING:
+    from uqdrill.sweep import SweepDatabase
 
 __all__ = [
     "AXIS_ALIASES",
@@ -271,7 +274,7 @@ def build_law(
     Every axis of ``space`` must be covered by exactly one of them; a design axis can only be
     fixed with ``--at``.
     """
-    from uqdrill.uq._joint import JointLaw
+    from uqdrill.uq import JointLaw
 
     if not law_texts:
         raise UsageError(
@@ -313,7 +316,7 @@ def build_law(
     return law, fixed
 
 
-def open_database(path_text: str) -> Any:
+def open_database(path_text: str) -> SweepDatabase:
     """The sweep database at ``--db`` (a `uqdrill.sweep.SweepDatabase`)."""
     from uqdrill.sweep import SweepDatabase, SweepError
 

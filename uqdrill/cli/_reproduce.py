@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from uqdrill.cli._common import (
     UsageError,
@@ -14,6 +15,9 @@ from uqdrill.cli._common import (
     check_output_file,
     describe,
 )
+
+if TYPE_CHECKING:
+    from uqdrill.sweep import SweepDatabase
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -77,7 +81,7 @@ def _check_accuracy_report(path: str) -> None:
         )
 
 
-def _open_database(path: str) -> Any:
+def _open_database(path: str) -> SweepDatabase:
     p = check_input_file(path, "--db", "sweep database")
     from uqdrill.sweep import SweepDatabase, SweepError
 
@@ -89,7 +93,7 @@ def _open_database(path: str) -> Any:
         ) from exc
 
 
-def _shipped_database() -> Any:
+def _shipped_database() -> SweepDatabase:
     from uqdrill._data import default_database_path
 
     shipped = default_database_path()
@@ -107,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.accuracy_report is not None:
         _check_accuracy_report(args.accuracy_report)
-    db: Any = None
+    db: SweepDatabase | Path | None = None
     if not args.recompute:  # else the sweep is written below, into --db or the output folder
         db = _open_database(args.db) if args.db is not None else _shipped_database()
     out = check_output_dir(args.out, "--out")  # inputs first: nothing is made before they pass

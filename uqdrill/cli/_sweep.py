@@ -10,7 +10,7 @@ import argparse
 import shlex
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,6 +23,10 @@ from uqdrill.cli._common import (
     usage_errors,
 )
 from uqdrill.cli._laws import AXIS_ALIASES, AxisSpec, parse_axis
+
+if TYPE_CHECKING:
+    from uqdrill.space import ParameterSpace
+    from uqdrill.uq import JointLaw
 
 #: What a bare ``--refine`` means (the 1-D refinement of `uqdrill.sweep.refine_sweep`).
 _REFINE_1D = "threshold"
@@ -393,7 +397,7 @@ def _parse_refine(text: str) -> tuple[str, int]:
     raise UsageError(f"--refine {text}: unknown criterion {criterion!r}", hint)
 
 
-def _refine_law(args: argparse.Namespace, space: Any) -> Any:
+def _refine_law(args: argparse.Namespace, space: ParameterSpace) -> JointLaw:
     """The law that weighs the N-D refinement: ``--law`` specs, uniform for the other
     uncertain axes."""
     from scipy import stats
@@ -484,7 +488,7 @@ def _failures(n_failed: int) -> int:
     return 0
 
 
-def _space(args: argparse.Namespace, params: Any) -> Any:
+def _space(args: argparse.Namespace, params: Any) -> ParameterSpace:
     """The `uqdrill.space.ParameterSpace` of the ``--axis`` specs, checked against ``params``."""
     from uqdrill.space import ParameterSpace, SpaceError
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from uqdrill._data import recompute_database_name
 from uqdrill._io import jsonable, write_json
+from uqdrill._types import SweepReader
 from uqdrill.report._beyond import beyond_blocks, run_beyond
 from uqdrill.report._calibration import calibration_blocks, run_calibration
 from uqdrill.report._statements import check_statements
@@ -158,7 +159,7 @@ def _recompute(db_path: Path, small: bool, progress: bool) -> None:
         )
 
 
-def _sweep_flags(db: Any) -> dict[str, Any]:
+def _sweep_flags(db: SweepReader) -> dict[str, Any]:
     """Samples in the Tucker-Wang torque-reversal region, and the paper laws' mass there
     (empty for a reader without the flag, e.g. a synthetic stand-in)."""
     try:
@@ -166,7 +167,11 @@ def _sweep_flags(db: Any) -> dict[str, Any]:
         from uqdrill.simulation import torque_reversal_onset
         from uqdrill.uq import paper_distributions
 
-        onset = torque_reversal_onset(db.params)
+        params = getattr(db, "params", None)  # optional: a stand-in may have none
+        if params is None:
+            return {}
+        onset = torque_reversal_onset(params)
+
     except (KeyError, AttributeError, TypeError, ValueError):
         return {}
     out: dict[str, Any] = {"n_flagged": int(flags.sum()), "n_samples": int(flags.size)}

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._types import FullSweepReader
 from uqdrill._version import __version__
 
 __all__ = ["FIGURE_CAPTIONS", "report_blocks", "write_html", "write_markdown"]
@@ -56,7 +57,7 @@ FIGURE_CAPTIONS = {
 }
 
 
-def _provenance(db: Any, database: str) -> list[str]:
+def _provenance(db: FullSweepReader, database: str) -> list[str]:
     a1 = np.asarray(db.a1, dtype=float)
     lines = [
         f"- sweep database: `{database}`",
@@ -86,7 +87,7 @@ Block = tuple[Any, ...]
 
 def report_blocks(
     out: Path,
-    db: Any,
+    db: FullSweepReader,
     database: str,
     results: Mapping[str, Mapping[str, Any]],
     table: Sequence[Mapping[str, Any]],

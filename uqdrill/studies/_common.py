@@ -5,17 +5,35 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numpy as np
 
 from uqdrill._data import default_database_path
 from uqdrill._io import write_csv
+from uqdrill._types import FullSweepReader, SweepReader
 
-__all__ = ["analysis_window", "open_database", "stick_threshold", "write_bit_speed_cdfs"]
+__all__ = [
+    "DatabaseArg",
+    "analysis_window",
+    "open_database",
+    "stick_threshold",
+    "write_bit_speed_cdfs",
+]
+
+if TYPE_CHECKING:
+    from uqdrill.sweep import SweepDatabase
+
+#: What a study takes as its database: a reader, a path, or None (the shipped database).
+DatabaseArg = FullSweepReader | str | os.PathLike[str] | None
+_Reader = TypeVar("_Reader", bound=FullSweepReader)
 
 
-def open_database(db: Any = None) -> Any:
+@overload
+def open_database(db: str | os.PathLike[str] | None = None) -> SweepDatabase: ...
+@overload
+def open_database(db: _Reader) -> _Reader: ...
+def open_database(db: DatabaseArg = None) -> FullSweepReader:
     """A sweep reader from ``db``: ``None`` (the shipped database), a path, or a reader.
 
     Any object with the ``SweepDatabase`` reader interface (``.a1``, ``.t``, ``.channel``,
@@ -35,7 +53,7 @@ def open_database(db: Any = None) -> Any:
     return SweepDatabase(path)
 
 
-def analysis_window(db: Any) -> tuple[float, float]:
+def analysis_window(db: SweepReader) -> tuple[float, float]:
     """The window (s) over which a database's derived quantities are computed.
 
     Read from the database (``derived("window")``), else from the synthetic sweep's
@@ -47,8 +65,9 @@ def analysis_window(db: Any) -> tuple[float, float]:
             return float(window[0, 0]), float(window[0, 1])
     except (KeyError, ValueError):
         pass
-    if getattr(db, "window", None) is not None:
-        return float(db.window[0]), float(db.window[1])
+    own = getattr(db, "window", None)  # optional: the synthetic sweep's
+    if own is not None:
+        return float(own[0]), float(own[1])
     t = np.asarray(db.t, dtype=float)
     params = getattr(db, "params", None)
     if params is not None:
@@ -56,7 +75,7 @@ def analysis_window(db: Any) -> tuple[float, float]:
     return float(t[0]), float(t[-1])
 
 
-def stick_threshold(db: Any) -> float:
+def stick_threshold(db: SweepReader) -> float:
     """The stick threshold (rad/s) of a database's derived quantities."""
     try:
         values = np.asarray(db.derived("stick_threshold"), dtype=float)
@@ -64,8 +83,10 @@ def stick_threshold(db: Any) -> float:
             return float(values[0])
     except (KeyError, ValueError):
         pass
-    if getattr(db, "stick_threshold", None) is not None:
-        return float(db.stick_threshold)
+    own = getattr(db, "stick_threshold", None)  # optional: the synthetic sweep's
+    if own is not None:
+        return float(own)
+
     params = getattr(db, "params", None)
     if params is not None:
         return float(params.analysis.stick_threshold)

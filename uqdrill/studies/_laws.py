@@ -7,6 +7,7 @@ from typing import Any
 
 import chaospy
 
+from uqdrill._types import FullSweepReader
 from uqdrill.studies._analysis import find_modes, probability_between
 from uqdrill.uq import RPM_PER_RAD_S, PooledChannel, ScalarDerived, StickDurations, propagate
 
@@ -73,7 +74,7 @@ class OutputLaws:
 
 
 def output_laws(
-    db: Any,
+    db: FullSweepReader,
     dist: chaospy.Distribution,
     *,
     method: str = "interpolate",

@@ -30,6 +30,7 @@ and ``calibration_coverage_nd*.png``; the shipped ``data/calibration_coverage_nd
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -38,8 +39,9 @@ import numpy as np
 
 from uqdrill._data import data_dir
 from uqdrill._io import write_csv, write_json
+from uqdrill._types import ParamsReader
 from uqdrill.calibrate import TwinNoise
-from uqdrill.studies._common import open_database
+from uqdrill.studies._common import DatabaseArg, open_database
 
 #: Record lengths (s) of the narrowing check, besides the whole window.
 DURATIONS = (20.0, 40.0)
@@ -50,7 +52,7 @@ WHITE_NOISE = TwinNoise(torque_gain_sd=0.0, speed_gain_sd=0.0, white_torque=1500
 NOISE_FACTORS = (0.5, 2.0)
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Run the twin experiments; ``small`` uses fewer twins and shorter chains."""
     from uqdrill.calibrate import coverage_experiment, plot_coverage_figure
 
@@ -146,7 +148,7 @@ def nd_truths(space: Any, n: int = ND_TWINS, seed: int = ND_SEED) -> np.ndarray:
 
 
 def simulate_nd_twins(
-    db: Any, truths: np.ndarray, cache: Path, *, limit: int | None = None
+    db: ParamsReader, truths: np.ndarray, cache: Path, *, limit: int | None = None
 ) -> list[dict[str, Any]]:
     """The solver's runs at ``truths``, cached in ``cache`` (npz; missing ones simulated,
     at most ``limit`` of them in this call)."""
@@ -193,7 +195,7 @@ def simulate_nd_twins(
 
 def main_nd(
     out_dir: str | Path,
-    db: Any = None,
+    db: ParamsReader | str | os.PathLike[str] | None = None,
     *,
     n_twins: int = ND_TWINS,
     n_steps: int = 1000,

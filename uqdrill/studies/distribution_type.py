@@ -19,7 +19,7 @@ import numpy as np
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_json
 from uqdrill.studies._analysis import plot_law
-from uqdrill.studies._common import open_database, write_bit_speed_cdfs
+from uqdrill.studies._common import DatabaseArg, open_database, write_bit_speed_cdfs
 from uqdrill.studies._laws import output_laws
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, paper_distributions, validate
 
@@ -38,7 +38,7 @@ def plot_inputs(ax: Any, dists: dict[str, Any], a1_range: tuple[float, float], c
     ax.legend(fontsize=8)
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Propagate the paper's three input laws; plot and return the key numbers."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

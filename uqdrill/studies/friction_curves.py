@@ -16,12 +16,13 @@ from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
 from uqdrill.params import paper_parameters
 from uqdrill.simulation import tucker_wang_torque
+from uqdrill.studies._common import DatabaseArg
 from uqdrill.uq import RPM_PER_RAD_S
 
 A1_VALUES = (0.0, 1.0e-3, 2.0e-3, 3.429e-3, 4.5e-3, 5.672e-3, 7.0e-3, 1.0e-2)
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Plot TOB(omega) at WOB for several a1; return the key numbers (``db`` is unused)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

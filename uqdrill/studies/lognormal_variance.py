@@ -18,7 +18,7 @@ import numpy as np
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_json
 from uqdrill.studies._analysis import plot_law
-from uqdrill.studies._common import open_database, write_bit_speed_cdfs
+from uqdrill.studies._common import DatabaseArg, open_database, write_bit_speed_cdfs
 from uqdrill.studies._laws import output_laws
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, lognormal_from_moments
 
@@ -33,7 +33,7 @@ def colors(n: int) -> list[Any]:
     return [colormaps["plasma"](x) for x in np.linspace(0.0, 0.85, n)]
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Propagate lognormal laws of growing variance; plot and return the key numbers."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

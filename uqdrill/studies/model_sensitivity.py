@@ -23,6 +23,7 @@ from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
 from uqdrill.params import field_string_parameters, paper_parameters
 from uqdrill.simulation import simulate
+from uqdrill.studies._common import DatabaseArg
 
 #: name -> (group, section updates of the paper parameters)
 VARIANTS: dict[str, tuple[str, dict[str, dict[str, Any]]]] = {
@@ -67,7 +68,7 @@ def _thresholds() -> dict[str, Any]:
     } | {"command": data.get("command", "")}
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Run the variants at the nominal a1; return their bit-speed figures (rpm).
 
     ``db`` is accepted for the common study interface and not used: this study needs new

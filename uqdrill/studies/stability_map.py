@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._types import SweepReader
+
 #: Variances as multiples of the paper's.
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
 #: Risk of the recommended window.
@@ -27,7 +29,9 @@ def default_envelope_path() -> Path:
     return data_dir() / "envelope_sweep.h5"
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(
+    out_dir: str | Path, db: SweepReader | None = None, *, small: bool = False
+) -> dict[str, Any]:
     """Compute the maps and figures; return the key numbers (``available`` False with a
     ``message`` when there is no envelope database)."""
     from uqdrill.maps import plot_map, plot_variance_sensitivity, stability_map

@@ -14,14 +14,14 @@ import numpy as np
 
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
-from uqdrill.studies._common import open_database
+from uqdrill.studies._common import DatabaseArg, open_database
 from uqdrill.studies._laws import output_laws
 from uqdrill.uq import PAPER_MEAN, PAPER_VARIANCE, ks_distance, lognormal_from_moments
 
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Propagate the stick duration for lognormal laws of growing variance."""
     from matplotlib import colormaps
 

@@ -19,6 +19,7 @@ import numpy as np
 from uqdrill._data import default_accuracy_report_path
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
+from uqdrill.studies._common import DatabaseArg
 
 REGENERATE = (
     "python -m uqdrill.uq._report --db data/paper_sweep.h5 --n-mc 200 "
@@ -28,7 +29,7 @@ REGENERATE = (
 
 def main(
     out_dir: str | Path,
-    db: Any = None,
+    db: DatabaseArg = None,
     *,
     small: bool = False,
     report_path: str | Path | None = None,

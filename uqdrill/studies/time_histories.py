@@ -16,8 +16,9 @@ import numpy as np
 
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
+from uqdrill._types import FullSweepReader
 from uqdrill.params import paper_parameters
-from uqdrill.studies._common import analysis_window, open_database, stick_threshold
+from uqdrill.studies._common import DatabaseArg, analysis_window, open_database, stick_threshold
 from uqdrill.sweep import Threshold, located_threshold
 from uqdrill.uq import RPM_PER_RAD_S
 
@@ -52,7 +53,7 @@ def _crossing(a1: np.ndarray, y: np.ndarray, level: float, edge: Threshold) -> f
     return float(a1[i] + frac * (a1[j] - a1[i]))
 
 
-def regimes(db: Any, target_rpm: float) -> dict[str, Any]:
+def regimes(db: FullSweepReader, target_rpm: float) -> dict[str, Any]:
     """Per-sample bit-speed statistics and the regimes they show (speeds in rpm).
 
     A sample is in *sustained stick-slip* when its bit speed is below the stick threshold
@@ -141,7 +142,7 @@ def describe(t: np.ndarray, rpm: np.ndarray, window: tuple[float, float], thr: f
     }
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Plot bit-speed histories and the sweep's regimes; return the key numbers."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ import numpy as np
 from uqdrill._figures import new_figure, save_figure
 from uqdrill._io import write_csv, write_json
 from uqdrill.params import paper_parameters
-from uqdrill.studies._common import analysis_window, open_database
+from uqdrill.studies._common import DatabaseArg, analysis_window, open_database
 
 #: a1 of the two cases (m/s): sustained stick-slip, and steady rotation above a2 * WOB.
 CASES = {"stick-slip": 1.0e-3, "steady": 7.0e-3}
@@ -66,7 +66,7 @@ def _from_simulation(small: bool) -> dict[str, Any]:
     }
 
 
-def main(out_dir: str | Path, db: Any = None, *, small: bool = False) -> dict[str, Any]:
+def main(out_dir: str | Path, db: DatabaseArg = None, *, small: bool = False) -> dict[str, Any]:
     """Plot the axis trajectories; return the largest radial offsets per depth and case."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

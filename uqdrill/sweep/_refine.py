@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._types import CdfLaw, Law
 from uqdrill.sweep._a1 import contains
 from uqdrill.sweep._database import SweepDatabase
 from uqdrill.sweep._errors import SweepError
@@ -52,16 +53,17 @@ _PAPER_MEAN = 3.429e-3
 _PAPER_VARIANCE = 7.9474e-7
 
 
-def default_refine_law() -> Any:
+def default_refine_law() -> Law:
     """The law `refine_sweep` weighs by default: the lognormal with the paper's mean and
     variance of ``a1`` (a frozen ``scipy.stats.lognorm``)."""
     from scipy import stats
 
     sigma2 = np.log1p(_PAPER_VARIANCE / _PAPER_MEAN**2)
-    return stats.lognorm(s=np.sqrt(sigma2), scale=_PAPER_MEAN * np.exp(-0.5 * sigma2))
+    law: Law = stats.lognorm(s=np.sqrt(sigma2), scale=_PAPER_MEAN * np.exp(-0.5 * sigma2))
+    return law
 
 
-def interval_mass(law: Any, a1: np.ndarray) -> np.ndarray:
+def interval_mass(law: CdfLaw, a1: np.ndarray) -> np.ndarray:
     """``(n-1,)`` probability of ``law`` between neighbouring ``a1`` (anything with ``cdf``:
     a frozen scipy.stats law or a chaospy distribution)."""
     cdf = np.asarray(law.cdf(np.asarray(a1, dtype=float)), dtype=float).reshape(-1)
@@ -147,7 +149,7 @@ def refine_sweep(
     derived_tol: Mapping[str, float] | None = None,
     derived_min_width: float | None = None,
     max_new_points: int = 64,
-    law: Any = "default",
+    law: CdfLaw | str | None = "default",
     mass_tol: float = MASS_TOL,
     workers: int | None = None,
     executor: str = "process",
@@ -202,7 +204,9 @@ def refine_sweep(
             f"{', '.join(SweepDatabase.derived_names())}"
         )
     min_width = 10.0 * a1_tol if derived_min_width is None else derived_min_width
-    if isinstance(law, str) and law == "default":
+    if isinstance(law, str):
+        if law != "default":
+            raise SweepError(f"law={law!r}: give a law of a1 (with a cdf), None or 'default'")
         law = default_refine_law()
     if not 0.0 <= mass_tol < 1.0:
         raise SweepError(f"mass_tol must be in [0, 1), got {mass_tol!r}")

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import ParameterSpaceLike, SweepReader
 from uqdrill.sweep import RefinementReport, refine_adaptive
 from uqdrill.uq._joint import JointLaw
 from uqdrill.uq._nd import RegimeClassifier, ScalarSurrogate
@@ -32,7 +33,9 @@ __all__ = ["RefinementReport", "propose", "refine_nd", "select_batch"]
 TAIL_FRACTION = 0.01
 
 
-def _candidates(space: Any, law: JointLaw, n: int, rng: np.random.Generator) -> NDArray:
+def _candidates(
+    space: ParameterSpaceLike, law: JointLaw, n: int, rng: np.random.Generator
+) -> NDArray:
     """``(n', d)`` unit-cube candidates: law draws inside the box (design axes uniform),
     without the `TAIL_FRACTION` of lowest law density."""
     names = space.names
@@ -112,7 +115,7 @@ def refine_nd(
         raise ValueError(f"criterion={criterion!r} must be 'boundary' or 'variance:<qoi>'")
     rng = np.random.default_rng(random_state)
 
-    def proposer(db: Any, k: int) -> tuple[NDArray[np.float64], float]:
+    def proposer(db: SweepReader, k: int) -> tuple[NDArray[np.float64], float]:
         return propose(
             db,
             law,
@@ -137,7 +140,7 @@ def refine_nd(
 
 
 def propose(
-    db: Any,
+    db: SweepReader,
     law: JointLaw,
     k: int,
     *,

@@ -10,16 +10,32 @@ import chaospy
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import FullSweepReader
 from uqdrill.uq._input import RestrictedLaw, restrict
 from uqdrill.uq._propagated import PropagatedDistribution
 from uqdrill.uq.qoi import (
     ConditionalLaws,
     PooledChannel,
+    QuantityOfInterest,
     ScalarDerived,
     StickDurations,
 )
 
-__all__ = ["as_qoi", "bracket", "check_settings", "node_distribution", "prepare"]
+__all__ = [
+    "QoIArg",
+    "SweepOrLaws",
+    "as_qoi",
+    "bracket",
+    "check_settings",
+    "node_distribution",
+    "prepare",
+]
+
+#: A QoI object, or its name (`as_qoi`).
+QoIArg = QuantityOfInterest | str
+#: What a one-axis method reads: a sweep reader, or the conditional laws of a QoI already
+#: extracted from one.
+SweepOrLaws = FullSweepReader | ConditionalLaws
 
 _DERIVED = ("ssi", "stick_fraction", "stick_slip", "n_stick_phases", "mean_stick_duration")
 
@@ -81,7 +97,7 @@ def check_settings(estimator: Any) -> None:
             check(getattr(estimator, name))
 
 
-def as_qoi(qoi: Any) -> Any:
+def as_qoi(qoi: QoIArg) -> QuantityOfInterest:
     """Accept a QoI object or a name: ``"stick_duration"``, a derived name, or a channel."""
     if not isinstance(qoi, str):
         return qoi
@@ -93,7 +109,7 @@ def as_qoi(qoi: Any) -> Any:
 
 
 def prepare(
-    db: Any, dist: chaospy.Distribution, qoi: Any, *, truncate: bool, mass_tol: float
+    db: SweepOrLaws, dist: chaospy.Distribution, qoi: QoIArg, *, truncate: bool, mass_tol: float
 ) -> tuple[ConditionalLaws, RestrictedLaw]:
     """Conditional laws of ``qoi`` on the sweep and the input law restricted to it.
 

@@ -8,7 +8,14 @@ from typing import Any
 import chaospy
 import numpy as np
 
-from uqdrill.uq._base import bracket, check_settings, node_distribution, prepare
+from uqdrill.uq._base import (
+    QoIArg,
+    SweepOrLaws,
+    bracket,
+    check_settings,
+    node_distribution,
+    prepare,
+)
 
 __all__ = ["GPPropagator"]
 
@@ -62,7 +69,7 @@ class GPPropagator:
         self.mass_tol = mass_tol
         self.bins = bins
 
-    def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> GPPropagator:
+    def fit(self, db: SweepOrLaws, dist: chaospy.Distribution, qoi: QoIArg) -> GPPropagator:
         check_settings(self)
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.gaussian_process import GaussianProcessRegressor

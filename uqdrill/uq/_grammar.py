@@ -37,9 +37,12 @@ import csv
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from uqdrill.uq._joint import JointLaw
 
 __all__ = [
     "LAW_FAMILIES",
@@ -292,7 +295,7 @@ def law_from_spec(
     correlation: Mapping[str, float] | None = None,
     fields: Mapping[str, str] | None = None,
     samples_method: str = "kde",
-) -> Any:
+) -> JointLaw:
     """The `uqdrill.uq.JointLaw` of ``{name: "FAMILY:..."}``.
 
     ``correlation`` maps ``"NAME1,NAME2"`` to the correlation of the two parameters' normal
@@ -340,7 +343,7 @@ def law_from_spec(
         raise LawSpecError(f"the joint law: {exc}") from None
 
 
-def load_law(path: str | Path, **options: Any) -> Any:
+def load_law(path: str | Path, **options: Any) -> JointLaw:
     """The joint law of a TOML file: a ``[law]`` table ``name = "FAMILY:..."`` and an optional
     ``[correlation]`` table ``"NAME1,NAME2" = rho``; ``options`` as `law_from_spec`."""
     import tomllib

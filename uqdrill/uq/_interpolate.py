@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import chaospy
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uqdrill.uq._base import bracket, check_settings, node_distribution, prepare
+from uqdrill.uq._base import (
+    QoIArg,
+    SweepOrLaws,
+    bracket,
+    check_settings,
+    node_distribution,
+    prepare,
+)
 
 __all__ = ["InterpolationPropagator"]
 
@@ -72,7 +77,9 @@ class InterpolationPropagator:
         self.bins = bins
         self.within_regime = within_regime
 
-    def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> InterpolationPropagator:
+    def fit(
+        self, db: SweepOrLaws, dist: chaospy.Distribution, qoi: QoIArg
+    ) -> InterpolationPropagator:
         check_settings(self)
         laws, law = prepare(db, dist, qoi, truncate=self.truncate, mass_tol=self.mass_tol)
         self.laws_, self.law_ = laws, law

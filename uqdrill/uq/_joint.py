@@ -18,6 +18,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import special, stats
 
+from uqdrill._types import Law
+
 __all__ = ["EmpiricalLaw", "FitReport", "JointLaw", "as_marginal", "law_from_samples"]
 
 #: Families tried by ``law_from_samples(..., method="fit")`` (scipy.stats names).
@@ -174,7 +176,7 @@ def law_from_samples(
     lower: float | None = None,
     upper: float | None = None,
     families: Sequence[str] = FIT_FAMILIES,
-) -> Any:
+) -> Law:
     """A marginal law from measured or literature values.
 
     Parameters

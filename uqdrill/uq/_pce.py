@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import chaospy
 import numpy as np
 from numpy.typing import NDArray
 
-from uqdrill.uq._base import check_settings, node_distribution, prepare
+from uqdrill.uq._base import QoIArg, SweepOrLaws, check_settings, node_distribution, prepare
 from uqdrill.uq._threshold import detect_thresholds
 
 __all__ = ["PCEPropagator"]
@@ -92,7 +91,7 @@ class PCEPropagator:
             return lambda a: np.atleast_2d(expansion(a))
         raise ValueError(f"basis must be 'legendre' or 'stieltjes', got {self.basis!r}")
 
-    def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> PCEPropagator:
+    def fit(self, db: SweepOrLaws, dist: chaospy.Distribution, qoi: QoIArg) -> PCEPropagator:
         check_settings(self)
         if int(self.order) < 0:
             raise ValueError(f"order must be >= 0, got {self.order!r}")

@@ -27,6 +27,7 @@ from typing import Any
 import chaospy
 import numpy as np
 
+from uqdrill._types import FullSweepReader
 from uqdrill.uq._base import as_qoi
 from uqdrill.uq._gp import GPPropagator
 from uqdrill.uq._pce import PCEPropagator
@@ -54,12 +55,14 @@ def make_estimator(method: str, **settings: Any) -> Any:
     """The (unfitted) one-axis estimator the report names ``method``."""
     cls, fixed = ESTIMATORS[method]
     return cls(**fixed, **settings)
+
+
 #: The KS distance the best method meets against the direct runs, for every law and QoI.
 TARGET_KS = 0.02
 
 
 def accuracy_report(
-    db: Any,
+    db: FullSweepReader,
     simulate_fn: Callable[[float], Any],
     *,
     n_mc: int = 200,

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import chaospy
 
-from uqdrill.uq._base import check_settings, prepare
+from uqdrill.uq._base import QoIArg, SweepOrLaws, check_settings, prepare
 from uqdrill.uq._propagated import PropagatedDistribution
 
 __all__ = ["ReweightPropagator"]
@@ -52,7 +50,7 @@ class ReweightPropagator:
         self.mass_tol = mass_tol
         self.bins = bins
 
-    def fit(self, db: Any, dist: chaospy.Distribution, qoi: Any) -> ReweightPropagator:
+    def fit(self, db: SweepOrLaws, dist: chaospy.Distribution, qoi: QoIArg) -> ReweightPropagator:
         check_settings(self)
         if self.weights not in ("linear", "nearest"):
             raise ValueError(f"weights must be 'linear' or 'nearest', got {self.weights!r}")

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import SweepReader
 from uqdrill.uq.qoi import ConditionalLaws
 
 __all__ = ["detect_thresholds"]
@@ -23,7 +22,9 @@ def _largest_jump(a1: NDArray, jump: NDArray, factor: float) -> list[float]:
     return [0.5 * (a1[i] + a1[i + 1])]
 
 
-def detect_thresholds(db: Any, *, max_splits: int = 1, jump_factor: float = 10.0) -> list[float]:
+def detect_thresholds(
+    db: SweepReader | ConditionalLaws, *, max_splits: int = 1, jump_factor: float = 10.0
+) -> list[float]:
     """Split points in ``a1`` (m/s) where the response changes character.
 
     From a sweep reader: the midpoints between neighbours whose ``stick_slip`` flag differs;

@@ -87,3 +87,14 @@ POOLED_HONEST_FACTOR = 2.0
 POOLED_GAP_MASS = 0.0  # mass the pooled law puts in the gap (regressing whole rows: 0.0098)
 POOLED_STANDIN_ATOM_ATOL = 0.01  # |P(speed = 0)| vs exact (measured 0.0042; whole rows: 0.011)
 POOLED_STANDIN_KS = 0.02  # KS vs the exact pooled law (measured 0.0125, law_error 0.0149)
+# one answer per question (tests/test_one_answer.py): the map's spline interpolation of the
+# classifiers' latents and of E[SSI] from its 20 x 20 coarse grid, and its 32 nodes of the law
+# against propagate's 4000, at 90 kN / 120 rpm on the envelope database
+# (measured at six points: the 32 against 4000 nodes dominate, the splines add < 1e-4)
+MAP_SPLINE_P_ATOL = 0.005  # measured 0.0021 (130 kN, 90 rpm)
+MAP_SPLINE_SSI_RTOL = 3e-3  # measured 1.0e-3 (80 kN, 80 rpm)
+# P(sustained stick-slip) of the envelope database against the bisected thresholds at eleven
+# operating points (data/thresholds_bisected.json; tests/uq/test_regime_probability_truth.py)
+THRESHOLD_TRUTH_RMS = 0.02  # measured 0.0121 (the mean of the classifier's soft p: 0.027)
+THRESHOLD_TRUTH_BIAS = 0.01  # measured +0.0025 (mean signed error)
+THRESHOLD_TRUTH_SIGMAS = 2.0  # |error| <= 2 stated standard errors + 0.005; measured 0.8

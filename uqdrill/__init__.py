@@ -32,27 +32,28 @@ _EXPORTS = {
     "Axis": "uqdrill.space",
     "ParameterSpace": "uqdrill.space",
     "SweepDatabase": "uqdrill.sweep",
-    "refine_sweep": "uqdrill.sweep",
     "run_sweep": "uqdrill.sweep",
     "JointLaw": "uqdrill.uq",
+    "UqdrillError": "uqdrill._errors",
+    "parse_law": "uqdrill.uq",
     "PropagatedDistribution": "uqdrill.uq",
     "propagate": "uqdrill.uq",
-    "propagate_nd": "uqdrill.uq",
     "sobol": "uqdrill.uq",
     "stability_map": "uqdrill.maps",
     "validate": "uqdrill.uq",
 }
 
 if TYPE_CHECKING:
+    from uqdrill._errors import UqdrillError
     from uqdrill.params import DrillStringParams, load_toml, paper_parameters, save_toml
     from uqdrill.simulation import SimulationError, SimulationResult, simulate
     from uqdrill.space import Axis, ParameterSpace
-    from uqdrill.sweep import SweepDatabase, refine_sweep, run_sweep
+    from uqdrill.sweep import SweepDatabase, run_sweep
     from uqdrill.uq import (
         JointLaw,
         PropagatedDistribution,
+        parse_law,
         propagate,
-        propagate_nd,
         sobol,
         validate,
     )
@@ -80,12 +81,12 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SweepDatabase",
+    "UqdrillError",
     "__version__",
     "load_toml",
     "paper_parameters",
+    "parse_law",
     "propagate",
-    "propagate_nd",
-    "refine_sweep",
     "run_sweep",
     "save_toml",
     "simulate",

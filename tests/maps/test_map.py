@@ -23,9 +23,10 @@ from tolerances import (
 )
 
 from uqdrill.maps import MapError, stability_map
-from uqdrill.maps._map import _positive_mass, largest_rectangle
+from uqdrill.maps._map import largest_rectangle
 from uqdrill.uq import PAPER_MEAN
 from uqdrill.uq._joint import JointLaw
+from uqdrill.uq._quadrature import positive_mass as _positive_mass
 
 
 def _truth(m, law):
@@ -195,7 +196,7 @@ def test_bad_laws_get_clear_errors(standin_db, hyper_file):
     from scipy import stats
 
     kw = {"hyperparameters": hyper_file, "grid": {"wob": 8, "omega_target": 8}}
-    with pytest.raises(MapError, match="truncate=True"):
+    with pytest.raises(MapError, match="truncate it to the box"):
         stability_map(standin_db, {"a1": stats.norm(3e-3, 3e-3)}, **kw)
     with pytest.raises(MapError, match="not an axis"):
         stability_map(standin_db, {"a5": stats.norm(1475, 10)}, **kw)
@@ -232,8 +233,8 @@ def test_plots_are_written(tmp_path, paper_map):
 
 @pytest.mark.slow
 def test_fast_gp_means_agree_with_scikit_learn(standin_db, hyper_file):
-    from uqdrill.maps._fastgp import gp_means
     from uqdrill.maps._models import fit_map_models
+    from uqdrill.uq._fastgp import gp_means
 
     models = fit_map_models(standin_db, hyperparameters=hyper_file)
     clf = models.sustained
@@ -252,7 +253,7 @@ def test_standin_design_is_valid(standin_db):
 
 
 def test_find_slice_takes_only_a_designed_slice():
-    from uqdrill.maps._models import MIN_SLICE, find_slice
+    from uqdrill.uq._samples import MIN_SLICE, find_slice
 
     rng = np.random.default_rng(0)
     pts = SPACE.from_unit(rng.random((64, 3)))
@@ -276,7 +277,7 @@ def test_a_map_without_a_slice_says_where_its_boundary_comes_from(paper_map):
 @pytest.mark.slow
 def test_a_designed_slice_gives_the_deterministic_boundary(tmp_path):
     """Samples at exactly the nominal a1 straddling the boundary: the map's deterministic
-    boundary comes from their own classifier, the law's surrogates from the other samples."""
+    boundary comes from their own classifier; the law's surrogates see every sample."""
     from _map_standin import StandInMap
 
     from uqdrill.space import qmc
@@ -299,7 +300,7 @@ def test_a_designed_slice_gives_the_deterministic_boundary(tmp_path):
         nominal={"a1": PAPER_MEAN},
         hyperparameters=tmp_path / "k.json",
     )
-    assert m.info["n_law_samples"] == 64
+    assert m.info["n_law_samples"] == len(db)  # the law's surrogates see the slice too
     assert "designed slice" in m.info["deterministic_boundary_from"]
     for w, o in zip(wob, exact, strict=True):
         if SPACE.axis("omega_target").lo < o < SPACE.axis("omega_target").hi:

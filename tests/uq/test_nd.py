@@ -13,7 +13,7 @@ from uqdrill.space import qmc
 from uqdrill.uq import PooledChannel
 from uqdrill.uq._adaptive import propose, select_batch
 from uqdrill.uq._joint import JointLaw
-from uqdrill.uq._propagate_nd import _draws, propagate_nd, sobol
+from uqdrill.uq._propagate_nd import law_points, propagate_nd, sobol
 
 LAW = JointLaw({"a1": chaospy.LogNormal(np.log(3.3e-3), 0.25), "wob": stats.uniform(9e4, 2e4)})
 
@@ -126,10 +126,11 @@ def test_select_batch_keeps_its_distances():
     assert np.min(np.linalg.norm(chosen - 0.5, axis=1)) >= 0.1
 
 
-def test_draws_respect_the_box_and_report_the_outside_mass(adaptive_db):
-    pts, outside = _draws(adaptive_db, LAW, None, 500, 0, 1e-3, True)
+def test_law_nodes_respect_the_box_and_report_the_outside_mass(adaptive_db):
+    pts, w, levels, outside = law_points(adaptive_db, LAW, None, 500, 0, 1e-3, True)
     SPACE.check_points(pts)
     assert 0 < outside < 1e-3
+    assert levels is None and w.sum() == pytest.approx(1.0)  # several axes: a Sobol set
 
 
 @pytest.mark.slow
@@ -141,17 +142,17 @@ def test_fitted_surrogates_are_kept_on_disk(tmp_path, monkeypatch, adaptive_db):
     marker.write_bytes(b"stands for a database file")
     db = StandInND(adaptive_db.points)
     db.path = str(marker)
-    first = nd.fit_nd_surrogate(db, "ssi")
+    first = nd.fit_surrogate(db, "ssi")
     assert len(list((tmp_path / "cache").glob("surrogate-*.pkl"))) == 2  # classifier + ssi
     nd._CACHE.clear()
     monkeypatch.setattr(nd, "ScalarSurrogate", None)  # a refit would fail
-    again = nd.fit_nd_surrogate(db, "ssi")
+    again = nd.fit_surrogate(db, "ssi")
     u = SPACE.to_unit(adaptive_db.points[:5])
     np.testing.assert_array_equal(first.predict(u)[0], again.predict(u)[0])
     marker.write_bytes(b"the file changed")  # another size: another identity, a refit
     nd._CACHE.clear()
     with pytest.raises(TypeError):
-        nd.fit_nd_surrogate(db, "ssi")
+        nd.fit_surrogate(db, "ssi")
 
 
 @pytest.mark.slow

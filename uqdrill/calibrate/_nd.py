@@ -221,7 +221,7 @@ class NdSummarySurrogate:
         """Fit on the samples ``points (n, D)`` (SI), ``values (n, k)``, ``regimes (n,)``."""
         from sklearn.model_selection import KFold
 
-        from uqdrill.uq._nd import RegimeClassifier, ScalarSurrogate
+        from uqdrill.uq.surrogates import RegimeClassifier, ScalarSurrogate
 
         u = self.space.to_unit(self.space.check_points(points))
         values = np.asarray(values, dtype=float).reshape(u.shape[0], -1)

@@ -35,7 +35,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
             "database, under an input law of its uncertain axes (the friction coefficient a1): "
             "P(sustained stick-slip), P(any stick phase after start-up), E[SSI], the "
             "5 % quantile of the pooled bit-speed law and P(bit speed within 10 % of the "
-            "target), each with a two-standard-error band (surrogate + finite quadrature); "
+            "target), each with its standard error (surrogate + finite quadrature); "
             "the deterministic boundary at the law's mean and the recommended window (the "
             "largest WOB x speed rectangle where P(sustained stick-slip) plus its band stays "
             "below --risk). Writes map.png (risk and band), one PNG per other field, map.npz "
@@ -212,18 +212,20 @@ def _summary(m: Any, risk: float, png: Any, js: Any) -> str:
     lines = [
         f"Stability map over {m.x_axis} x {m.y_axis} ({m.x.size} x {m.y.size} points) from "
         f"{m.info['n_samples']} sweep samples under {m.info['law']}.",
-        f"P(sustained stick-slip) ranges from {p.min():.3f} to {p.max():.3f}; its band "
-        f"(2 standard errors) is at most {m.fields['p_sustained_error'].max():.3f}.",
+        f"P(sustained stick-slip) ranges from {p.min():.3f} to {p.max():.3f}; its standard "
+        f"error is at most {m.fields['p_sustained_error'].max():.3f}.",
     ]
     if win.x_range is None:
         lines.append(
-            f"No operating point keeps P(sustained stick-slip) plus its band at or below {risk:g}."
+            "No operating point keeps P(sustained stick-slip) plus two standard errors at or "
+            f"below {risk:g}."
         )
     else:
         xs, xl = display_units(list(win.x_range), m.x_units, m.x_axis)
         ys, yl = display_units(list(win.y_range), m.y_units, m.y_axis)
         lines.append(
-            f"Recommended window (P + band <= {risk:g}): {xl.split(' [')[0]} {xs[0]:.4g} to "
+            f"Recommended window (P + 2 standard errors <= {risk:g}): {xl.split(' [')[0]} "
+            f"{xs[0]:.4g} to "
             f"{xs[1]:.4g} {xl.split('[')[-1].rstrip(']')}, {yl.split(' [')[0]} {ys[0]:.4g} to "
             f"{ys[1]:.4g} {yl.split('[')[-1].rstrip(']')} ({100 * win.fraction:.1f} % of the map)."
         )

@@ -248,8 +248,7 @@ def _check_out(path: str) -> Path:
 
 def _shorthand_law(args: argparse.Namespace, db: Any) -> tuple[Any, dict[str, float], str]:
     """The ``--dist/--mean/--variance`` law of the database's one free uncertain axis."""
-    from uqdrill.uq import LawSpecError
-    from uqdrill.uq._grammar import from_moments
+    from uqdrill.uq import LawSpecError, from_moments
 
     space = getattr(db, "space", None)
     fixed = parse_at(args.at, space) if space is not None and args.at else {}
@@ -418,7 +417,8 @@ def _sentences(
     info = law.info
     unit = f" {law.unit}" if law.unit and law.unit != "1" else ""
     space = getattr(db, "space", None)
-    at = ", ".join(f"{n} = {_fmt(v)} {space.axis(n).units}".rstrip() for n, v in fixed.items())
+    units = {n: space.axis(n).units for n in fixed} if space is not None else {}
+    at = ", ".join(f"{n} = {_fmt(v)} {units[n]}".rstrip() for n, v in fixed.items())
     draws = f", {args.draws} draws" if law.method.startswith("nd-") else ""
     lines = [
         f"{args.qoi} under {law_text}"

@@ -122,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--n {args.n}: too few regression points", "give --n 16 or more")
     db = open_database(args.db)
     law, fixed = build_law(db.space, args.law, at_texts=args.at, samples_method=args.samples_method)
-    from uqdrill.uq._propagate_nd import sobol
+    from uqdrill.uq import sobol
 
     with usage_errors(
         "the message says what to change: a larger sweep, other laws, another --qoi",

@@ -375,7 +375,7 @@ def parse_design(text: str, space: Any, seed: int = 0) -> np.ndarray:
 
 def _parse_refine(text: str) -> tuple[str, int]:
     """``boundary:N`` or ``variance:QOI:N`` -> (criterion of `refine_nd`, budget)."""
-    from uqdrill.uq._nd import SCALAR_QOIS
+    from uqdrill.uq.surrogates import SCALAR_QOIS
 
     hint = "write --refine boundary:N or --refine variance:QOI:N (e.g. variance:ssi:32)"
     criterion, _, count = text.rpartition(":")

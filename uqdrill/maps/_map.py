@@ -31,11 +31,16 @@ Fields (arrays ``(n_x, n_y)``; ``x`` the first grid axis):
 ``p_in_band``
     P(bit speed within +-``band`` (10 %) of the target): the expected time fraction.
 
-Each field ``f`` has ``f + "_error"``, a two-standard-error band (nominally 95 %; on the
-analytic stand-in of the tests it covers the exact probability at 85-90 % of the cells, on the
-paper case at 6 of 6 validation points) combining in quadrature the surrogate error and the
-finite-node (quadrature) error:
+Each field ``f`` has ``f + "_error"``, one standard error (`uqdrill.uq.ERROR_CONVENTION`, as
+every ``+/-`` of the toolkit; the recommended window holds the field plus ``WINDOW_SIGMAS`` = 2
+of them to the risk), combining in quadrature the surrogate error and the finite-node
+(quadrature) error; a probability's error is at most 0.5 (the largest standard deviation of a
+quantity in [0, 1]), and its band ``[f - e, f + e]`` is read clipped to [0, 1] (`band`):
 
+- P(sustained stick-slip) and P(stick) at a cell are `uqdrill.uq._quadrature.regime_probability`
+  of the database's own classifiers (`uqdrill.uq.fit_surrogate`), the code
+  `uqdrill.uq.propagate` answers with at a point; the map evaluates it on a coarse grid of
+  design points and interpolates the classifiers' latent means between them by cubic splines;
 - surrogate error of a probability: the delete-d jackknife over the classifier's K-fold models
   (`uqdrill.uq._nd.RegimeClassifier.probability_error`, here per cell);
   of an expectation: the root-mean-square over the nodes of the GP predictive standard
@@ -58,14 +63,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._errors import UqdrillError
 from uqdrill.maps._models import (
-    classifier_latents,
     classifier_proba,
     fit_map_models,
     scalar_predict,
     target_speed,
 )
-from uqdrill.uq._joint import JointLaw
+from uqdrill.uq import JointLaw
+from uqdrill.uq.surrogates import classifier_latents, half_nodes, law_nodes, regime_probability
 
 __all__ = ["MAP_FIELDS", "MapError", "RecommendedWindow", "StabilityMap", "stability_map"]
 
@@ -92,18 +98,20 @@ COARSE_N = 20
 QUANTILE_COARSEN = 2
 #: Default quadrature nodes of the input law.
 N_NODES = 32
-#: Standard errors in a band.
-BAND_SIGMAS = 2.0
+#: Standard errors added to a probability field by the recommended window (`StabilityMap.window`).
+WINDOW_SIGMAS = 2.0
+#: Largest standard error of a probability (the largest sd of a quantity in [0, 1]).
+MAX_PROBABILITY_ERROR = 0.5
 ERROR_METHOD = (
-    "2 x sqrt(surrogate^2 + finite-node^2): surrogate = jackknife over the classifier's K-fold "
-    "models (probabilities) or RMS of the GP predictive std over the law's nodes "
-    "(expectations), half the pooled law's spread between levels a +- KS (CV Kolmogorov-"
+    "one standard error, sqrt(surrogate^2 + finite-node^2): surrogate = jackknife over the "
+    "classifier's K-fold models (probabilities) or RMS of the GP predictive std over the law's "
+    "nodes (expectations), half the pooled law's spread between levels a +- KS (CV Kolmogorov-"
     "Smirnov distance of the bit-speed law surrogate; the low quantile); finite-node = "
     "|K-node - every-other-node quadrature|"
 )
 
 
-class MapError(ValueError):
+class MapError(UqdrillError, ValueError):
     """A grid, law or option of `stability_map` is invalid (the message says what to change)."""
 
 
@@ -159,7 +167,7 @@ class StabilityMap:
         (each uncertain axis at its law's mean, or ``nominal``): positive where the
         deterministic model at nominal friction predicts sustained stick-slip; its zero
         contour is the classic stability map's boundary. When the database holds a designed
-        slice at that point (`uqdrill.maps._models.find_slice`: samples sharing their
+        slice at that point (`uqdrill.uq._samples.find_slice`: samples sharing their
         uncertain coordinates, within ``SLICE_RTOL``), the latent of its own classifier over
         the design axes (``info["deterministic_boundary_from"]`` says which).
     nominal : dict of str -> float
@@ -195,13 +203,14 @@ class StabilityMap:
     def window(
         self, risk: float = 0.05, *, conservative: bool = True, field: str = "p_sustained"
     ) -> RecommendedWindow:
-        """The recommended window: the largest rectangle of cells where ``field`` (plus its
-        band when ``conservative``) is at most ``risk``."""
+        """The recommended window: the largest rectangle of cells where ``field`` (plus
+        `WINDOW_SIGMAS` standard errors when ``conservative``) is at most ``risk``."""
         if not (isinstance(risk, int | float) and 0.0 <= risk <= 1.0):
             raise MapError(f"risk must be a probability in [0, 1], got {risk!r}")
         if field not in self.fields or not field.startswith("p_"):
             raise MapError(f"field must be a probability field of the map, got {field!r}")
-        value = self.fields[field] + (self.fields[field + "_error"] if conservative else 0.0)
+        margin = WINDOW_SIGMAS * self.fields[field + "_error"] if conservative else 0.0
+        value = self.fields[field] + margin
         mask = value <= risk
         (i0, i1, j0, j1), n = largest_rectangle(mask)
         if n == 0:
@@ -214,6 +223,15 @@ class StabilityMap:
             int(n),
             float(n / mask.size),
         )
+
+    def band(self, field: str = "p_sustained") -> tuple[NDArray, NDArray]:
+        """``(lower, upper)`` of the one-standard-error band of ``field``, a probability's
+        clipped to [0, 1]."""
+        value, err = self.fields[field], self.fields[field + "_error"]
+        lo, hi = value - err, value + err
+        if FIELD_UNITS.get(field) == "1" and field.startswith("p_"):
+            lo, hi = np.clip(lo, 0.0, 1.0), np.clip(hi, 0.0, 1.0)
+        return lo, hi
 
     def deterministic_boundary_at(self, axis: str, value: float, n: int = 801) -> float | None:
         """The other grid axis's value where the deterministic boundary (nominal law) crosses
@@ -426,62 +444,16 @@ def _resolve(
 def _nodes(
     space: Any, law: JointLaw, n_nodes: int, mass_tol: float, truncate: bool, seed: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, float]:
-    """``(nodes (K, n_law), weights (K,), levels (K,) or None, mass outside)``."""
-    lo = np.array([space.axis(n).lo for n in law.names])
-    hi = np.array([space.axis(n).hi for n in law.names])
-    with np.errstate(all="ignore"):  # a law's CDF at -inf (chaospy's lognormal warns)
-        inside = law.box_mass(lo, hi)
-        c_lo = law.box_mass(np.full(law.dim, -np.inf), lo) if law.dim == 1 else 0.0
-        c_hi = law.box_mass(np.full(law.dim, -np.inf), hi) if law.dim == 1 else 1.0
-    outside = float(max(0.0, 1.0 - inside))
-    if outside > mass_tol and not truncate:
-        raise MapError(
-            f"the law puts {outside:.3g} of its probability outside the database's box "
-            f"({_box_text(law.names, lo, hi)}; more than mass_tol={mass_tol:g}): narrow the "
-            "law, extend the sweep, or pass truncate=True to condition the law on the box"
-        )
-    if law.dim == 1:
-        levels = (np.arange(n_nodes) + 0.5) / n_nodes
-        x = law.ppf((c_lo + (c_hi - c_lo) * levels)[:, None])
-        return np.clip(x, lo, hi), np.full(n_nodes, 1.0 / n_nodes), levels, outside
-    from scipy.stats import qmc
-
-    m = int(math.ceil(math.log2(max(n_nodes, 2))))
-    u = qmc.Sobol(law.dim, scramble=True, seed=seed).random_base2(m)[:n_nodes]
-    x = law.ppf(u)
-    keep = np.all((x >= lo) & (x <= hi), axis=1)
-    if not keep.any():
-        raise MapError("no quadrature node of the law falls inside the database's box")
-    x = x[keep]
-    return x, np.full(x.shape[0], 1.0 / x.shape[0]), None, outside
+    """``(nodes (K, n_law), weights (K,), levels (K,) or None, mass outside)``: the law's
+    quadrature of `uqdrill.uq.propagate` (`uqdrill.uq._quadrature.law_nodes`)."""
+    try:
+        return law_nodes(space, law, n_nodes, mass_tol=mass_tol, truncate=truncate, seed=seed)
+    except ValueError as exc:
+        raise MapError(str(exc)) from None
 
 
 def _box_text(names: Sequence[str], lo: NDArray, hi: NDArray) -> str:
     return ", ".join(f"{n} in [{a:g}, {b:g}]" for n, a, b in zip(names, lo, hi, strict=True))
-
-
-def _positive_mass(mu: NDArray, levels: NDArray | None, w: NDArray) -> NDArray:
-    """Law mass where ``mu > 0``: ``mu`` ``(..., K)`` at nodes. With probability ``levels``
-    (one uncertain axis), ``mu`` is taken linear in probability between nodes and constant
-    beyond the outer ones; otherwise the weighted count."""
-    if levels is None:
-        return (mu > 0).astype(float) @ w
-    a, b = mu[..., :-1], mu[..., 1:]
-    span = np.diff(levels)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cross = np.where(
-            (a > 0) == (b > 0), (a > 0).astype(float), np.maximum(a, b) / np.abs(a - b)
-        )
-    inner = cross @ span
-    ends = (mu[..., 0] > 0) * levels[0] + (mu[..., -1] > 0) * (1.0 - levels[-1])
-    return np.clip(inner + ends, 0.0, 1.0)
-
-
-def _half(levels: NDArray | None, w: NDArray) -> tuple[slice, NDArray | None, NDArray]:
-    """Every other node: the coarser quadrature of the finite-node error."""
-    sl = slice(0, None, 2)
-    wh = w[sl] / w[sl].sum()
-    return sl, None if levels is None else levels[sl], wh
 
 
 def _spline_to(values: NDArray, coarse: list[NDArray], fine: list[NDArray], k: int = 3) -> NDArray:
@@ -661,21 +633,14 @@ def stability_map(
     pts = points(crs[0], crs[1], nodes)
     shape = pts.shape[:3]
     u = space.to_unit(pts.reshape(-1, space.dim))
-    half_sl, half_levels, half_w = _half(levels, w)
+    half_sl, _, half_w = half_nodes(levels, w)
     fields: dict[str, NDArray] = {}
 
     def prob(clf: Any, name: str) -> None:
         lat = [_spline_to(m.reshape(shape), crs, fine) for m in classifier_latents(clf, u)]
-        p = _positive_mass(lat[0], levels, w)
-        p_half = _positive_mass(lat[0][..., half_sl], half_levels, half_w)
-        if len(lat) > 2:
-            pf = np.stack([_positive_mass(m, levels, w) for m in lat[1:]])
-            f = pf.shape[0]
-            sur = np.sqrt((f - 1) / f * np.sum((pf - pf.mean(axis=0)) ** 2, axis=0))
-        else:
-            sur = np.zeros_like(p)
+        p, sur, node = regime_probability(lat, levels, w)
         fields[name] = p
-        fields[name + "_error"] = BAND_SIGMAS * np.hypot(sur, np.abs(p - p_half))
+        fields[name + "_error"] = np.minimum(np.hypot(sur, node), MAX_PROBABILITY_ERROR)
 
     prob(models.sustained, "p_sustained")
     if "p_stick" in wanted:
@@ -697,9 +662,7 @@ def stability_map(
             low_level,
         )
         fields["low_bit_speed"] = np.maximum(_spline_to(q, cq, fine, k=1), 0.0)
-        fields["low_bit_speed_error"] = BAND_SIGMAS * np.maximum(
-            _spline_to(q_err, cq, fine, k=1), 0.0
-        )
+        fields["low_bit_speed_error"] = np.maximum(_spline_to(q_err, cq, fine, k=1), 0.0)
     if todo:
         p_regime = classifier_proba(models.stick, u)
         for name in todo:
@@ -712,7 +675,10 @@ def stability_map(
             e_half = mean[..., half_sl] @ half_w
             sur = np.sqrt(np.maximum(var, 0.0) @ w)
             fields[name] = e
-            fields[name + "_error"] = BAND_SIGMAS * np.hypot(sur, np.abs(e - e_half))
+            err = np.hypot(sur, np.abs(e - e_half))
+            if name.startswith("p_"):
+                err = np.minimum(err, MAX_PROBABILITY_ERROR)
+            fields[name + "_error"] = err
     nom_nodes = np.array([[nominal_point[n] for n in law.names]])
     at_nominal = {
         n: (nominal_point[n] if n in law.names else fixed.get(n, nominal_point.get(n, np.nan)))
@@ -745,7 +711,8 @@ def stability_map(
         "mass_outside": outside,
         "truncated": bool(truncate and outside > 0),
         "error_method": ERROR_METHOD,
-        "band_sigmas": BAND_SIGMAS,
+        "error_convention": "one standard error",
+        "window_sigmas": WINDOW_SIGMAS,
         "low_level": low_level,
         "band": band,
         "n_samples": len(db),

@@ -20,11 +20,11 @@ kernel too.
 A *designed slice* — at least `MIN_SLICE` samples sharing their uncertain coordinates exactly,
 e.g. the boundary samples that ``pipelines/map.py refine-slice`` runs at the nominal ``a1`` — is a
 deterministic experiment of its own: it gets its own classifier of sustained stick-slip over
-the other axes (the deterministic boundary at that point of the law), and it is left out of
-the surrogates of the law (a stationary Gaussian process fitted to a plane sampled far more
-densely than its neighbourhood pins the regime boundary of nearby ``a1`` values to the
-plane's; on the paper case it moved P(sustained stick-slip) at 110 kN, 140 rpm from 0.44 to
-0.36 against 0.43 from direct runs, `data/map_validation.json`).
+the other axes (the deterministic boundary at that point of the law). The surrogates of the
+law are fitted on every sample, the slice's too (`uqdrill.uq._samples`: against eleven
+bisected thresholds, P(sustained stick-slip) errs by 0.012 rms with the slice, 0.040 without).
+The regime classifiers and the SSI's surrogate are the database's own
+(`uqdrill.uq.fit_surrogate`), the ones `uqdrill.uq.propagate` answers with at a point.
 """
 
 from __future__ import annotations
@@ -39,13 +39,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate, _gp_kernel
+from uqdrill.uq import fit_surrogate
+from uqdrill.uq.surrogates import (
+    MIN_SLICE,
+    QuantileSurrogate,
+    RegimeClassifier,
+    ScalarSurrogate,
+    find_slice,
+)
+from uqdrill.uq.surrogates import gp_kernel as _gp_kernel
 
 __all__ = [
     "MapModels",
     "SliceModel",
     "bit_speed_rows",
-    "find_slice",
     "fit_map_models",
     "sample_speed_stats",
     "target_speed",
@@ -55,8 +62,6 @@ __all__ = [
 MAP_SCALARS = {"ssi": "1", "time_in_band": "1"}
 #: Levels ``(k + 1/2) / N`` of the per-sample bit-speed quantile functions of a map.
 N_SPEED_LEVELS = 100
-#: Least samples sharing their uncertain coordinates exactly that make a designed slice.
-MIN_SLICE = 16
 #: Relative tolerance within which a nominal point is on the slice.
 SLICE_RTOL = 1e-3
 _FORMAT = "uqdrill-map-hyperparameters"
@@ -135,7 +140,7 @@ def _fingerprint(db: Any, band: float) -> str:
     h.update(np.ascontiguousarray(np.asarray(db.points, dtype=float)).tobytes())
     for name in ("sustained_stick_slip", "stick_slip"):
         h.update(np.asarray(db.derived(name), dtype=bool).tobytes())
-    h.update(f"{band!r} {N_SPEED_LEVELS} {MIN_SLICE}".encode())
+    h.update(f"{band!r} {N_SPEED_LEVELS} {MIN_SLICE} all-samples".encode())
     return h.hexdigest()
 
 
@@ -216,27 +221,6 @@ def bit_speed_rows(db: Any, n_levels: int = N_SPEED_LEVELS) -> NDArray[np.float6
     return np.array([np.interp(target, levels, row) for row in q])
 
 
-def find_slice(
-    space: Any, points: NDArray[np.float64]
-) -> tuple[NDArray[np.bool_], dict[str, float], list[int]]:
-    """The database's designed slice: ``(mask of its samples, the uncertain axes' shared
-    values, the other axes' columns)``; an empty mask when no ``MIN_SLICE`` samples share
-    their uncertain coordinates exactly (draws of a continuous law never do)."""
-    unc = [space.names.index(n) for n in space.uncertain]
-    others = [j for j in range(space.dim) if j not in unc]
-    none = np.zeros(points.shape[0], dtype=bool)
-    if not unc or not others or points.shape[0] == 0:
-        return none, {}, others
-    keys, inverse, counts = np.unique(
-        points[:, unc], axis=0, return_inverse=True, return_counts=True
-    )
-    j = int(np.argmax(counts))
-    if counts[j] < MIN_SLICE:
-        return none, {}, others
-    mask = np.asarray(inverse).reshape(-1) == j
-    return mask, {space.names[c]: float(keys[j, k]) for k, c in enumerate(unc)}, others
-
-
 def _hyper_path(db: Any) -> Path | None:
     path = getattr(db, "path", None)
     return None if path is None else Path(str(path) + ".map.json")
@@ -300,11 +284,11 @@ def fit_map_models(
     u_all = db.space.to_unit(db.points)
     sus_all = np.asarray(db.derived("sustained_stick_slip"), dtype=bool)
     on_slice, slice_values, columns = find_slice(db.space, np.asarray(db.points, dtype=float))
-    keep = ~on_slice
+    keep = np.ones_like(on_slice)  # the law's surrogates see every sample (uqdrill.uq._samples)
     u, sus = u_all[keep], sus_all[keep]
     stk = np.asarray(db.derived("stick_slip"), dtype=bool)[keep]
     _, frac = sample_speed_stats(db, band=band)
-    values = {"ssi": np.asarray(db.derived("ssi"), dtype=float)[keep], "time_in_band": frac[keep]}
+    values = {"time_in_band": frac[keep]}  # the SSI's surrogate is the database's own
     rows = (bit_speed_rows(db) / _target_speed(db)[:, None])[keep]
     u_slice, sus_slice = u_all[on_slice][:, columns], sus_all[on_slice]
     path: Path | None
@@ -316,13 +300,13 @@ def fit_map_models(
         path = Path(hyperparameters)
     fingerprint = _fingerprint(db, band)
     stored = _read_hyper(path, fingerprint)
+    # the regime classifiers and the SSI's surrogate are the database's own
+    # (`uqdrill.uq.fit_surrogate`), the ones `uqdrill.uq.propagate` answers with at a point
+    sustained = fit_surrogate(db, "sustained_stick_slip", random_state=random_state)
+    stick = fit_surrogate(db, "stick_slip", random_state=random_state)
     if stored is None:
-        clf_s = RegimeClassifier(random_state).fit(u, sus, estimate_error=False)
-        clf_k = RegimeClassifier(random_state).fit(u, stk, estimate_error=False)
-        thetas: dict[str, Any] = {
-            "sustained": _theta(clf_s.model_),
-            "stick": _theta(clf_k.model_),
-        }
+        clf_s, clf_k = sustained, stick
+        thetas: dict[str, Any] = {}
         for name, y in values.items():
             sur = ScalarSurrogate("gp", random_state=random_state).fit(
                 u, y, stk, classifier=clf_k, estimate_error=False
@@ -338,9 +322,7 @@ def fit_map_models(
         source = "fit"
     else:
         thetas, source = stored, "file"
-    sustained = RegimeClassifier(random_state, kernel=_kernel(thetas["sustained"], dim)).fit(u, sus)
-    stick = RegimeClassifier(random_state, kernel=_kernel(thetas["stick"], dim)).fit(u, stk)
-    scalars = {}
+    scalars = {"ssi": fit_surrogate(db, "ssi", random_state=random_state)}
     for name, y in values.items():
         kernels = {g: _kernel(thetas[name].get(str(g)), dim) for g in (True, False)}
         scalars[name] = ScalarSurrogate("gp", random_state=random_state, kernels=kernels).fit(
@@ -406,7 +388,7 @@ def scalar_predict(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """`ScalarSurrogate.predict` with the regime probability ``p`` given (computed once for
     all scalar surrogates that share the classifier): the regime mixture of the two GPs."""
-    from uqdrill.maps._fastgp import gp_mean_std
+    from uqdrill.uq.surrogates import gp_mean_std
 
     def part(g: bool) -> tuple[NDArray, NDArray]:
         reg = sur.parts_[g]
@@ -415,17 +397,6 @@ def scalar_predict(
         return gp_mean_std(reg.model_, u)
 
     return sur.mixture(p, part(True), part(False))
-
-
-def classifier_latents(clf: RegimeClassifier, u: NDArray) -> list[NDArray[np.float64]]:
-    """Latent means of the classifier and of its K-fold models at ``(m, d)`` points (the
-    first is the full fit's)."""
-    from uqdrill.maps._fastgp import gp_means
-
-    if clf.constant_ is not None:
-        sign = 1.0 if clf.constant_ else -1.0
-        return [np.full(u.shape[0], sign)]
-    return gp_means([clf.model_, *getattr(clf, "fold_models_", [])], u)
 
 
 def classifier_proba(clf: RegimeClassifier, u: NDArray) -> NDArray[np.float64]:

@@ -41,6 +41,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from uqdrill._errors import UqdrillError
+
 if TYPE_CHECKING:
     from uqdrill.uq._joint import JointLaw
 
@@ -63,7 +65,7 @@ _EXAMPLE = (
 )
 
 
-class LawSpecError(ValueError):
+class LawSpecError(UqdrillError, ValueError):
     """A law written in the grammar of `uqdrill.uq` cannot be read (the message says how to
     write it)."""
 

@@ -32,9 +32,9 @@ from uqdrill.uq._nd import (
     RegimeClassifier,
     ScalarSurrogate,
     quantile_rows,
-    sampling_error,
 )
 from uqdrill.uq._propagated import PropagatedDistribution
+from uqdrill.uq._quadrature import classifier_latents, half_nodes, law_nodes, regime_probability
 
 __all__ = ["fit_surrogate", "propagate_nd", "sobol"]
 
@@ -43,6 +43,8 @@ N_LEVELS = 200
 #: Draws of the input law by default.
 N_DRAWS = 4000
 _CACHE: dict[tuple, Any] = {}
+#: Version of the fitting rule in the cache keys: a surrogate fitted by another rule is refitted.
+FIT_FORMAT = "fit-3"
 
 
 def _key(db: Any) -> tuple:
@@ -164,6 +166,16 @@ def _pooled_rows(db: Any, qoi: Any) -> NDArray[np.float64]:
     return np.array([np.interp(target, levels, row) for row in q])
 
 
+def fit_regime_classifier(u: NDArray, flag: NDArray, random_state: int = 0) -> RegimeClassifier:
+    """The regime classifier of ``flag`` over the unit points ``u``: hyperparameters by maximum
+    likelihood, then the K-fold models of its error conditioned on them (the rule every
+    surrogate of a database and the stability map share)."""
+    first = RegimeClassifier(random_state).fit(u, flag, estimate_error=False)
+    if first.model_ is None:  # every sample in one regime
+        return RegimeClassifier(random_state).fit(u, flag)
+    return RegimeClassifier(random_state, kernel=first.model_.kernel_).fit(u, flag)
+
+
 def fit_surrogate(
     db: Any, qoi: Any, *, method: str = "gp", regime: str = "stick_slip", random_state: int = 0
 ) -> Any:
@@ -171,7 +183,9 @@ def fit_surrogate(
 
     Returns a `RegimeClassifier` for a flag QoI, a `ScalarSurrogate` for another scalar QoI,
     a `QuantileSurrogate` for a pooled channel (`uqdrill.uq.PooledChannel`), a
-    `DurationSurrogate` for `uqdrill.uq.StickDurations`.
+    `DurationSurrogate` for `uqdrill.uq.StickDurations`. Every surrogate is fitted on the
+    database's samples of the input law (a designed slice left out, `uqdrill.uq._samples`),
+    the same ones the stability map's are.
     """
     if method not in ND_METHODS:
         raise ValueError(f"method={method!r} must be one of {ND_METHODS}")
@@ -186,7 +200,9 @@ def fit_surrogate(
     what = name if isinstance(qoi, str) else repr(qoi)
     if name == "stick_durations":
         what += f":v{DurationSurrogate.FORMAT}"  # the model of earlier versions is refitted
-    key = (_key(db), what, method, regime, random_state)
+    if name.startswith("pooled:"):
+        what += f":v{getattr(QuantileSurrogate, 'FORMAT', 1)}"
+    key = (_key(db), FIT_FORMAT, what, method, regime, random_state)
     if key in _CACHE:
         return _CACHE[key]
     cached = _disk_load(key)
@@ -195,18 +211,21 @@ def fit_surrogate(
         return cached
     u = db.space.to_unit(db.points)
     flags = np.asarray(db.derived(regime), dtype=bool)
-    clf_key = (_key(db), "classifier", regime, random_state)
-    clf = _CACHE.get(clf_key) or _disk_load(clf_key)
-    if clf is None:
-        clf = RegimeClassifier(random_state).fit(u, flags)
-        _disk_store(clf_key, clf)
-    _CACHE[clf_key] = clf
+
+    def classifier(flag_name: str) -> RegimeClassifier:
+        clf_key = (_key(db), FIT_FORMAT, "classifier", flag_name, random_state)
+        clf = _CACHE.get(clf_key) or _disk_load(clf_key)
+        if clf is None:
+            values = np.asarray(db.derived(flag_name), dtype=bool)
+            clf = fit_regime_classifier(u, values, random_state)
+            _disk_store(clf_key, clf)
+        _CACHE[clf_key] = clf
+        return clf
+
+    clf = classifier(regime)
+    model: Any
     if name in FLAG_QOIS:
-        model = (
-            clf
-            if name == regime
-            else RegimeClassifier(random_state).fit(u, np.asarray(db.derived(name), bool))
-        )
+        model = classifier(name)
     elif name == "stick_durations":
         # "no stick phase" (an atom) by a classifier of its own, then duration classes (the
         # branches of the limit cycle) and a pooled law per class (`DurationSurrogate`)
@@ -214,10 +233,11 @@ def fit_surrogate(
         has = np.array([d.size > 0 for d in durs])
         if has.sum() < 2:
             raise ValueError("fewer than 2 samples have stick phases: no duration law to fit")
-        has_clf = clf if np.array_equal(has, flags) else RegimeClassifier(random_state).fit(u, has)
+        has_clf = clf if np.array_equal(has, flags) else fit_regime_classifier(u, has, random_state)
         model = DurationSurrogate(random_state).fit(u, durs, has_classifier=has_clf)
     elif name.startswith("pooled:"):
-        model = QuantileSurrogate(random_state).fit(u, _pooled_rows(db, qoi), flags, classifier=clf)
+        rows = _pooled_rows(db, qoi)
+        model = QuantileSurrogate(random_state).fit(u, rows, flags, classifier=clf)
     else:
         model = ScalarSurrogate(method, random_state=random_state).fit(
             u, _scalar_values(db, name), flags, classifier=clf
@@ -231,16 +251,8 @@ def fit_surrogate(
 fit_nd_surrogate = fit_surrogate
 
 
-def _draws(
-    db: Any,
-    law: JointLaw,
-    design_point: Mapping[str, float] | None,
-    n_draws: int,
-    random_state: Any,
-    mass_tol: float,
-    truncate: bool,
-) -> tuple[NDArray[np.float64], float]:
-    """``(n_draws, d)`` points of the space: law draws inside the box, fixed axes filled."""
+def _check_law(db: Any, law: JointLaw, design_point: Mapping[str, float] | None) -> dict:
+    """The fixed axes, after checking that the law and ``design_point`` cover the space."""
     space = db.space
     fixed = dict(design_point or {})
     for name in fixed:
@@ -264,37 +276,33 @@ def _draws(
             f"axes {', '.join(missing)} are neither in the law nor fixed: give them a law or "
             "a value in design_point"
         )
-    if not (isinstance(mass_tol, float | int) and math.isfinite(mass_tol) and 0 <= mass_tol < 1):
-        raise ValueError(f"mass_tol must be a number in [0, 1), got {mass_tol!r}")
-    lo = np.array([space.axis(n).lo for n in law.names])
-    hi = np.array([space.axis(n).hi for n in law.names])
-    outside = 1.0 - law.box_mass(lo, hi)
-    if outside > mass_tol and not truncate:
-        box = ", ".join(f"{n} in [{a:g}, {b:g}]" for n, a, b in zip(law.names, lo, hi, strict=True))
-        raise ValueError(
-            f"the input law puts probability {outside:.3g} outside the database's box ({box}),"
-            f" more than mass_tol={mass_tol:g}; extend the sweep, or pass truncate=True to "
-            "condition the law on the box (the amount is reported as mass_outside)"
-        )
-    if outside >= 1.0:
-        raise ValueError("the input law puts no probability inside the database's box")
-    rng = np.random.default_rng(random_state)
-    kept: list[NDArray] = []
-    n_kept = 0
-    while n_kept < n_draws:
-        x = law.rvs(int(1.2 * (n_draws - n_kept) / max(1 - outside, 1e-3)) + 16, rng)
-        x = x[np.all((x >= lo) & (x <= hi), axis=1)]
-        kept.append(x)
-        n_kept += x.shape[0]
-    x = np.vstack(kept)[:n_draws]
-    points = np.empty((n_draws, space.dim))
+    return fixed
+
+
+def law_points(
+    db: Any,
+    law: JointLaw,
+    design_point: Mapping[str, float] | None,
+    n_nodes: int,
+    random_state: Any,
+    mass_tol: float,
+    truncate: bool,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, float]:
+    """``(points (K, d) of the space, weights (K,), levels (K,) or None, mass outside)``: the
+    quadrature nodes of the law (`uqdrill.uq._quadrature.law_nodes`), fixed axes filled."""
+    fixed = _check_law(db, law, design_point)
+    space = db.space
+    nodes, w, levels, outside = law_nodes(
+        space, law, n_nodes, mass_tol=mass_tol, truncate=truncate, seed=random_state
+    )
+    points = np.empty((nodes.shape[0], space.dim))
     for j, name in enumerate(space.names):
         if name in fixed:
             points[:, j] = float(fixed[name])
         else:
-            points[:, j] = x[:, law.names.index(name)]
+            points[:, j] = nodes[:, law.names.index(name)]
     space.check_points(points)
-    return points, float(max(outside, 0.0))
+    return points, w, levels, outside
 
 
 def propagate_nd(
@@ -328,9 +336,10 @@ def propagate_nd(
     design_point
         ``axis name -> value`` (SI) for every axis not drawn from the law.
     n_draws
-        Draws of the input law.
+        Quadrature nodes of the input law (`uqdrill.uq._quadrature.law_nodes`: equal-
+        probability nodes for one uncertain axis, a scrambled Sobol set for several).
     random_state
-        Seed of the draws.
+        Seed of the Sobol set.
     mass_tol, truncate
         Probability outside the database's box above which the law is refused, unless
         ``truncate`` conditions it on the box (reported as ``mass_outside``).
@@ -338,9 +347,11 @@ def propagate_nd(
     Returns
     -------
     PropagatedDistribution
-        ``info`` holds ``mean``, ``mean_error`` (surrogate + finite draws, one standard error
-        each, added in quadrature), ``surrogate_error`` and ``sampling_error``; for a flag,
-        ``probability`` with the same errors; for a pooled channel ``cv_ks`` (K-fold KS of one
+        ``info`` holds ``mean``, ``mean_error`` (surrogate + quadrature, one standard error
+        each, added in quadrature), ``surrogate_error`` and ``sampling_error`` (the change
+        with every other node); for a flag, ``probability`` (the law's mass where the regime
+        classifier predicts the flag, `uqdrill.uq._quadrature.regime_probability`) with the
+        same errors; for a pooled channel ``cv_ks`` (K-fold KS of one
         conditional law). For `StickDurations`: ``p_no_stick_phase`` and its error, the
         duration classes (``duration_classes``, ``class_edges_s``, ``class_probabilities``)
         and the law's own error (`DurationSurrogate.errors`): ``ks_error`` (the K-fold
@@ -352,41 +363,43 @@ def propagate_nd(
         raise ValueError(f"n_draws must be an integer >= 10, got {n_draws!r}")
     name = _qoi_name(qoi)
     model = fit_surrogate(db, qoi, method=method)
-    points, outside = _draws(db, law, design_point, n_draws, random_state, mass_tol, truncate)
+    points, w, levels, outside = law_points(
+        db, law, design_point, n_draws, random_state, mass_tol, truncate
+    )
     u = db.space.to_unit(points)
     common: dict[str, Any] = {
         "mass_outside": outside,
         "method": f"nd-{method}" if not name.startswith("pooled:") else "nd-quantile-gp",
         "qoi": name,
     }
+    n_nodes = int(points.shape[0])
     if name in FLAG_QOIS:
-        p = model.predict_proba(u)
-        prob = float(np.mean(p))
-        sur = model.probability_error(u)
-        samp = sampling_error(p)
+        p, sur, node = (
+            float(v) for v in regime_probability(classifier_latents(model, u), levels, w)
+        )
         info = {
-            "probability": prob,
-            "probability_error": math.hypot(sur, samp),
+            "probability": p,
+            "probability_error": math.hypot(sur, node),
             "surrogate_error": sur,
-            "sampling_error": samp,
+            "sampling_error": node,
             "cv_misclassification": model.cv_error_,
-            "mean": prob,
+            "mean": p,
+            "n_draws": n_nodes,
         }
         return PropagatedDistribution.from_mixture(
-            [], [], [0.0, 1.0], [1 - prob, prob], unit="1", info=info, **common
+            [], [], [0.0, 1.0], [1 - p, p], unit="1", info=info, **common
         )
     if name == "stick_durations":
         from uqdrill.uq.qoi import NO_STICK_LABEL
 
-        values, w, p_none = model.law(u)
+        values, wd, p_none = model.law(u)
         err = model.errors(u)
+        has = classifier_latents(model.has_clf_, u)
+        p_has, sur_has, node_has = regime_probability(has, levels, w)
         info = {
             "p_no_stick_phase": p_none,
-            "p_no_stick_phase_error": math.hypot(
-                model.has_clf_.probability_error(u),
-                sampling_error(1.0 - model.has_clf_.predict_proba(u)),
-            ),
-            "n_draws": n_draws,
+            "p_no_stick_phase_error": float(math.hypot(sur_has, node_has)),
+            "n_draws": n_nodes,
             "duration_classes": model.n_classes_,
             "class_edges_s": [float(e) for e in model.edges_],
             "class_probabilities": [float(p) for p in model.class_proba(u).mean(axis=0)[1:]],
@@ -394,7 +407,7 @@ def propagate_nd(
         }
         out = PropagatedDistribution.from_mixture(
             values,
-            w,
+            wd,
             [0.0],
             [p_none],
             atom_labels={0.0: NO_STICK_LABEL},
@@ -405,24 +418,42 @@ def propagate_nd(
         out.info["mean"] = float(out.mean)
         return out
     if name.startswith("pooled:"):
-        rows, weights = model.predict(u)
-        values = rows.ravel()
-        w = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
-        info = {"cv_ks": model.cv_ks_, "n_draws": n_draws, "n_levels": rows.shape[1]}
         unit = "rad/s" if qoi.name.endswith("speed") else ""
-        out = PropagatedDistribution.from_mixture(values, w, unit=unit, info=info, **common)
-        out.info["mean"] = float(out.mean)
+
+        def pooled(sel: slice, node_w: NDArray) -> PropagatedDistribution:
+            rows, weights = model.predict(u[sel])  # one block of rows per node and regime
+            weights = weights * np.tile(node_w, weights.size // node_w.size)
+            wr = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
+            return PropagatedDistribution.from_mixture(rows.ravel(), wr, unit=unit, **common)
+
+        out = pooled(slice(None), w)
+        sl, _, half_w = half_nodes(levels, w)
+        half = pooled(sl, half_w)
+        y = np.union1d(out.support, half.support)
+        node = float(np.max(np.abs(out.cdf(y) - half.cdf(y))))
+        sur = float(model.law_error(u, w)) if hasattr(model, "law_error") else float("nan")
+        out.info.update(
+            cv_ks=model.cv_ks_,
+            n_draws=n_nodes,
+            ks_error=math.hypot(sur, node),
+            ks_surrogate_error=sur,
+            ks_sampling_error=node,
+            mean=float(out.mean),
+        )
         return out
     mean, std = model.predict(u)
     sur = float(np.sqrt(np.mean(std**2)) / math.sqrt(max(1.0, _n_eff(u, db))))
     sur = max(sur, float(model.cv_rmse_) / math.sqrt(max(1.0, _n_eff(u, db))))
-    samp = sampling_error(mean)
+    sl, _, half_w = half_nodes(levels, w)
+    expectation = float(mean @ w)
+    node = abs(expectation - float(mean[sl] @ half_w))
     info = {
-        "mean": float(np.mean(mean)),
-        "mean_error": math.hypot(sur, samp),
+        "mean": expectation,
+        "mean_error": math.hypot(sur, node),
         "surrogate_error": sur,
-        "sampling_error": samp,
+        "sampling_error": node,
         "cv_rmse": model.cv_rmse_,
+        "n_draws": n_nodes,
     }
     return PropagatedDistribution.from_samples(mean, unit=SCALAR_QOIS[name], info=info, **common)
 
@@ -459,8 +490,7 @@ def sobol(
         raise ValueError("Sobol indices need a scalar QoI; use e.g. 'mean_bit_speed'")
     model = fit_surrogate(db, qoi, method=surrogate)
     space = db.space
-    fixed = dict(design_point or {})
-    _draws(db, law, fixed, 10, random_state, 1.0 - 1e-12, True)  # validates names and roles
+    fixed = _check_law(db, law, design_point)
     lo = np.array([space.axis(n).lo for n in law.names])
     hi = np.array([space.axis(n).hi for n in law.names])
 

@@ -244,6 +244,7 @@ def test_fast_gp_means_agree_with_scikit_learn(standin_db, hyper_file):
         np.testing.assert_allclose(fast, gp.predict(u), atol=1e-3)
 
 
+@pytest.mark.slow
 def test_standin_design_is_valid(standin_db):
     db = standin_db
     assert len(db) == 128 + 6 * 32

@@ -412,8 +412,8 @@ def run(args: argparse.Namespace) -> int:
     post = {n: summary[n] for n in result.param_names}
     print(json.dumps({**post, "conditioned_on": fixed, "warnings": result.warnings}, indent=2))
     text = "; ".join(
-        f"{n} = {p['mean']:.4g} ± {p['sd']:.2g} (90 % interval [{p['ci90'][0]:.4g}, "
-        f"{p['ci90'][1]:.4g}])"
+        f"{n}: posterior mean {p['mean']:.4g}, sd {p['sd']:.2g}, 90 % credible interval "
+        f"[{p['ci90'][0]:.4g}, {p['ci90'][1]:.4g}]"
         for n, p in post.items()
     )
     print(

@@ -98,15 +98,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _table(result: Any, args: argparse.Namespace, n_samples: int) -> str:
-    level = f"{100 * result.conf_level:g} %"
     lines = [
         f"Sobol indices of {args.qoi} ({result.method}, {result.n_evaluations} surrogate "
-        f"evaluations on {n_samples} sweep samples; +/- half-width of the {level} interval):",
+        f"evaluations on {n_samples} sweep samples; +/- one standard error, bootstrap):",
         f"  {'axis':<16} {'first order':>20} {'total':>20}",
     ]
     for i, name in enumerate(result.names):
-        first = f"{result.first[i]:.3f} +/- {result.first_conf[i]:.3f}"
-        total = f"{result.total[i]:.3f} +/- {result.total_conf[i]:.3f}"
+        first = f"{result.first[i]:.3f} +/- {result.first_error[i]:.3f}"
+        total = f"{result.total[i]:.3f} +/- {result.total_error[i]:.3f}"
         lines.append(f"  {name:<16} {first:>20} {total:>20}")
     return "\n".join(lines)
 

@@ -80,7 +80,7 @@ def _overlay(ax: Any, m: StabilityMap, x: NDArray, y: NDArray, risk: float, fiel
             Rectangle((fx[0], fy[0]), fx[1] - fx[0], fy[1] - fy[0], fill=False, ec="lime", lw=2.2)
         )
         handles.append(
-            Line2D([], [], color="lime", lw=2.2, label=f"window: P + band <= {100 * risk:g} %")
+            Line2D([], [], color="lime", lw=2.2, label=f"window: P + 2 s.e. <= {100 * risk:g} %")
         )
     ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.85)
 
@@ -116,10 +116,10 @@ def plot_map(
     _overlay(axes[0], m, x, y, risk, field)
     axes[0].set_title(FIELD_LABELS[field])
     cf2 = axes[1].contourf(x, y, err.T, levels=20, cmap="magma_r")
-    fig.colorbar(cf2, ax=axes[1], label="error band (2 standard errors)" + unit)
+    fig.colorbar(cf2, ax=axes[1], label="one standard error" + unit)
     if prob:
         axes[1].contour(x, y, value.T, levels=list(ISO_LEVELS), colors="w", linewidths=0.8)
-    axes[1].set_title("error band: surrogate (jackknife / GP) + finite quadrature")
+    axes[1].set_title("one standard error: surrogate (jackknife / GP) + finite quadrature")
     for ax in axes:
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
@@ -180,7 +180,7 @@ def plot_variance_sensitivity(
     safe = [float(np.mean(m.fields["p_sustained"] <= risk)) for _, m in maps]
     pos = np.arange(len(maps))
     axes[1].bar(pos - 0.2, safe, 0.4, label=f"share of the map with P <= {100 * risk:g} %")
-    axes[1].bar(pos + 0.2, frac, 0.4, label="recommended window (P + band)")
+    axes[1].bar(pos + 0.2, frac, 0.4, label="recommended window (P + 2 s.e.)")
     axes[1].set_xticks(pos, labels, rotation=30, fontsize=8)
     axes[1].set_ylabel("share of the operating envelope")
     axes[1].legend(fontsize=8)

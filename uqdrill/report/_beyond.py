@@ -12,9 +12,9 @@ BEYOND_CAPTIONS = {
     "stability_map.png": "Left: P(sustained stick-slip) over WOB × top-drive speed under the "
     "paper's lognormal law of a1 (filled contours, iso-lines at 5, 50 and 95 %), the "
     "deterministic boundary at the law's mean a1 (dashed, the classic stability map) and the "
-    "recommended window (green: the largest rectangle where P plus its band stays at or below "
-    "5 %). Right: the error band (two standard errors: jackknife of the regime classifier + "
-    "finite quadrature of the law); do not trust a contour where the band is wide.",
+    "recommended window (green: the largest rectangle where P plus two standard errors stays "
+    "at or below 5 %). Right: one standard error (jackknife of the regime classifier + finite "
+    "quadrature of the law); do not trust a contour where it is large.",
     "stability_map_variance.png": "The 5 % iso-line of P(sustained stick-slip) as the variance "
     "of the lognormal law of a1 grows from 0.25 to 4 times the paper's (same mean), over the "
     "deterministic boundary; right: the share of the envelope with P <= 5 % and the recommended "

@@ -1,5 +1,5 @@
-"""Sample identity: two points whose coordinates all agree to a relative `POINT_RTOL` are the
-same sample (for ``a1`` alone, `uqdrill.sweep._a1`)."""
+"""Sample identity, the one rule of every database (a 1-D one is a space of one axis): two
+points whose coordinates all agree to a relative `POINT_RTOL` are the same sample."""
 
 from __future__ import annotations
 

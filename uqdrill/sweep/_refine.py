@@ -32,9 +32,9 @@ from typing import Any
 import numpy as np
 
 from uqdrill._types import CdfLaw, Law
-from uqdrill.sweep._a1 import contains
 from uqdrill.sweep._database import SweepDatabase
 from uqdrill.sweep._errors import SweepError
+from uqdrill.sweep._points import PointSet
 from uqdrill.sweep._runner import run_sweep
 from uqdrill.sweep._sample import SimulateFn
 from uqdrill.sweep._summary import FailedSample, SweepSummary
@@ -229,8 +229,8 @@ def refine_sweep(
             mass=None if law is None else interval_mass(law, db.a1),
             mass_tol=mass_tol,
         )
-        failed = np.sort([f.a1 for f in db.failed])
-        points = [a for a in character + steep if not contains(failed, a)]
+        failed = PointSet(np.array([f.a1 for f in db.failed], dtype=float), 1)
+        points = [a for a in character + steep if a not in failed]
         points = points[: max_new_points - n_done - n_failed]
         if not points:
             break

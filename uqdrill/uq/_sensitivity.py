@@ -42,6 +42,9 @@ class SobolIndices:
         First-order ``S_i`` and total ``S_Ti`` indices.
     first_conf, total_conf : ndarray, shape (d,)
         Half-widths of the ``conf_level`` confidence intervals (bootstrap).
+    first_error, total_error : ndarray, shape (d,)
+        One standard error of each index (`uqdrill.uq.ERROR_CONVENTION`): the half-width
+        divided by the normal quantile of the level (1.96 at 95 %).
     conf_level : float
     method : str
         ``"saltelli"`` or ``"pce"``.
@@ -58,17 +61,35 @@ class SobolIndices:
     method: str
     n_evaluations: int
 
+    @property
+    def _z(self) -> float:
+        from scipy.special import ndtri
+
+        return float(ndtri(0.5 + 0.5 * self.conf_level))
+
+    @property
+    def first_error(self) -> NDArray[np.float64]:
+        return np.asarray(self.first_conf, float) / self._z
+
+    @property
+    def total_error(self) -> NDArray[np.float64]:
+        return np.asarray(self.total_conf, float) / self._z
+
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able data, one entry per input."""
+        first_error, total_error = self.first_error, self.total_error
         return {
             "method": self.method,
             "conf_level": self.conf_level,
+            "error_convention": "one standard error",
             "n_evaluations": self.n_evaluations,
             "indices": {
                 n: {
                     "first": float(self.first[i]),
+                    "first_error": float(first_error[i]),
                     "first_conf": float(self.first_conf[i]),
                     "total": float(self.total[i]),
+                    "total_error": float(total_error[i]),
                     "total_conf": float(self.total_conf[i]),
                 }
                 for i, n in enumerate(self.names)

@@ -14,6 +14,7 @@ import math
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -465,6 +466,53 @@ def test_fitting_twice_with_the_same_seed_gives_the_same_predictions(fitted):
     again = kind.fit(kind.make(), estimate_error=False)
     for x, y in zip(kind.predict(model, U_NEW), kind.predict(again, U_NEW), strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+#: Every implementation assigned to its protocol, for the type checker (which, unlike
+#: ``isinstance``, compares the signatures too); the last line is the control it must reject.
+STATIC = """\
+from uqdrill import _types as T
+from uqdrill.space import Axis, ParameterSpace
+from uqdrill.sweep import SweepDatabase
+from uqdrill.uq import EmpiricalLaw, JointLaw, SyntheticSweep
+from uqdrill.uq._durations_nd import DurationSurrogate
+from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate
+from uqdrill.uq.qoi import PooledChannel, QuantityOfInterest, ScalarDerived, StickDurations
+
+
+def conforming(
+    db: SweepDatabase, synthetic: SyntheticSweep, space: ParameterSpace, axis: Axis
+) -> None:
+    full: T.ParamsReader = db
+    compact: T.CompactSweepReader = db
+    also_full: T.ParamsReader = synthetic
+    space_like: T.ParameterSpaceLike = space
+    axis_like: T.AxisLike = axis
+    joint: T.JointLawLike = JointLaw({"a1": EmpiricalLaw.from_samples([1.0, 2, 3, 4, 5])})
+    law: T.Law = EmpiricalLaw.from_samples([1.0, 2, 3, 4, 5])
+    qois: list[QuantityOfInterest] = [PooledChannel(), StickDurations(), ScalarDerived("ssi")]
+    regime: T.RegimeModel = RegimeClassifier()
+    scalar: T.ScalarModel = ScalarSurrogate()
+    quantile: T.QuantileModel = QuantileSurrogate()
+    duration: T.DurationModel = DurationSurrogate()
+
+
+def control(synthetic: SyntheticSweep) -> None:
+    wrong: T.CompactSweepReader = synthetic
+"""
+
+
+@pytest.mark.slow
+def test_the_type_checker_finds_every_implementation_true_to_its_protocol(tmp_path):
+    api = pytest.importorskip("mypy.api")
+    path = tmp_path / "static_conformance.py"
+    path.write_text(STATIC)
+    root = Path(__file__).resolve().parents[1]
+    args = [str(path), "--config-file", str(root / "pyproject.toml"), "--no-incremental"]
+    out, _, _ = api.run([*args, "--cache-dir", str(tmp_path / "cache")])
+    errors = [line for line in out.splitlines() if ": error:" in line]
+    control = STATIC.splitlines().index("    wrong: T.CompactSweepReader = synthetic") + 1
+    assert len(errors) == 1 and errors[0].startswith(f"{path}:{control}:"), out
 
 
 def test_a_fitted_surrogate_pickles_to_the_same_predictions(fitted):

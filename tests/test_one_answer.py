@@ -155,6 +155,7 @@ def test_the_interpolated_map_agrees_with_propagate_within_its_spline_tolerance(
     assert m.mean_ssi[i, j] == pytest.approx(ssi.info["mean"], rel=MAP_SPLINE_SSI_RTOL)
 
 
+@pytest.mark.slow
 def test_every_error_is_one_standard_error_and_a_probability_band_stays_in_0_1(node_map):
     m = node_map
     assert m.info["error_convention"] == "one standard error"

@@ -26,8 +26,8 @@ Examples
 >>> law = parse_marginal("lognormal:mean=3.429e-3,variance=7.9474e-7", field="bit_torque.a1")
 >>> round(float(law.mom(1)), 6)
 0.003429
->>> lo, hi = parse_marginal("uniform:lo=80kN,hi=120kN", field="bit_torque.wob").support()
->>> lo, hi
+>>> law = parse_marginal("uniform:lo=80kN,hi=120kN", field="bit_torque.wob")
+>>> float(law.lower[0]), float(law.upper[0])
 (80000.0, 120000.0)
 """
 

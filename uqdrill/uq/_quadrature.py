@@ -58,8 +58,11 @@ def law_nodes(
             "law, extend the sweep, or truncate it to the box (the amount is reported as "
             "mass_outside)"
         )
-    if inside <= 0.0:
-        raise ValueError("the input law puts no probability inside the database's box")
+    if inside <= 1e-12:
+        raise ValueError(
+            f"the input law puts no probability inside the database's box "
+            f"({_box_text(law.names, lo, hi)}): move the law into the sweep, or extend the sweep"
+        )
     if law.dim == 1:
         levels = (np.arange(n) + 0.5) / n
         x = law.ppf((c_lo + (c_hi - c_lo) * levels)[:, None])
@@ -71,7 +74,10 @@ def law_nodes(
     x = law.ppf(u)
     keep = np.all((x >= lo) & (x <= hi), axis=1)
     if not keep.any():
-        raise ValueError("no quadrature node of the law falls inside the database's box")
+        raise ValueError(
+            "the input law puts no probability inside the database's box (no quadrature node "
+            f"of the law falls in {_box_text(law.names, lo, hi)}): move the law into the sweep"
+        )
     x = x[keep]
     return x, np.full(x.shape[0], 1.0 / x.shape[0]), None, outside
 

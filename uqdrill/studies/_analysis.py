@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy import signal
+
+if TYPE_CHECKING:
+    from uqdrill.uq import PropagatedDistribution
 
 __all__ = ["find_modes", "plot_law", "probability_between"]
 
 
 def find_modes(
-    law: Any,
+    law: PropagatedDistribution,
     *,
     bin_width: float,
     min_prominence: float = 0.15,
@@ -60,7 +63,7 @@ def find_modes(
     return sorted(modes, key=lambda m: m["value"])
 
 
-def probability_between(law: Any, lo: float, hi: float) -> float:
+def probability_between(law: PropagatedDistribution, lo: float, hi: float) -> float:
     """``P(lo < Y <= hi)`` (atoms included)."""
     return float(law.cdf(hi) - law.cdf(lo))
 
@@ -68,7 +71,7 @@ def probability_between(law: Any, lo: float, hi: float) -> float:
 def plot_law(
     ax_pdf: Any,
     ax_cdf: Any,
-    law: Any,
+    law: PropagatedDistribution,
     *,
     label: str,
     color: Any,

@@ -41,7 +41,6 @@ from uqdrill.uq import (
 )
 from uqdrill.uq._durations_nd import DurationSurrogate
 from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate
-from uqdrill.uq._propagate import SURROGATE_METHODS, default_method
 from uqdrill.uq.qoi import PooledChannel, ScalarDerived, StickDurations
 
 PARAMS = standin_params()
@@ -271,18 +270,8 @@ def test_a_reader_read_twice_gives_identical_arrays(reader, data_dir):
 
 
 @pytest.mark.parametrize("qoi", ["stick_slip", "bit_speed"])
-def test_propagate_answers_on_every_reader_with_its_stated_error(reader, qoi, request):
+def test_propagate_answers_on_every_reader_with_its_stated_error(reader, qoi):
     spec, db = reader
-    if default_method(db, qoi, spec.design_point) in SURROGATE_METHODS:
-        request.applymarker(
-            pytest.mark.xfail(
-                raises=KeyError,
-                strict=True,
-                reason="the surrogate methods state no mean_error: for a flag only "
-                "probability_error, for a pooled channel only ks_error (the one-axis methods "
-                "state mean_error for both, as propagate's docstring says)",
-            )
-        )
     out = propagate(
         db,
         spec.law(),
@@ -298,6 +287,16 @@ def test_propagate_answers_on_every_reader_with_its_stated_error(reader, qoi, re
         assert info["probability_error"] >= 0
         assert info["probability"] == info["mean"]
     assert info["mean_error"] >= 0  # one standard error, every method (ERROR_CONVENTION)
+
+
+def test_a_one_axis_stand_in_answers_through_the_surrogate_methods_too():
+    # SyntheticSweep had no `channels`: the surrogate methods took it for a compact store and
+    # asked it for quantiles (AttributeError)
+    db = READERS["SyntheticSweep"].open(None)
+    out = propagate(db, _paper_law(), "bit_speed", method="gp", truncate=True, n_draws=500)
+    speeds = db.channel("bit_speed")
+    assert speeds.min() <= out.info["mean"] <= speeds.max()
+    assert out.info["ks_error"] >= 0
 
 
 def test_the_qois_read_every_full_reader_they_apply_to(reader):

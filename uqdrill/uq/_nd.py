@@ -572,19 +572,42 @@ class QuantileSurrogate:
         u, w = u[::step], w[::step]
         rows, _ = self.predict(u)
         grid = np.unique(np.quantile(rows, np.linspace(0.0, 1.0, 1001)))
+        f = np.array([_pooled_cdf(r, rw, grid) for r, rw in self._fold_mixtures(u, w)])
+        k = f.shape[0]
+        se = np.sqrt((k - 1) / k * np.sum((f - f.mean(axis=0)) ** 2, axis=0))
+        return float(se.max())
+
+    def mean_error(
+        self, u: ArrayLike, weights: ArrayLike | None = None, *, max_points: int = 1000
+    ) -> float:
+        """One standard error of the pooled law's mean, owed to the training set: the same
+        K-fold jackknife as `law_error`, of the mean instead of the CDF. NaN when fitted
+        without error estimate."""
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        w = np.ones(u.shape[0]) if weights is None else np.asarray(weights, float).reshape(-1)
+        if len(getattr(self, "fold_models_", [])) < 2:
+            return float("nan")
+        step = max(1, math.ceil(u.shape[0] / max_points))
+        u, w = u[::step], w[::step]
+        means = np.array(
+            [float(r.mean(axis=1) @ rw / rw.sum()) for r, rw in self._fold_mixtures(u, w)]
+        )
+        k = means.size
+        return float(np.sqrt((k - 1) / k * np.sum((means - means.mean()) ** 2)))
+
+    def _fold_mixtures(self, u: NDArray, w: NDArray) -> list[tuple[NDArray, NDArray]]:
+        """Per K-fold model: the predicted rows at ``u`` and their weights (the points'
+        ``w`` times the regime probabilities of the classifier's fit on the same fold)."""
         clf_folds = self._classifier_folds()
-        cdfs = []
-        for k, part in enumerate(folds):
+        out = []
+        for k, part in enumerate(self.fold_models_):
             if clf_folds is not None:
                 p = np.clip(0.5 * (_latent(clf_folds[k], u)[0] + 1.0), 0.0, 1.0)
             else:
                 p = self.classifier_.predict_proba(u)
             rows, row_w = part._predict(u, p)
-            cdfs.append(_pooled_cdf(rows, row_w * np.tile(w, row_w.size // w.size), grid))
-        f = np.array(cdfs)
-        k = f.shape[0]
-        se = np.sqrt((k - 1) / k * np.sum((f - f.mean(axis=0)) ** 2, axis=0))
-        return float(se.max())
+            out.append((rows, row_w * np.tile(w, row_w.size // w.size)))
+        return out
 
     def _classifier_folds(self) -> list[Any] | None:
         """The classifier's K-fold GPs when they left out the same samples as ours."""

@@ -380,6 +380,7 @@ def propagate_nd(
         info = {
             "probability": p,
             "probability_error": math.hypot(sur, node),
+            "mean_error": math.hypot(sur, node),
             "surrogate_error": sur,
             "sampling_error": node,
             "cv_misclassification": model.cv_error_,
@@ -431,7 +432,9 @@ def propagate_nd(
         half = pooled(sl, half_w)
         y = np.union1d(out.support, half.support)
         node = float(np.max(np.abs(out.cdf(y) - half.cdf(y))))
-        sur = float(model.law_error(u, w)) if hasattr(model, "law_error") else float("nan")
+        sur = float(model.law_error(u, w))
+        mean_sur = float(model.mean_error(u, w))
+        mean_node = abs(float(out.mean) - float(half.mean))
         out.info.update(
             cv_ks=model.cv_ks_,
             n_draws=n_nodes,
@@ -439,6 +442,9 @@ def propagate_nd(
             ks_surrogate_error=sur,
             ks_sampling_error=node,
             mean=float(out.mean),
+            mean_error=math.hypot(mean_sur, mean_node),
+            surrogate_error=mean_sur,
+            sampling_error=mean_node,
         )
         return out
     mean, std = model.predict(u)

@@ -21,7 +21,7 @@ from uqdrill.sweep._errors import (
 )
 from uqdrill.sweep._refine import refine_sweep
 from uqdrill.sweep._runner import run_sweep
-from uqdrill.sweep._threshold import Threshold, located_threshold
+from uqdrill.sweep._threshold import Threshold, find_transitions, located_threshold
 
 __all__ = [
     "ParameterMismatchError",
@@ -31,6 +31,7 @@ __all__ = [
     "SweepLockedError",
     "SweepRecoveryWarning",
     "Threshold",
+    "find_transitions",
     "located_threshold",
     "refine_adaptive",
     "refine_sweep",

@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uqdrill._types import SweepReader
+from uqdrill.sweep import find_transitions
 from uqdrill.uq.qoi import ConditionalLaws
 
 __all__ = ["detect_thresholds"]
@@ -27,7 +28,8 @@ def detect_thresholds(
 ) -> list[float]:
     """Split points in ``a1`` (m/s) where the response changes character.
 
-    From a sweep reader: the midpoints between neighbours whose ``stick_slip`` flag differs;
+    From a sweep reader: the midpoints between neighbours whose ``stick_slip`` flag differs
+    (the sweep's brackets, `uqdrill.sweep.find_transitions`);
     if there are more than ``max_splits`` such changes (a flag flickering near the threshold),
     the ones with the largest SSI jump are kept. Without flag changes, the largest jump of SSI
     between neighbours is used when it exceeds ``jump_factor`` times the median jump. From
@@ -52,7 +54,8 @@ def detect_thresholds(
     except (KeyError, ValueError):
         ssi = None
     if flags is not None:
-        changes = np.flatnonzero(flags[1:] != flags[:-1])
+        brackets = find_transitions(a1, flags)
+        changes = np.searchsorted(a1, [b.lower for b in brackets])
         if changes.size:
             if changes.size > max_splits:
                 if ssi is not None:

@@ -149,10 +149,36 @@ def data_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("conformance")
 
 
+@pytest.fixture(scope="module")
+def open_reader(data_dir):
+    """``open_reader(name)``: the reader ``name`` of `READERS`, opened once per module."""
+    opened: dict[str, Any] = {}
+
+    def get(name: str) -> Any:
+        if name not in opened:
+            opened[name] = READERS[name].open(data_dir)
+        return opened[name]
+
+    return get
+
+
 @pytest.fixture(scope="module", params=list(READERS), ids=list(READERS))
-def reader(request, data_dir):
-    spec = READERS[request.param]
-    return spec, spec.open(data_dir)
+def reader(request, open_reader):
+    return READERS[request.param], open_reader(request.param)
+
+
+#: Fitting the pooled law's surrogate on an N-D reader takes seconds: those cases are slow.
+_ND = ("full N-D store", "compact N-D store", "N-D stand-in of the UQ tests", "map stand-in")
+PROPAGATE_CASES = [
+    pytest.param(
+        name,
+        qoi,
+        id=f"{name}-{qoi}",
+        marks=[pytest.mark.slow] if qoi == "bit_speed" and name in _ND else [],
+    )
+    for name in READERS
+    for qoi in ("stick_slip", "bit_speed")
+]
 
 
 def _arrays(db: Any) -> dict[str, Any]:
@@ -269,9 +295,9 @@ def test_a_reader_read_twice_gives_identical_arrays(reader, data_dir):
                 assert np.asarray(value).dtype == np.asarray(second[key]).dtype, key
 
 
-@pytest.mark.parametrize("qoi", ["stick_slip", "bit_speed"])
-def test_propagate_answers_on_every_reader_with_its_stated_error(reader, qoi):
-    spec, db = reader
+@pytest.mark.parametrize(("name", "qoi"), PROPAGATE_CASES)
+def test_propagate_answers_on_every_reader_with_its_stated_error(open_reader, name, qoi):
+    spec, db = READERS[name], open_reader(name)
     out = propagate(
         db,
         spec.law(),

@@ -164,10 +164,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "of a few families by AIC (fit)",
     )
     parser.add_argument(
-        "--draws", type=int, default=4000, metavar="N", help="draws of the input law (gp, pce)"
+        "--draws",
+        type=int,
+        default=4000,
+        metavar="N",
+        help="nodes of the input law's quadrature (gp, pce): equal-probability nodes for one "
+        "uncertain axis, a scrambled Sobol set for several",
     )
     parser.add_argument(
-        "--seed", type=int, default=0, metavar="S", help="seed of the draws (gp, pce)"
+        "--seed", type=int, default=0, metavar="S", help="seed of the Sobol set (gp, pce)"
     )
     parser.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of sentences"
@@ -419,7 +424,11 @@ def _sentences(
     space = getattr(db, "space", None)
     units = {n: space.axis(n).units for n in fixed} if space is not None else {}
     at = ", ".join(f"{n} = {_fmt(v)} {units[n]}".rstrip() for n, v in fixed.items())
-    draws = f", {args.draws} draws" if law.method.startswith("nd-") else ""
+    draws = (
+        f", {info.get('n_draws', args.draws)} nodes of the law"
+        if law.method.startswith("nd-")
+        else ""
+    )
     lines = [
         f"{args.qoi} under {law_text}"
         + (f"; at {at}" if at else "")
@@ -430,7 +439,7 @@ def _sentences(
         lines.append(
             f"  P({args.qoi}) = {_fmt(info['probability'])} +/- "
             f"{_fmt(info['probability_error'])} (one standard error: surrogate "
-            f"{_fmt(info['surrogate_error'])}, finite draws {_fmt(info['sampling_error'])})."
+            f"{_fmt(info['surrogate_error'])}, quadrature {_fmt(info['sampling_error'])})."
         )
     else:
         mean = f"  mean {_fmt(law.mean)}{unit}"
@@ -439,7 +448,7 @@ def _sentences(
         if "mean_error" in info:
             mean += (
                 f" +/- {_fmt(info['mean_error'])}{unit} (one standard error: surrogate "
-                f"{_fmt(info['surrogate_error'])}, finite draws {_fmt(info['sampling_error'])})"
+                f"{_fmt(info['surrogate_error'])}, quadrature {_fmt(info['sampling_error'])})"
             )
         q05, q95 = law.quantile([0.05, 0.95])
         lines.append(f"{mean}; 5-95 % range [{_fmt(q05)}, {_fmt(q95)}]{unit}.")

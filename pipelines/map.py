@@ -398,7 +398,7 @@ def validate(low_level: float = 0.05) -> None:
         }
         for f in MAP_FIELDS:
             value = float(m.fields[f][0, 0])
-            band = float(m.fields[f + "_error"][0, 0])
+            band = 2.0 * float(m.fields[f + "_error"][0, 0])  # two of the map's standard errors
             se = float(np.std(boot[f], ddof=1))
             err = abs(value - est[f])
             row[f] = {
@@ -431,7 +431,7 @@ def validate(low_level: float = 0.05) -> None:
             "database_samples": len(db),
             "runs_per_point": min(r["n_runs"] for r in rows),
             "bootstrap": f"{N_BOOT} resamples of the runs at each point (numpy seed 0)",
-            "band": "the map's stated band (2 x sqrt(surrogate^2 + finite-node^2)); "
+            "band": "two of the map's standard errors (2 x sqrt(surrogate^2 + finite-node^2)); "
             "'with_mc_noise' adds two bootstrap standard errors of the direct estimate in "
             "quadrature",
             "low_bit_speed": f"{low_level:g} quantile of the pooled (mixture) law of the bit "

@@ -64,6 +64,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uqdrill._errors import UqdrillError
+from uqdrill._types import SweepReader
 from uqdrill.maps._models import (
     classifier_proba,
     fit_map_models,
@@ -532,7 +533,7 @@ def _coarse(values: NDArray, n: int) -> NDArray:
 
 
 def stability_map(
-    db: Any,
+    db: SweepReader,
     law: Any,
     qoi: str | Sequence[str] | None = None,
     *,

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from uqdrill._types import CdfLaw, QoI, SweepReader
 from uqdrill.uq._base import as_qoi
 from uqdrill.uq._interpolate import InterpolationPropagator
 from uqdrill.uq._joint import JointLaw
@@ -89,7 +90,7 @@ def _space(db: Any) -> Any:
     return getattr(db, "space", None)
 
 
-def is_one_axis(db: Any) -> bool:
+def is_one_axis(db: SweepReader | ConditionalLaws) -> bool:
     """Whether ``db`` is a one-axis database (a 1-D sweep, its conditional laws, a stand-in)."""
     space = _space(db)
     return space is None or space.dim == 1
@@ -115,7 +116,11 @@ def resolve_qoi(qoi: Any) -> Any:
     return PooledChannel(qoi)
 
 
-def default_method(db: Any, qoi: Any = "bit_speed", design_point: Any = None) -> str:
+def default_method(
+    db: SweepReader | ConditionalLaws,
+    qoi: str | QoI[Any] = "bit_speed",
+    design_point: Mapping[str, float] | None = None,
+) -> str:
     """The most accurate method for ``db`` and ``qoi``: ``interpolate`` on a one-axis database
     for the QoIs it reads (pooled channels, stick durations, the stick statistics), else
     ``gp``."""
@@ -259,9 +264,9 @@ def _check_mass(mass_tol: Any, truncate: Any) -> None:
 
 
 def propagate(
-    db: Any,
-    law: Any,
-    qoi: Any = "bit_speed",
+    db: SweepReader | ConditionalLaws,
+    law: JointLaw | Mapping[str, Any] | CdfLaw,
+    qoi: str | QoI[Any] = "bit_speed",
     method: str | None = None,
     *,
     design_point: Mapping[str, float] | None = None,
@@ -335,7 +340,7 @@ def propagate(
             f"method {name!r} takes no settings {', '.join(sorted(settings))} (they belong to "
             f"the one-axis methods {', '.join(ONE_AXIS_METHODS)})"
         )
-    if _space(db) is None:
+    if isinstance(db, ConditionalLaws) or _space(db) is None:
         raise ValueError(
             f"method {name!r} needs a database with a parameter space (a SweepDatabase); "
             f"use one of {', '.join(ONE_AXIS_METHODS)}"

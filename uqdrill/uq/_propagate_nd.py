@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import QoI, SweepReader
 from uqdrill.uq._durations_nd import DurationSurrogate
 from uqdrill.uq._joint import JointLaw
 from uqdrill.uq._nd import (
@@ -177,7 +178,12 @@ def fit_regime_classifier(u: NDArray, flag: NDArray, random_state: int = 0) -> R
 
 
 def fit_surrogate(
-    db: Any, qoi: Any, *, method: str = "gp", regime: str = "stick_slip", random_state: int = 0
+    db: SweepReader,
+    qoi: str | QoI[Any],
+    *,
+    method: str = "gp",
+    regime: str = "stick_slip",
+    random_state: int = 0,
 ) -> Any:
     """Fit (or take from the cache) the surrogate of ``qoi`` over the database's space.
 
@@ -306,7 +312,7 @@ def law_points(
 
 
 def propagate_nd(
-    db: Any,
+    db: SweepReader,
     law: JointLaw,
     qoi: Any,
     *,
@@ -474,7 +480,7 @@ def _n_eff(u: NDArray, db: Any) -> float:
 
 
 def sobol(
-    db: Any,
+    db: SweepReader,
     law: JointLaw,
     qoi: str,
     *,

@@ -35,7 +35,7 @@ TAIL_FRACTION = 0.01
 
 def _candidates(
     space: ParameterSpaceLike, law: JointLaw, n: int, rng: np.random.Generator
-) -> NDArray:
+) -> NDArray[np.float64]:
     """``(n', d)`` unit-cube candidates: law draws inside the box (design axes uniform),
     without the `TAIL_FRACTION` of lowest law density."""
     names = space.names

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable
 from typing import Any
 
 import chaospy
@@ -66,7 +67,7 @@ def _boolean(name: str, value: Any) -> None:
 
 
 #: Settings shared by the propagation methods: name -> check (run when the estimator has it).
-_SETTINGS = {
+_SETTINGS: dict[str, Callable[[Any], None]] = {
     "n_nodes": lambda v: _integer("n_nodes", v, 1),
     "n_levels": lambda v: _integer("n_levels", v, 1, optional=True),
     "max_levels": lambda v: _integer("max_levels", v, 1),
@@ -125,7 +126,9 @@ def prepare(
     return laws, law
 
 
-def bracket(grid: NDArray, x: NDArray) -> tuple[NDArray, NDArray]:
+def bracket(
+    grid: NDArray[np.float64], x: NDArray[np.float64]
+) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
     """Left index ``i`` (``grid[i] <= x <= grid[i+1]``) and fraction ``theta`` in [0, 1]."""
     idx = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
     theta = np.clip((x - grid[idx]) / (grid[idx + 1] - grid[idx]), 0.0, 1.0)
@@ -133,15 +136,15 @@ def bracket(grid: NDArray, x: NDArray) -> tuple[NDArray, NDArray]:
 
 
 def node_distribution(
-    node_weights: NDArray,
-    atom_probs: NDArray,
-    quantiles: NDArray,
+    node_weights: NDArray[np.float64],
+    atom_probs: NDArray[np.float64],
+    quantiles: NDArray[np.float64],
     laws: ConditionalLaws,
     law: RestrictedLaw,
     *,
     method: str,
     bins: int | None,
-    info: dict | None = None,
+    info: dict[str, Any] | None = None,
 ) -> PropagatedDistribution:
     """Mix conditional laws given at quadrature nodes.
 

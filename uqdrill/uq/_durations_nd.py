@@ -123,7 +123,7 @@ class _PooledLaw:
         self.random_state = random_state
         self.kernel = kernel
 
-    def fit(self, u: NDArray, durations: list[NDArray]) -> _PooledLaw:
+    def fit(self, u: NDArray[np.float64], durations: list[NDArray[np.float64]]) -> _PooledLaw:
         from sklearn.model_selection import KFold
 
         from uqdrill.uq._nd import _Regressor
@@ -152,14 +152,15 @@ class _PooledLaw:
         self.range_ = (float(min(v.min() for v in logs)), float(max(v.max() for v in logs)))
         return self
 
-    def weights(self, u: NDArray) -> NDArray[np.float64]:
+    def weights(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(m, n)`` kernel weights of the class's samples at unit points (rows sum to 1)."""
         d2 = np.sum((u[:, None, :] * self.scale_ - self.u_[None, :, :]) ** 2, axis=2)
         h2 = np.partition(d2, self.k_ - 1, axis=1)[:, self.k_ - 1 : self.k_]
-        w = np.exp(-0.5 * d2 / np.maximum(h2, 1e-12))
-        return w / w.sum(axis=1, keepdims=True)
+        w: NDArray[np.float64] = np.exp(-0.5 * d2 / np.maximum(h2, 1e-12))
+        total: NDArray[np.float64] = w.sum(axis=1, keepdims=True)
+        return w / total
 
-    def law(self, u: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def law(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(values, weights)``: ``(m, r)`` durations (s) and their weights (rows sum to 1)."""
         m = self.trend_.predict(u)[0]
         logv = np.clip(m[:, None] + self.res_[None, :], self.range_[0] - 1.0, self.range_[1] + 1.0)
@@ -167,12 +168,18 @@ class _PooledLaw:
         return np.exp(logv), w
 
 
-def _ks_cdf(grid: NDArray, values: NDArray, weights: NDArray, atom: float) -> NDArray:
+def _ks_cdf(
+    grid: NDArray[np.float64],
+    values: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    atom: float,
+) -> NDArray[np.float64]:
     """CDF on ``grid`` (>= 0) of an atom at 0 of mass ``atom`` plus weighted values."""
     order = np.argsort(values)
     cum = np.concatenate([[0.0], np.cumsum(weights[order])])
     idx = np.searchsorted(values[order], grid, side="right")
-    return atom + cum[idx]
+    cdf: NDArray[np.float64] = atom + cum[idx]
+    return cdf
 
 
 class DurationSurrogate:
@@ -217,8 +224,8 @@ class DurationSurrogate:
         *,
         has_classifier: RegimeClassifier | None = None,
         estimate_error: bool = True,
-        _kernels: dict | None = None,
-        _classes: tuple | None = None,
+        _kernels: dict[str | tuple[str, int], Any] | None = None,
+        _classes: tuple[NDArray[np.int_], NDArray[np.bool_], list[bool]] | None = None,
     ) -> DurationSurrogate:
         """Fit on ``(n, d)`` unit points and each sample's stick-phase durations (s; empty
         without stick phase). ``has_classifier``: a fitted classifier of "any stick phase"."""
@@ -292,8 +299,8 @@ class DurationSurrogate:
             ]
         return self
 
-    def _fitted_kernels(self) -> dict:
-        out: dict[Any, Any] = {}
+    def _fitted_kernels(self) -> dict[str | tuple[str, int], Any]:
+        out: dict[str | tuple[str, int], Any] = {}
         if self.has_clf_.model_ is not None:
             out["has"] = self.has_clf_.model_.kernel_
         for c, clf in enumerate(self.break_clf_):
@@ -350,13 +357,13 @@ class DurationSurrogate:
             w *= (1.0 - p_none) / total
         return np.concatenate(values), w, p_none
 
-    def _folds(self) -> list[tuple[NDArray, NDArray]]:
+    def _folds(self) -> list[tuple[NDArray[np.intp], NDArray[np.intp]]]:
         from sklearn.model_selection import KFold
 
         n = self.u_.shape[0]
         return list(KFold(_CV_FOLDS, shuffle=True, random_state=0).split(np.arange(n)))
 
-    def _fold_model(self, train: NDArray) -> DurationSurrogate:
+    def _fold_model(self, train: NDArray[np.intp]) -> DurationSurrogate:
         sub = DurationSurrogate(self.random_state, gap=self.gap, min_class=self.min_class)
         return sub.fit(
             self.u_[train],
@@ -404,7 +411,9 @@ class DurationSurrogate:
         se = float(np.max(np.sqrt((k - 1) / k * np.sum((arr - arr.mean(axis=0)) ** 2, axis=0))))
         n_held = len(held_obs)
 
-        def mix(parts: list) -> NDArray:
+        def mix(
+            parts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]],
+        ) -> NDArray[np.float64]:
             v = np.concatenate([p[0] for p in parts])
             w = np.concatenate([p[1] for p in parts]) / n_held
             return _ks_cdf(grid, v, w, sum(p[2] for p in parts) / n_held)

@@ -41,8 +41,8 @@ def _kernel_parts(kernel: Any) -> tuple[float, NDArray[np.float64]] | None:
 
 
 def cross_covariance(
-    kernel: Any, u: NDArray, x: NDArray, dtype: Any = np.float32
-) -> NDArray | None:
+    kernel: Any, u: NDArray[np.float64], x: NDArray[np.float64], dtype: Any = np.float32
+) -> NDArray[np.floating[Any]] | None:
     """``(m, n)`` ``k(u, x)`` in ``dtype`` for the kernel shape above (None for another)."""
     parts = _kernel_parts(kernel)
     if parts is None:
@@ -68,7 +68,7 @@ def _y_scale(gp: Any) -> tuple[float, float]:
     return float(np.ravel(gp._y_train_mean)[0]), float(np.ravel(gp._y_train_std)[0])
 
 
-def gp_means(models: list[Any], u: NDArray) -> list[NDArray[np.float64]]:
+def gp_means(models: list[Any], u: NDArray[np.float64]) -> list[NDArray[np.float64]]:
     """Posterior means of fitted ``GaussianProcessRegressor`` objects at ``(m, d)`` points.
 
     Models whose training points are subsets of the first one's and that share its kernel
@@ -88,7 +88,12 @@ def gp_means(models: list[Any], u: NDArray) -> list[NDArray[np.float64]]:
     return out
 
 
-def _fast_mean(gp: Any, u: NDArray, kb: NDArray | None, xb: NDArray) -> NDArray | None:
+def _fast_mean(
+    gp: Any,
+    u: NDArray[np.float64],
+    kb: NDArray[np.floating[Any]] | None,
+    xb: NDArray[np.float64],
+) -> NDArray[np.float64] | None:
     """The posterior mean from the shared float32 cross-covariance (or its own), checked
     against ``predict`` on a few points; a float64 evaluation when float32 cancels (a kernel
     much wider than the box gives large weights of both signs); None when neither agrees."""
@@ -102,22 +107,23 @@ def _fast_mean(gp: Any, u: NDArray, kb: NDArray | None, xb: NDArray) -> NDArray 
         k = cross_covariance(gp.kernel_, u, x)
         if k is None:
             return None
-    alpha = np.asarray(gp.alpha_, dtype=float).reshape(-1)
+    alpha: NDArray[np.float64] = np.asarray(gp.alpha_, dtype=float).reshape(-1)
     y_mean, y_std = _y_scale(gp)
     probe = slice(0, min(8, u.shape[0]))
     ref = np.asarray(gp.predict(u[probe]), dtype=float)
     scale = max(float(np.max(np.abs(ref))), y_std, 1e-12)
-    mean = (k @ alpha.astype(k.dtype)).astype(float) * y_std + y_mean
+    mean: NDArray[np.float64] = (k @ alpha.astype(k.dtype)).astype(float) * y_std + y_mean
     if np.max(np.abs(ref - mean[probe])) <= CHECK_RTOL * scale:
         return mean
     k64 = cross_covariance(gp.kernel_, u, x, np.float64)
+    assert k64 is not None  # the kernel's shape passed above
     mean = (k64 @ alpha) * y_std + y_mean
     if np.max(np.abs(ref - mean[probe])) <= CHECK_RTOL * scale:
         return mean
     return None
 
 
-def _subset_columns(x: NDArray, xb: NDArray) -> NDArray[np.int64] | None:
+def _subset_columns(x: NDArray[np.float64], xb: NDArray[np.float64]) -> NDArray[np.int64] | None:
     """Indices of the rows of ``x`` in ``xb`` (exact), None when some are missing."""
     if x.shape[1] != xb.shape[1]:
         return None
@@ -128,7 +134,7 @@ def _subset_columns(x: NDArray, xb: NDArray) -> NDArray[np.int64] | None:
     return np.asarray(cols, dtype=np.int64)
 
 
-def gp_mean_std(gp: Any, u: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def gp_mean_std(gp: Any, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Posterior mean and standard deviation of one fitted GP at ``(m, d)`` points
     (scikit-learn's ``predict``: its triangular solve dominates, nothing to share)."""
     mean, std = gp.predict(np.asarray(u, dtype=float), return_std=True)

@@ -54,10 +54,12 @@ class RestrictedLaw:
         p = np.asarray(p, dtype=float)
         full = self.cdf_lower + p * self.mass_inside
         full = np.clip(full, 0.0, 1.0)
-        out = np.asarray(self.dist.inv(full), dtype=float).reshape(p.shape)
+        out: NDArray[np.float64] = np.asarray(self.dist.inv(full), dtype=float).reshape(p.shape)
         return np.clip(out, self.lower, self.upper)
 
-    def nodes(self, n: int, lo: float | None = None, hi: float | None = None):
+    def nodes(
+        self, n: int, lo: float | None = None, hi: float | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``n`` equal-probability nodes (midpoints in probability) of the law on ``[lo, hi]``.
 
         Returns ``(nodes (n,), weights (n,))`` where the weights sum to the restricted law's
@@ -97,7 +99,8 @@ class RestrictedLaw:
         weights[:-1] += to_left
         weights[1:] += to_right
         weights = np.clip(weights, 0.0, None)
-        return weights / weights.sum()
+        total: float = weights.sum()
+        return weights / total
 
     def cell_weights(self, grid: ArrayLike) -> NDArray[np.float64]:
         """Weights of the nearest-neighbour cells of ``grid`` (CDF differences at midpoints)."""

@@ -108,7 +108,7 @@ class InterpolationPropagator:
         )
         return self
 
-    def _fractions(self, a1: NDArray) -> tuple[NDArray, NDArray]:
+    def _fractions(self, a1: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
         """Cell index and interpolation fraction at ``a1``; the fraction is rounded to the
         nearer end in cells whose ends are in different regimes."""
         laws = self.laws_
@@ -118,7 +118,7 @@ class InterpolationPropagator:
             theta = np.where(across, (theta >= 0.5).astype(float), theta)
         return idx, theta
 
-    def conditional_at(self, a1: ArrayLike) -> tuple[NDArray, NDArray]:
+    def conditional_at(self, a1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The interpolated conditional law at ``a1`` (m, m/s) of the fitted sweep.
 
         Returns

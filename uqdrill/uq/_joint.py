@@ -10,7 +10,7 @@ Spearman rank-correlation matrix, converted exactly). The vocabulary is scipy.st
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,6 +35,10 @@ class _Marginal:
     def __init__(self, law: Any, name: str) -> None:
         self.law = law
         self.name = name
+        # the law's own functions, or chaospy's reshaped to their argument
+        self._cdf: Callable[[NDArray[np.float64]], ArrayLike]
+        self._ppf: Callable[[NDArray[np.float64]], ArrayLike]
+        self._pdf: Callable[[NDArray[np.float64]], ArrayLike]
         if _is_chaospy(law):
             if len(law) != 1:
                 raise ValueError(f"the marginal of {name!r} must be univariate, got {law!r}")
@@ -53,13 +57,13 @@ class _Marginal:
         self.support = (lo, hi)
 
     def cdf(self, x: ArrayLike) -> NDArray[np.float64]:
-        return np.clip(np.asarray(self._cdf(np.asarray(x, dtype=float)), dtype=float), 0, 1)
+        return np.clip(np.asarray(self._cdf(np.asarray(x, dtype=float)), dtype=np.float64), 0, 1)
 
     def ppf(self, u: ArrayLike) -> NDArray[np.float64]:
-        return np.asarray(self._ppf(np.asarray(u, dtype=float)), dtype=float)
+        return np.asarray(self._ppf(np.asarray(u, dtype=float)), dtype=np.float64)
 
     def pdf(self, x: ArrayLike) -> NDArray[np.float64]:
-        return np.asarray(self._pdf(np.asarray(x, dtype=float)), dtype=float)
+        return np.asarray(self._pdf(np.asarray(x, dtype=float)), dtype=np.float64)
 
 
 def _is_chaospy(law: Any) -> bool:
@@ -137,17 +141,16 @@ class EmpiricalLaw:
         return self.lower, self.upper
 
     def pdf(self, x: ArrayLike) -> NDArray[np.float64]:
-        x = np.asarray(x, dtype=float)
-        return np.interp(x, self._x, self._pdf, left=0.0, right=0.0)
+        return np.interp(np.asarray(x, dtype=np.float64), self._x, self._pdf, left=0.0, right=0.0)
 
     def cdf(self, x: ArrayLike) -> NDArray[np.float64]:
-        return np.interp(np.asarray(x, dtype=float), self._x, self._cdf, left=0.0, right=1.0)
+        return np.interp(np.asarray(x, dtype=np.float64), self._x, self._cdf, left=0.0, right=1.0)
 
     def ppf(self, u: ArrayLike) -> NDArray[np.float64]:
-        u = np.asarray(u, dtype=float)
+        p = np.asarray(u, dtype=np.float64)
         # the CDF is strictly increasing where the density is positive; flat tails are cut
-        keep = np.concatenate([[True], np.diff(self._cdf) > 0])
-        return np.interp(u, self._cdf[keep], self._x[keep])
+        keep: NDArray[np.bool_] = np.concatenate([[True], np.diff(self._cdf) > 0])
+        return np.interp(p, self._cdf[keep], self._x[keep])
 
     def mean(self) -> float:
         return float(np.trapezoid(self._x * self._pdf, self._x))
@@ -156,7 +159,7 @@ class EmpiricalLaw:
         m = self.mean()
         return float(np.trapezoid((self._x - m) ** 2 * self._pdf, self._x))
 
-    def rvs(self, size: int | tuple[int, ...] = 1, random_state: Any = None) -> NDArray:
+    def rvs(self, size: int | tuple[int, ...] = 1, random_state: Any = None) -> NDArray[np.float64]:
         rng = np.random.default_rng(random_state)
         return self.ppf(rng.random(size))
 
@@ -234,7 +237,8 @@ def law_from_samples(
         raise ValueError(f"no family of {tuple(families)} could be fitted to the samples")
     law = best[1]
     law.fit_report = FitReport(best[2], table)
-    return law
+    fitted: Law = law  # a frozen scipy.stats law (untyped) with its report
+    return fitted
 
 
 def _fit_truncnorm(x: NDArray[np.float64]) -> tuple[float, float, float, float]:
@@ -388,7 +392,7 @@ def _samples(samples: ArrayLike) -> NDArray[np.float64]:
 def _scott(x: NDArray[np.float64]) -> float:
     iqr = float(np.subtract(*np.percentile(x, [75, 25])))
     spread = min(float(np.std(x, ddof=1)), iqr / 1.349) if iqr > 0 else float(np.std(x, ddof=1))
-    return 1.06 * spread * x.size ** (-1 / 5)
+    return float(1.06 * spread * x.size ** (-1 / 5))
 
 
 def _correlation(

@@ -121,7 +121,7 @@ class RegimeClassifier:
         self.random_state = random_state
         self.kernel = kernel
 
-    def _fit(self, u: NDArray, flag: NDArray) -> Any:
+    def _fit(self, u: NDArray[np.float64], flag: NDArray[np.bool_]) -> Any:
         from sklearn.gaussian_process import GaussianProcessRegressor
 
         fixed = self.kernel is not None
@@ -151,7 +151,7 @@ class RegimeClassifier:
         self.cv_error_ = self._cv(u, flag) if estimate_error else float("nan")
         return self
 
-    def _cv(self, u: NDArray, flag: NDArray) -> float:
+    def _cv(self, u: NDArray[np.float64], flag: NDArray[np.bool_]) -> float:
         from sklearn.model_selection import StratifiedKFold
 
         folds = min(_CV_FOLDS, int(flag.sum()), int((~flag).sum()))
@@ -209,10 +209,11 @@ class RegimeClassifier:
         from scipy.special import ndtr
 
         mu, sigma = self.latent(u)
-        return ndtr(-np.abs(mu) / sigma)
+        wrong: NDArray[np.float64] = ndtr(-np.abs(mu) / sigma)
+        return wrong
 
 
-def _latent(model: Any, u: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _latent(model: Any, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Mean and noise-free standard deviation of a label GP (its white-noise level removed)."""
     mu, sigma = model.predict(u, return_std=True)
     noise = float(model.kernel_.k2.noise_level)
@@ -229,7 +230,7 @@ class _Regressor:
         self.random_state = random_state
         self.kernel = kernel  # a fitted kernel: conditioned on, not optimised (GP only)
 
-    def fit(self, u: NDArray, y: NDArray) -> _Regressor:
+    def fit(self, u: NDArray[np.float64], y: NDArray[np.float64]) -> _Regressor:
         self.n_ = y.size
         self.const_ = None
         if y.size < max(8, 2 * u.shape[1] + 2) or np.ptp(y) == 0:
@@ -253,7 +254,7 @@ class _Regressor:
             self.model_ = SparsePCE(self.pce_order).fit(u, y)
         return self
 
-    def predict(self, u: NDArray) -> tuple[NDArray, NDArray]:
+    def predict(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         if self.const_ is not None:
             return np.full(u.shape[0], self.const_[0]), np.full(u.shape[0], self.const_[1])
         if self.method == "gp":
@@ -339,7 +340,9 @@ class ScalarSurrogate:
         self.cv_rmse_ = self._cv(u, y, regime) if estimate_error else float("nan")
         return self
 
-    def _cv(self, u: NDArray, y: NDArray, regime: NDArray) -> float:
+    def _cv(
+        self, u: NDArray[np.float64], y: NDArray[np.float64], regime: NDArray[np.bool_]
+    ) -> float:
         from sklearn.model_selection import KFold
 
         err = np.full(y.size, np.nan)
@@ -368,7 +371,10 @@ class ScalarSurrogate:
         return self.mixture(p, self.parts_[True].predict(u), self.parts_[False].predict(u))
 
     def mixture(
-        self, p: NDArray, stick: tuple[NDArray, NDArray], steady: tuple[NDArray, NDArray]
+        self,
+        p: NDArray[np.float64],
+        stick: tuple[NDArray[np.float64], NDArray[np.float64]],
+        steady: tuple[NDArray[np.float64], NDArray[np.float64]],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Mean and standard deviation of the regime mixture: the stick-slip part's (mean,
         sd) with probability ``p``, the steady part's otherwise; a regime without samples
@@ -448,7 +454,9 @@ class QuantileSurrogate:
     #: Version of the fitted state (a cached fit of another version is refitted).
     FORMAT = 2
 
-    def __init__(self, random_state: int = 0, *, kernels: dict | None = None) -> None:
+    def __init__(
+        self, random_state: int = 0, *, kernels: dict[tuple[bool, Any], Any] | None = None
+    ) -> None:
         self.random_state = random_state
         self.kernels = kernels  # {(regime, component or "atom<k>"): fitted kernel}
 
@@ -516,7 +524,7 @@ class QuantileSurrogate:
         self.cv_ks_ = self._cv(u, q, regime) if estimate_error else float("nan")
         return self
 
-    def _rows(self, g: bool, u: NDArray) -> NDArray[np.float64]:
+    def _rows(self, g: bool, u: NDArray[np.float64]) -> NDArray[np.float64]:
         pca, regs = self.parts_[g]
         scores = np.column_stack([r.predict(u)[0] for r in regs]) if regs else np.zeros((len(u), 0))
         # never beyond the continuous values observed
@@ -538,7 +546,9 @@ class QuantileSurrogate:
         u = np.atleast_2d(np.asarray(u, dtype=float))
         return self._predict(u, self.classifier_.predict_proba(u))
 
-    def _predict(self, u: NDArray, p: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def _predict(
+        self, u: NDArray[np.float64], p: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         rows, weights = [], []
         for g, w in ((True, p), (False, 1.0 - p)):
             if g in self.parts_:
@@ -595,7 +605,9 @@ class QuantileSurrogate:
         k = means.size
         return float(np.sqrt((k - 1) / k * np.sum((means - means.mean()) ** 2)))
 
-    def _fold_mixtures(self, u: NDArray, w: NDArray) -> list[tuple[NDArray, NDArray]]:
+    def _fold_mixtures(
+        self, u: NDArray[np.float64], w: NDArray[np.float64]
+    ) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """Per K-fold model: the predicted rows at ``u`` and their weights (the points'
         ``w`` times the regime probabilities of the classifier's fit on the same fold)."""
         clf_folds = self._classifier_folds()
@@ -616,7 +628,9 @@ class QuantileSurrogate:
             return list(clf_folds)
         return None
 
-    def _cv(self, u: NDArray, q: NDArray, regime: NDArray) -> float:
+    def _cv(
+        self, u: NDArray[np.float64], q: NDArray[np.float64], regime: NDArray[np.bool_]
+    ) -> float:
         from sklearn.model_selection import KFold, StratifiedKFold
 
         # the folds condition on the full fit's kernels (a Cholesky each, no optimisation)
@@ -656,7 +670,7 @@ class QuantileSurrogate:
                 ks.append(_ks_quantiles(pred, q[i]))
         return float(np.mean(ks))
 
-    def _same_training_set(self, u: NDArray, regime: NDArray) -> bool:
+    def _same_training_set(self, u: NDArray[np.float64], regime: NDArray[np.bool_]) -> bool:
         model = getattr(self.classifier_, "model_", None)
         if model is None:
             return False
@@ -703,7 +717,9 @@ def _mixture_rows(
     return np.take_along_axis(values, k, axis=1)
 
 
-def _pooled_cdf(rows: NDArray, weights: NDArray, grid: NDArray) -> NDArray[np.float64]:
+def _pooled_cdf(
+    rows: NDArray[np.float64], weights: NDArray[np.float64], grid: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """CDF on ``grid`` of the mixture of quantile rows (each row's law weighted by
     ``weights``), the pooled law `uqdrill.uq.propagate_nd` returns."""
     values = rows.ravel()
@@ -713,7 +729,7 @@ def _pooled_cdf(rows: NDArray, weights: NDArray, grid: NDArray) -> NDArray[np.fl
     return cum[np.searchsorted(values[order], grid, side="right")]
 
 
-def _ks_quantiles(a: NDArray, b: NDArray) -> float:
+def _ks_quantiles(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
     """KS distance between the empirical laws of two equal-size sorted quantile rows."""
     grid = np.union1d(a, b)
     fa = np.searchsorted(a, grid, side="right") / a.size

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import chaospy
 import numpy as np
@@ -75,12 +75,14 @@ class PCEPropagator:
         self.mass_tol = mass_tol
         self.bins = bins
 
-    def _basis(self, order: int, lo: float, hi: float, dist: chaospy.Distribution):
+    def _basis(
+        self, order: int, lo: float, hi: float, dist: chaospy.Distribution
+    ) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
         if self.basis == "legendre":
             expansion = chaospy.expansion.legendre(order, -1.0, 1.0)
             mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
 
-            def evaluate(a: NDArray) -> NDArray:
+            def evaluate(a: NDArray[np.float64]) -> NDArray[np.float64]:
                 return np.atleast_2d(expansion((a - mid) / half))
 
             return evaluate

@@ -60,8 +60,10 @@ __all__ = [
 
 #: What every ``+/-`` and ``*_error`` of a propagated law is.
 ERROR_CONVENTION = "one standard error"
+#: An estimator of a one-axis method (`make_propagator`).
+OneAxisPropagator = InterpolationPropagator | ReweightPropagator | PCEPropagator
 #: Methods of one-axis databases: name -> (estimator class, fixed settings).
-ONE_AXIS_METHODS: dict[str, tuple[type, dict[str, Any]]] = {
+ONE_AXIS_METHODS: dict[str, tuple[type[OneAxisPropagator], dict[str, Any]]] = {
     "interpolate": (InterpolationPropagator, {}),
     "reweight": (ReweightPropagator, {}),
     "pce_piecewise": (PCEPropagator, {"piecewise": True}),
@@ -75,7 +77,7 @@ FLAGS = ("stick_slip", "sustained_stick_slip")
 _ONE_AXIS_SCALARS = ("ssi", "stick_fraction", "stick_slip", "n_stick_phases", "mean_stick_duration")
 
 
-def make_propagator(method: str, **settings: Any) -> Any:
+def make_propagator(method: str, **settings: Any) -> OneAxisPropagator:
     """The (unfitted) estimator of a one-axis ``method`` with ``settings``."""
     try:
         cls, fixed = ONE_AXIS_METHODS[method]

@@ -43,12 +43,12 @@ __all__ = ["fit_surrogate", "propagate_nd", "sobol"]
 N_LEVELS = 200
 #: Draws of the input law by default.
 N_DRAWS = 4000
-_CACHE: dict[tuple, Any] = {}
+_CACHE: dict[tuple[Any, ...], Any] = {}
 #: Version of the fitting rule in the cache keys: a surrogate fitted by another rule is refitted.
 FIT_FORMAT = "fit-3"
 
 
-def _key(db: Any) -> tuple:
+def _key(db: Any) -> tuple[Any, ...]:
     path = getattr(db, "path", None)
     if path is not None and os.path.exists(path):
         st = os.stat(path)
@@ -65,7 +65,7 @@ def _cache_dir() -> Path | None:
     return Path(where) if where else Path.home() / ".cache" / "uqdrill"
 
 
-def _disk_name(key: tuple) -> Path | None:
+def _disk_name(key: tuple[Any, ...]) -> Path | None:
     from uqdrill._version import __version__
 
     root = _cache_dir()
@@ -75,7 +75,7 @@ def _disk_name(key: tuple) -> Path | None:
     return root / f"surrogate-{digest}.pkl"
 
 
-def _disk_load(key: tuple) -> Any:
+def _disk_load(key: tuple[Any, ...]) -> Any:
     path = _disk_name(key)
     if path is None or not path.exists():
         return None
@@ -86,7 +86,7 @@ def _disk_load(key: tuple) -> Any:
         return None  # a stale or damaged cache entry is refitted
 
 
-def _disk_store(key: tuple, model: Any) -> None:
+def _disk_store(key: tuple[Any, ...], model: Any) -> None:
     path = _disk_name(key)
     if path is None:
         return
@@ -139,10 +139,13 @@ def _window_mean(db: Any, channel: str) -> NDArray[np.float64]:
         t = np.asarray(db.t)
         t0, t1 = _window(db)
         sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
-        return np.asarray(db.channel(channel), dtype=float)[:, sel].mean(axis=1)
+        values = np.asarray(db.channel(channel), dtype=float)[:, sel]
+        mean: NDArray[np.float64] = values.mean(axis=1)
+        return mean
     q = np.asarray(db.quantiles(channel), dtype=float)
     levels = np.asarray(db.quantile_levels)
-    return np.trapezoid(q, levels, axis=1)
+    from_quantiles: NDArray[np.float64] = np.trapezoid(q, levels, axis=1)
+    return from_quantiles
 
 
 def _scalar_values(db: Any, name: str) -> NDArray[np.float64]:
@@ -167,7 +170,9 @@ def _pooled_rows(db: Any, qoi: Any) -> NDArray[np.float64]:
     return np.array([np.interp(target, levels, row) for row in q])
 
 
-def fit_regime_classifier(u: NDArray, flag: NDArray, random_state: int = 0) -> RegimeClassifier:
+def fit_regime_classifier(
+    u: NDArray[np.float64], flag: NDArray[np.bool_], random_state: int = 0
+) -> RegimeClassifier:
     """The regime classifier of ``flag`` over the unit points ``u``: hyperparameters by maximum
     likelihood, then the K-fold models of its error conditioned on them (the rule every
     surrogate of a database and the stability map share)."""
@@ -220,7 +225,7 @@ def fit_surrogate(
 
     def classifier(flag_name: str) -> RegimeClassifier:
         clf_key = (_key(db), FIT_FORMAT, "classifier", flag_name, random_state)
-        clf = _CACHE.get(clf_key) or _disk_load(clf_key)
+        clf: RegimeClassifier | None = _CACHE.get(clf_key) or _disk_load(clf_key)
         if clf is None:
             values = np.asarray(db.derived(flag_name), dtype=bool)
             clf = fit_regime_classifier(u, values, random_state)
@@ -257,7 +262,9 @@ def fit_surrogate(
 fit_nd_surrogate = fit_surrogate
 
 
-def _check_law(db: Any, law: JointLaw, design_point: Mapping[str, float] | None) -> dict:
+def _check_law(
+    db: Any, law: JointLaw, design_point: Mapping[str, float] | None
+) -> dict[str, float]:
     """The fixed axes, after checking that the law and ``design_point`` cover the space."""
     space = db.space
     fixed = dict(design_point or {})
@@ -427,7 +434,7 @@ def propagate_nd(
     if name.startswith("pooled:"):
         unit = "rad/s" if qoi.name.endswith("speed") else ""
 
-        def pooled(sel: slice, node_w: NDArray) -> PropagatedDistribution:
+        def pooled(sel: slice, node_w: NDArray[np.float64]) -> PropagatedDistribution:
             rows, weights = model.predict(u[sel])  # one block of rows per node and regime
             weights = weights * np.tile(node_w, weights.size // node_w.size)
             wr = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
@@ -470,7 +477,7 @@ def propagate_nd(
     return PropagatedDistribution.from_samples(mean, unit=SCALAR_QOIS[name], info=info, **common)
 
 
-def _n_eff(u: NDArray, db: Any) -> float:
+def _n_eff(u: NDArray[np.float64], db: Any) -> float:
     """Independent surrogate errors over the law's draws: about one per training sample in the
     region the draws cover (errors at draws nearer each other than the samples are shared)."""
     train = db.space.to_unit(db.points)
@@ -513,7 +520,9 @@ def sobol(
             pts[:, j] = fixed[nm] if nm in fixed else x[:, law.names.index(nm)]
         u = space.to_unit(pts)
         if qoi in FLAG_QOIS:
-            return model.predict_proba(u)
-        return model.predict(u)[0]
+            p: NDArray[np.float64] = model.predict_proba(u)
+            return p
+        mean: NDArray[np.float64] = model.predict(u)[0]
+        return mean
 
     return sobol_indices(f, law, n=n, method=method, random_state=random_state)

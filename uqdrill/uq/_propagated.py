@@ -14,7 +14,9 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["PropagatedDistribution"]
 
 
-def _merge(values: NDArray, weights: NDArray) -> tuple[NDArray, NDArray]:
+def _merge(
+    values: NDArray[np.float64], weights: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Sorted unique values with summed weights (zero weights dropped)."""
     keep = weights > 0.0
     values, weights = values[keep], weights[keep]
@@ -82,7 +84,7 @@ class PropagatedDistribution:
         self._cum = np.cumsum(w)
         if self._cum.size:
             self._cum /= self._cum[-1]
-        self._hist: tuple[NDArray, NDArray] | None = None
+        self._hist: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -194,13 +196,15 @@ class PropagatedDistribution:
     def std(self) -> float:
         return float(np.sqrt(self.var))
 
-    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> NDArray:
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> NDArray[np.float64]:
         """``n`` independent draws (inverse-transform sampling), atoms included."""
         rng = np.random.default_rng(rng)
         return self.quantile(rng.random(n))
 
     # ------------------------------------------------------------------ density
-    def histogram(self, bins: int | ArrayLike | None = None) -> tuple[NDArray, NDArray]:
+    def histogram(
+        self, bins: int | ArrayLike | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Histogram density of the continuous part: ``(edges (b+1,), density (b,))``.
 
         The density integrates to :attr:`continuous_mass`. The default number of bins is
@@ -272,7 +276,9 @@ class PropagatedDistribution:
         }
 
     # ------------------------------------------------------------------ export
-    def _table(self) -> tuple[NDArray, NDArray, NDArray, list[str]]:
+    def _table(
+        self,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], list[str]]:
         """Support points with their probability, CDF, atom flag and label."""
         probs = self.probabilities
         atom_values = {v for v, _ in self.atoms}

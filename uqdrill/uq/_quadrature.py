@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uqdrill._types import JointLawLike, ParameterSpaceLike
+
 __all__ = [
     "classifier_latents",
     "half_nodes",
@@ -34,12 +36,18 @@ __all__ = [
 ]
 
 
-def _box_text(names: Sequence[str], lo: NDArray, hi: NDArray) -> str:
+def _box_text(names: Sequence[str], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> str:
     return ", ".join(f"{n} in [{a:g}, {b:g}]" for n, a, b in zip(names, lo, hi, strict=True))
 
 
 def law_nodes(
-    space: Any, law: Any, n: int, *, mass_tol: float, truncate: bool, seed: int = 0
+    space: ParameterSpaceLike,
+    law: JointLawLike,
+    n: int,
+    *,
+    mass_tol: float,
+    truncate: bool,
+    seed: int = 0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, float]:
     """``(nodes (K, law.dim) in law.names order, weights (K,), levels (K,) or None, mass
     outside the box)``; raises ValueError when more than ``mass_tol`` of the law lies outside
@@ -82,24 +90,31 @@ def law_nodes(
     return x, np.full(x.shape[0], 1.0 / x.shape[0]), None, outside
 
 
-def positive_mass(mu: NDArray, levels: NDArray | None, w: NDArray) -> NDArray:
+def positive_mass(
+    mu: NDArray[np.float64], levels: NDArray[np.float64] | None, w: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Law mass where ``mu > 0``, ``mu`` ``(..., K)`` at the nodes. With probability
     ``levels`` (one uncertain axis) ``mu`` is taken linear in probability between nodes and
     constant beyond the outer ones; otherwise the weighted count."""
     if levels is None:
-        return (mu > 0).astype(float) @ w
+        counted: NDArray[np.float64] = (mu > 0).astype(float) @ w
+        return counted
     a, b = mu[..., :-1], mu[..., 1:]
     span = np.diff(levels)
     with np.errstate(divide="ignore", invalid="ignore"):
-        cross = np.where(
+        cross: NDArray[np.float64] = np.where(
             (a > 0) == (b > 0), (a > 0).astype(float), np.maximum(a, b) / np.abs(a - b)
         )
     inner = cross @ span
-    ends = (mu[..., 0] > 0) * levels[0] + (mu[..., -1] > 0) * (1.0 - levels[-1])
+    ends: NDArray[np.float64] = (mu[..., 0] > 0) * levels[0] + (mu[..., -1] > 0) * (
+        1.0 - levels[-1]
+    )
     return np.clip(inner + ends, 0.0, 1.0)
 
 
-def half_nodes(levels: NDArray | None, w: NDArray) -> tuple[slice, NDArray | None, NDArray]:
+def half_nodes(
+    levels: NDArray[np.float64] | None, w: NDArray[np.float64]
+) -> tuple[slice, NDArray[np.float64] | None, NDArray[np.float64]]:
     """Every other node: the coarser quadrature of the finite-node error."""
     sl = slice(0, None, 2)
     wh = w[sl] / w[sl].sum()
@@ -107,8 +122,10 @@ def half_nodes(levels: NDArray | None, w: NDArray) -> tuple[slice, NDArray | Non
 
 
 def regime_probability(
-    latents: Sequence[NDArray], levels: NDArray | None, w: NDArray
-) -> tuple[NDArray, NDArray, NDArray]:
+    latents: Sequence[NDArray[np.float64]],
+    levels: NDArray[np.float64] | None,
+    w: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """``(p, surrogate_error, node_error)`` from the latent means ``(..., K)`` of a classifier
     (first) and of its K-fold models (the rest), at the nodes of the law."""
     p = positive_mass(latents[0], levels, w)
@@ -125,7 +142,7 @@ def regime_probability(
     return p, sur, node_error
 
 
-def classifier_latents(clf: Any, u: NDArray) -> list[NDArray[np.float64]]:
+def classifier_latents(clf: Any, u: NDArray[np.float64]) -> list[NDArray[np.float64]]:
     """Latent means of a `uqdrill.uq._nd.RegimeClassifier` and of its K-fold models at
     ``(m, d)`` unit points (the first is the full fit's), by one shared kernel evaluation
     (`uqdrill.uq._fastgp.gp_means`)."""

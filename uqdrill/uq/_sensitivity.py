@@ -69,11 +69,11 @@ class SobolIndices:
 
     @property
     def first_error(self) -> NDArray[np.float64]:
-        return np.asarray(self.first_conf, float) / self._z
+        return np.asarray(self.first_conf, np.float64) / self._z
 
     @property
     def total_error(self) -> NDArray[np.float64]:
-        return np.asarray(self.total_conf, float) / self._z
+        return np.asarray(self.total_conf, np.float64) / self._z
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able data, one entry per input."""
@@ -157,7 +157,9 @@ def sobol_indices(
     return _pce(f, law, int(n), pce_order, min(num_resamples, 30), conf_level, random_state)
 
 
-def _evaluate(f: Callable, law: JointLaw, u: NDArray[np.float64]) -> NDArray[np.float64]:
+def _evaluate(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]], law: JointLaw, u: NDArray[np.float64]
+) -> NDArray[np.float64]:
     y = np.asarray(f(law.ppf(u)), dtype=float).reshape(-1)
     if y.size != u.shape[0]:
         raise ValueError(f"f must return one value per point: {u.shape[0]} points, {y.size} values")
@@ -166,7 +168,14 @@ def _evaluate(f: Callable, law: JointLaw, u: NDArray[np.float64]) -> NDArray[np.
     return y
 
 
-def _saltelli(f, law, n, num_resamples, conf_level, seed) -> SobolIndices:
+def _saltelli(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    law: JointLaw,
+    n: int,
+    num_resamples: int,
+    conf_level: float,
+    seed: int,
+) -> SobolIndices:
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
 
@@ -204,7 +213,15 @@ def _saltelli(f, law, n, num_resamples, conf_level, seed) -> SobolIndices:
     )
 
 
-def _pce(f, law, n, order, n_boot, conf_level, seed) -> SobolIndices:
+def _pce(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    law: JointLaw,
+    n: int,
+    order: int,
+    n_boot: int,
+    conf_level: float,
+    seed: int,
+) -> SobolIndices:
     from scipy.stats import qmc
 
     u = qmc.Halton(law.dim, scramble=True, rng=seed).random(n)
@@ -225,7 +242,9 @@ def _pce(f, law, n, order, n_boot, conf_level, seed) -> SobolIndices:
     return SobolIndices(law.names, first, total, half[:d], half[d:], conf_level, "pce", int(y.size))
 
 
-def _pce_indices(u, y, dim, order) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _pce_indices(
+    u: NDArray[np.float64], y: NDArray[np.float64], dim: int, order: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Sobol indices of a LARS-sparse Legendre expansion fitted on unit-cube points."""
     pce = SparsePCE(order).fit(u, y, estimate_error=False)
     first, total = pce.sobol()

@@ -120,7 +120,9 @@ class SparsePCE:
         self.cv_rmse_ = self._cv_rmse(u, y, cand) if estimate_error else float("nan")
         return self
 
-    def _solve(self, a: NDArray[np.float64], y: NDArray[np.float64]):
+    def _solve(
+        self, a: NDArray[np.float64], y: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Sparse support by the CV'd path, then an ordinary least-squares refit on it."""
         mean = y.mean()
         scale = y.std() or 1.0
@@ -134,7 +136,9 @@ class SparsePCE:
         coef[keep] = np.linalg.lstsq(a[:, keep], y, rcond=None)[0]
         return coef, keep
 
-    def _cv_rmse(self, u, y, cand) -> float:
+    def _cv_rmse(
+        self, u: NDArray[np.float64], y: NDArray[np.float64], cand: NDArray[np.int64]
+    ) -> float:
         from sklearn.model_selection import KFold
 
         err = np.empty_like(y)

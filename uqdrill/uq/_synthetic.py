@@ -120,7 +120,7 @@ class SyntheticSweep:
     window: tuple[float, float] = (1.0, 100.0)
     stick_threshold: float = 0.1
     params: Any = None
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    _cache: dict[str, NDArray[np.float64]] = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ reader interface
     @property
@@ -150,7 +150,7 @@ class SyntheticSweep:
         return np.asarray(self.t_grid, dtype=float)
 
     @property
-    def failed(self) -> list:
+    def failed(self) -> list[Any]:
         return []
 
     @property
@@ -168,7 +168,7 @@ class SyntheticSweep:
             return np.full((self.a1.size, self.t.size), self.omega)
         raise KeyError(f"synthetic sweep has channels 'bit_speed', 'top_speed'; not {name!r}")
 
-    def derived(self, name: str) -> NDArray:
+    def derived(self, name: str) -> NDArray[Any]:
         a1 = self.a1
         stick = a1 < self.a1_star
         if name == "stick_slip":
@@ -180,9 +180,11 @@ class SyntheticSweep:
         pooled = self.channel("bit_speed")[:, self._window_mask()]
         if name == "ssi":
             mean = pooled.mean(axis=1)
-            return (pooled.max(axis=1) - pooled.min(axis=1)) / (2.0 * mean)
+            ssi: NDArray[np.float64] = (pooled.max(axis=1) - pooled.min(axis=1)) / (2.0 * mean)
+            return ssi
         if name == "stick_fraction":
-            return np.mean(np.abs(pooled) < self.stick_threshold, axis=1)
+            fraction: NDArray[np.float64] = np.mean(np.abs(pooled) < self.stick_threshold, axis=1)
+            return fraction
         raise KeyError(f"unknown derived quantity {name!r}")
 
     @property
@@ -202,13 +204,13 @@ class SyntheticSweep:
         return [np.zeros(d.size, dtype=bool) for d in self.stick_durations]
 
     # ------------------------------------------------------------------ model
-    def _period(self, a1: ArrayLike) -> NDArray:
-        return 2.0 + 4.0 * np.asarray(a1, dtype=float) / self.a1_star
+    def _period(self, a1: ArrayLike) -> NDArray[np.float64]:
+        return 2.0 + 4.0 * np.asarray(a1, dtype=np.float64) / self.a1_star
 
-    def _duration(self, a1: ArrayLike) -> NDArray:
-        return self.dur0 + self.dur1 * (self.a1_star - np.asarray(a1, float)) / self.a1_star
+    def _duration(self, a1: ArrayLike) -> NDArray[np.float64]:
+        return self.dur0 + self.dur1 * (self.a1_star - np.asarray(a1, np.float64)) / self.a1_star
 
-    def amplitude(self, a1: ArrayLike) -> NDArray:
+    def amplitude(self, a1: ArrayLike) -> NDArray[np.float64]:
         """Stick-slip amplitude ``A(a1)`` (0 at and above the threshold)."""
         a1 = np.asarray(a1, dtype=float)
         amp = self.amp0 - (self.amp0 - self.amp_star) * a1 / self.a1_star
@@ -219,7 +221,7 @@ class SyntheticSweep:
         tol = 1e-9 * max(1.0, abs(t[-1]))
         return (t >= self.window[0] - tol) & (t <= self.window[1] + tol)
 
-    def _bit_speed(self, a1: NDArray) -> NDArray:
+    def _bit_speed(self, a1: NDArray[np.float64]) -> NDArray[np.float64]:
         mask = self._window_mask()
         m = int(mask.sum())
         j = np.arange(self.t.size) - int(np.argmax(mask))

@@ -12,7 +12,7 @@ from uqdrill.uq.qoi import ConditionalLaws
 __all__ = ["detect_thresholds"]
 
 
-def _largest_jump(a1: NDArray, jump: NDArray, factor: float) -> list[float]:
+def _largest_jump(a1: NDArray[np.float64], jump: NDArray[np.float64], factor: float) -> list[float]:
     if jump.size == 0 or not np.any(jump > 0.0):
         return []
     i = int(np.argmax(jump))

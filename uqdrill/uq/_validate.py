@@ -246,7 +246,7 @@ class MonteCarloResult:
     a1: np.ndarray
     laws: Any
     distribution: PropagatedDistribution
-    results: list = field(repr=False)
+    results: list[Any] = field(repr=False)
 
     @property
     def n(self) -> int:

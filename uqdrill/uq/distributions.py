@@ -28,6 +28,7 @@ import math
 
 import chaospy
 import numpy as np
+from numpy.typing import NDArray
 from scipy import optimize, special
 
 __all__ = [
@@ -270,10 +271,13 @@ def lognormal_maxent(mean_log: float, mean_log_sq: float) -> chaospy.Distributio
     return chaospy.LogNormal(mu=mean_log, sigma=math.sqrt(var_log))
 
 
-def _mills(alpha: np.ndarray | float) -> np.ndarray | float:
+def _mills(alpha: NDArray[np.float64] | float) -> NDArray[np.float64] | float:
     """Inverse Mills ratio phi(alpha) / (1 - Phi(alpha)), stable for large |alpha|."""
     log_phi = -0.5 * np.square(alpha) - 0.5 * math.log(2.0 * math.pi)
-    return np.exp(log_phi - special.log_ndtr(-np.asarray(alpha, dtype=float)))
+    ratio: NDArray[np.float64] | float = np.exp(
+        log_phi - special.log_ndtr(-np.asarray(alpha, dtype=float))
+    )
+    return ratio
 
 
 def _truncnorm_cv(alpha: float) -> float:

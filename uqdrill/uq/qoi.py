@@ -64,12 +64,12 @@ NO_STICK_LABEL = "no stick phase"
 
 def to_rpm(omega: ArrayLike) -> NDArray[np.float64]:
     """Angular speed in rad/s -> rpm."""
-    return np.asarray(omega, dtype=float) * RPM_PER_RAD_S
+    return np.asarray(omega, dtype=np.float64) * RPM_PER_RAD_S
 
 
 def from_rpm(rpm: ArrayLike) -> NDArray[np.float64]:
     """Angular speed in rpm -> rad/s."""
-    return np.asarray(rpm, dtype=float) / RPM_PER_RAD_S
+    return np.asarray(rpm, dtype=np.float64) / RPM_PER_RAD_S
 
 
 @dataclass(frozen=True)
@@ -116,7 +116,8 @@ class ConditionalLaws:
     @property
     def continuous_mass(self) -> NDArray[np.float64]:
         """``1 - sum of atom probabilities`` per sample, shape (n,)."""
-        return np.clip(1.0 - self.atom_probs.sum(axis=1), 0.0, 1.0)
+        total: NDArray[np.float64] = self.atom_probs.sum(axis=1)
+        return np.clip(1.0 - total, 0.0, 1.0)
 
     def quantile_matrix(self, n_levels: int | None = None) -> NDArray[np.float64]:
         """Quantile functions of the continuous parts at levels ``(k + 0.5) / K``.
@@ -147,7 +148,9 @@ class ConditionalLaws:
             out[missing] = out[np.where(nearer_left, defined[left], defined[pos])]
         return out
 
-    def mixture(self, weights: ArrayLike) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    def mixture(
+        self, weights: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Mix the samples with ``weights`` (n,): ``(values, value_weights, atom_values,
         atom_probs)``, the input of :meth:`PropagatedDistribution.from_mixture`."""
         weights = np.asarray(weights, dtype=float)
@@ -212,7 +215,9 @@ class ConditionalLaws:
 QuantityOfInterest = QoI[ConditionalLaws]
 
 
-def _window_index(t: NDArray, t_start: float, t_end: float, step: float):
+def _window_index(
+    t: NDArray[np.float64], t_start: float, t_end: float, step: float
+) -> tuple[NDArray[np.intp], NDArray[np.float64] | None]:
     """Indices and fractions to sample ``t_start:step:t_end`` from the grid ``t``."""
     n = int(math.floor((t_end - t_start) / step + 1e-9)) + 1
     wanted = t_start + step * np.arange(n)
@@ -230,7 +235,9 @@ def _window_index(t: NDArray, t_start: float, t_end: float, step: float):
     return idx, frac
 
 
-def _split_ties(row: NDArray, min_count: int) -> tuple[NDArray, dict[float, float]]:
+def _split_ties(
+    row: NDArray[np.float64], min_count: int
+) -> tuple[NDArray[np.float64], dict[float, float]]:
     """Split values repeated at least ``min_count`` times off as atoms."""
     values, counts = np.unique(row, return_counts=True)
     heavy = counts >= min_count
@@ -317,7 +324,7 @@ class PooledChannel:
     def unit(self) -> str:
         return CHANNEL_UNITS.get(self.name, "")
 
-    def _pool(self, t: NDArray, data: NDArray) -> NDArray:
+    def _pool(self, t: NDArray[np.float64], data: NDArray[np.float64]) -> NDArray[np.float64]:
         if data.ndim == 3:
             if self.monitor is None:
                 raise ValueError(f"channel {self.name!r} has monitor depths; pass monitor=")
@@ -325,10 +332,11 @@ class PooledChannel:
         t = np.asarray(t, float)
         idx, frac = _window_index(t, *self.window(t))
         if frac is None:
-            return data[:, idx]
+            samples: NDArray[np.float64] = data[:, idx]
+            return samples
         return data[:, idx] * (1.0 - frac) + data[:, idx + 1] * frac
 
-    def _build(self, a1: NDArray, pooled: NDArray) -> ConditionalLaws:
+    def _build(self, a1: NDArray[np.float64], pooled: NDArray[np.float64]) -> ConditionalLaws:
         min_count = max(2, math.ceil(self.atom_min_fraction * pooled.shape[1]))
         cont, atoms = zip(*(_split_ties(row, min_count) for row in pooled), strict=True)
         labels = {v: f"{self.name} = {v:g} {self.unit}" for d in atoms for v in d}
@@ -365,7 +373,12 @@ class StickDurations:
     name: str = "stick_duration"
     unit: str = "s"
 
-    def _build(self, a1, durations, censored) -> ConditionalLaws:
+    def _build(
+        self,
+        a1: NDArray[np.float64],
+        durations: Sequence[ArrayLike],
+        censored: Sequence[ArrayLike | None],
+    ) -> ConditionalLaws:
         cont, atoms, regime = [], [], []
         for d, c in zip(durations, censored, strict=True):
             d = np.asarray(d, dtype=float).ravel()
@@ -455,7 +468,7 @@ class ScalarDerived:
     def unit(self) -> str:
         return _DERIVED_UNITS[self.name]
 
-    def _build(self, a1: NDArray, values: NDArray) -> ConditionalLaws:
+    def _build(self, a1: NDArray[np.float64], values: NDArray[Any]) -> ConditionalLaws:
         values = np.asarray(values, dtype=float).ravel()
         infinite = np.isinf(values)
         if infinite.any():

@@ -52,6 +52,7 @@ def envelope() -> SweepDatabase:
 
 
 # --------------------------------------------------------------- the paper's 1-D database
+@pytest.mark.slow
 @pytest.mark.parametrize("qoi", ["stick_slip", "bit_speed"])
 def test_the_paper_law_spelled_two_ways_and_the_library_give_one_answer(qoi, paper_law, capsys):
     """``--dist lognormal`` (the paper's moments), ``--law a1=lognormal:...`` and

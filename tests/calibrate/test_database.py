@@ -33,6 +33,7 @@ def test_surrogate_reproduces_the_samples_and_keeps_the_regimes_apart(shipped_db
     assert np.array_equal(surrogate.regime(shipped_db.a1[:, None]), flags)
 
 
+@pytest.mark.slow
 def test_a_twin_is_recovered_within_its_interval(shipped_db):
     i = 150
     sur = fit_database_surrogate(shipped_db, exclude=[i])

@@ -90,6 +90,7 @@ def test_the_surrogate_error_widens_the_posterior():
     assert sds[1] > 1.5 * sds[0]
 
 
+@pytest.mark.slow
 def test_the_stick_slip_flag_selects_the_regime():
     """Flat statistics: the flag alone decides; the posterior mass follows it."""
     sur = LinearStandIn(np.array([1.0, 1.0]), np.array([0.0, 0.0]), np.array([0.0, 0.0]))

@@ -332,6 +332,7 @@ def test_every_option_has_help_with_its_default(command, action):
     assert "default" in entry, entry
 
 
+@pytest.mark.slow
 def test_no_traceback_from_the_console_script(tmp_path):
     """The installed entry point (a fresh process) ends in a sentence too."""
     done = subprocess.run(

@@ -380,6 +380,7 @@ def test_p_stick_slip_at_a_fixed_axis_is_near_the_exact_value(nd_db, capsys):
     assert abs(p - exact) < 3 * err + 0.02, (p, err, exact)
 
 
+@pytest.mark.slow
 def test_propagate_the_pooled_bit_speed_with_a_law_from_samples(nd_db, tmp_path, capsys):
     from uqdrill.sweep import SweepDatabase
     from uqdrill.uq import PooledChannel, law_from_samples, propagate

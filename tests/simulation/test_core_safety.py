@@ -93,6 +93,7 @@ def test_set_output_with_temporaries_then_advance():
     assert out.split() == ["0", "(21,", "20)", "True"]
 
 
+@pytest.mark.slow
 def test_an_output_buffer_is_no_longer_accepted():
     # audit: a Fortran-order buffer aborted with heap corruption, a float32 one was copied and
     # left the core writing into freed memory. The core now owns its output buffer: no form of
@@ -263,6 +264,7 @@ def _interrupt_after(code: str, delay: float) -> tuple[subprocess.CompletedProce
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err), latency
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("entry", ["core.advance", "simulate"])
 def test_ctrl_c_interrupts_a_long_run(entry):
     # an explicit run of 100 s at 1e-7 s: 1e9 steps, hours without the interrupt

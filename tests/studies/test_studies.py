@@ -26,7 +26,9 @@ def _databases():
     yield pytest.param(
         lambda: str(path),
         id="shipped",
-        marks=pytest.mark.skipif(not path.exists(), reason=f"no {path} yet"),
+        # the shipped database's run of each study is in the full suite (the fast tier runs the
+        # synthetic one)
+        marks=[pytest.mark.skipif(not path.exists(), reason=f"no {path} yet"), pytest.mark.slow],
     )
 
 
@@ -82,6 +84,7 @@ def test_distribution_numbers_synthetic(tmp_path):
     assert 0.0 <= res["max_ks"] < 0.2
 
 
+@pytest.mark.slow
 def test_variance_studies_synthetic(tmp_path):
     db = SyntheticSweep(SYNTHETIC_A1)
     lv = load_study("lognormal_variance")(tmp_path / "lv", db, small=True)
@@ -102,6 +105,7 @@ def test_time_histories_regimes_synthetic(tmp_path):
     assert res["steady_at_and_above_a2_wob"] is True
 
 
+@pytest.mark.slow
 def test_surrogate_accuracy(tmp_path, accuracy_json):
     main = load_study("surrogate_accuracy")
     res = main(tmp_path / "a", small=True, report_path=accuracy_json)
@@ -158,6 +162,7 @@ def test_time_histories_bracket_the_regime_edges(make_db, tmp_path):
     assert steady["upper"] == res["steady_from_a1"] and steady["lower"] < steady["upper"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not default_database_path().exists(), reason="no shipped database")
 def test_shipped_sustained_edge_is_located_not_sampled(tmp_path):
     """The paper sweep: sustained stick-slip ends at 3.2477e-3 m/s, inside [3.225e-3, 3.25e-3]."""

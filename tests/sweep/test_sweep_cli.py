@@ -28,6 +28,7 @@ def test_parse_grid():
             parse_grid(bad)
 
 
+@pytest.mark.slow
 def test_sweep_command(tmp_path, capsys, standin_solver):
     params_file, out = tmp_path / "p.toml", tmp_path / "s.h5"
     save_toml(standin_params(), params_file)

@@ -69,6 +69,7 @@ def test_unknown_executor_is_refused(tmp_path):
         _sweep(tmp_path / "s.h5", executor="thread", workers=0)
 
 
+@pytest.mark.slow
 def test_dask_without_address_starts_and_closes_a_local_cluster(tmp_path):
     pytest.importorskip("distributed")
     summary = run_sweep(

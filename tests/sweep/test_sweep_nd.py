@@ -152,6 +152,7 @@ def test_nd_sweep_killed_and_resumed_equals_an_uninterrupted_one(tmp_path):
         np.testing.assert_array_equal(a.derived(name), b.derived(name))
 
 
+@pytest.mark.slow
 def test_dask_runs_nd_sweeps(tmp_path):
     distributed = pytest.importorskip("distributed")
     with (

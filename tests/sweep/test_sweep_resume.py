@@ -8,6 +8,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from _standin import (
     StandinSolver,
     as_set,
@@ -36,6 +37,7 @@ def _wait_for_lines(path, n, proc, timeout=30.0):
     raise AssertionError(f"no {n} samples within {timeout} s")
 
 
+@pytest.mark.slow
 def test_sigkill_then_rerun_computes_only_the_missing_samples(tmp_path):
     path, log = tmp_path / "sweep.h5", tmp_path / "calls.log"
     command = [sys.executable, "-m", "_sweep_script", "sweep", str(path), str(log), str(N), "0.25"]

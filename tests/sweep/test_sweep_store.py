@@ -63,6 +63,7 @@ def test_a_run_with_nothing_to_do_leaves_the_file_untouched(tmp_path):
     assert (path.stat().st_ino, path.stat().st_mtime_ns) == (stat.st_ino, stat.st_mtime_ns)
 
 
+@pytest.mark.slow
 def test_the_reader_sees_journaled_samples_not_yet_consolidated(tmp_path):
     """A writer killed before it rewrote the file: its committed samples are read from the
     journal, and the next run consolidates them without recomputing."""
@@ -158,6 +159,7 @@ def test_stale_temporary_files_are_removed(tmp_path):
     assert not any(p.exists() for p in stale)
 
 
+@pytest.mark.slow
 def test_consolidation_happens_during_a_run(tmp_path):
     path = tmp_path / "s.h5"
     seen = []
@@ -173,6 +175,7 @@ def test_consolidation_happens_during_a_run(tmp_path):
     assert seen and max(seen) >= 6  # rewritten after each sample, not only at the end
 
 
+@pytest.mark.slow
 def test_a_worker_that_dies_has_its_sample_logged_as_a_failure(tmp_path):
     path = tmp_path / "s.h5"
     bad = GRID[2]
@@ -293,6 +296,7 @@ def test_a_simulate_defined_in_the_script_is_refused_with_the_reason(tmp_path):
     assert "executor='thread'" in done.stdout
 
 
+@pytest.mark.slow
 def test_netcdf_round_trip_with_plain_open_dataset(tmp_path):
     xr = pytest.importorskip("xarray")
     path = tmp_path / "s.h5"

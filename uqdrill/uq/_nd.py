@@ -571,21 +571,7 @@ class QuantileSurrogate:
         draws is not in it (the caller's sampling error). At most ``max_points`` of the
         points, evenly spaced, are used. NaN when fitted without error estimate.
         """
-        u = np.atleast_2d(np.asarray(u, dtype=float))
-        w = np.ones(u.shape[0]) if weights is None else np.asarray(weights, float).reshape(-1)
-        if w.size != u.shape[0]:
-            raise ValueError(f"{u.shape[0]} points but {w.size} weights")
-        folds = getattr(self, "fold_models_", [])  # none in a fit of an earlier FORMAT
-        if len(folds) < 2:
-            return float("nan")
-        step = max(1, math.ceil(u.shape[0] / max_points))
-        u, w = u[::step], w[::step]
-        rows, _ = self.predict(u)
-        grid = np.unique(np.quantile(rows, np.linspace(0.0, 1.0, 1001)))
-        f = np.array([_pooled_cdf(r, rw, grid) for r, rw in self._fold_mixtures(u, w)])
-        k = f.shape[0]
-        se = np.sqrt((k - 1) / k * np.sum((f - f.mean(axis=0)) ** 2, axis=0))
-        return float(se.max())
+        return self.errors(u, weights, max_points=max_points)[0]
 
     def mean_error(
         self, u: ArrayLike, weights: ArrayLike | None = None, *, max_points: int = 1000
@@ -593,17 +579,30 @@ class QuantileSurrogate:
         """One standard error of the pooled law's mean, owed to the training set: the same
         K-fold jackknife as `law_error`, of the mean instead of the CDF. NaN when fitted
         without error estimate."""
+        return self.errors(u, weights, max_points=max_points)[1]
+
+    def errors(
+        self, u: ArrayLike, weights: ArrayLike | None = None, *, max_points: int = 1000
+    ) -> tuple[float, float]:
+        """``(law_error, mean_error)`` from one pass over the K-fold models."""
         u = np.atleast_2d(np.asarray(u, dtype=float))
         w = np.ones(u.shape[0]) if weights is None else np.asarray(weights, float).reshape(-1)
-        if len(getattr(self, "fold_models_", [])) < 2:
-            return float("nan")
+        if w.size != u.shape[0]:
+            raise ValueError(f"{u.shape[0]} points but {w.size} weights")
+        folds = getattr(self, "fold_models_", [])  # none in a fit of an earlier FORMAT
+        if len(folds) < 2:
+            return float("nan"), float("nan")
         step = max(1, math.ceil(u.shape[0] / max_points))
         u, w = u[::step], w[::step]
-        means = np.array(
-            [float(r.mean(axis=1) @ rw / rw.sum()) for r, rw in self._fold_mixtures(u, w)]
-        )
-        k = means.size
-        return float(np.sqrt((k - 1) / k * np.sum((means - means.mean()) ** 2)))
+        mixtures = self._fold_mixtures(u, w)
+        pooled_rows = np.concatenate([r.ravel() for r, _ in mixtures])
+        grid = np.unique(np.quantile(pooled_rows, np.linspace(0.0, 1.0, 1001)))
+        f = np.array([_pooled_cdf(r, rw, grid) for r, rw in mixtures])
+        means = np.array([float(r.mean(axis=1) @ rw / rw.sum()) for r, rw in mixtures])
+        k = f.shape[0]
+        cdf_se = np.sqrt((k - 1) / k * np.sum((f - f.mean(axis=0)) ** 2, axis=0))
+        mean_se = np.sqrt((k - 1) / k * np.sum((means - means.mean()) ** 2))
+        return float(cdf_se.max()), float(mean_se)
 
     def _fold_mixtures(
         self, u: NDArray[np.float64], w: NDArray[np.float64]

@@ -434,19 +434,21 @@ def propagate_nd(
     if name.startswith("pooled:"):
         unit = "rad/s" if qoi.name.endswith("speed") else ""
 
-        def pooled(sel: slice, node_w: NDArray[np.float64]) -> PropagatedDistribution:
-            rows, weights = model.predict(u[sel])  # one block of rows per node and regime
-            weights = weights * np.tile(node_w, weights.size // node_w.size)
-            wr = np.repeat(weights / weights.sum(), rows.shape[1]) / rows.shape[1]
-            return PropagatedDistribution.from_mixture(rows.ravel(), wr, unit=unit, **common)
+        rows, weights = model.predict(u)  # one block of rows per regime, each over the nodes
+        blocks = weights.size // n_nodes
 
-        out = pooled(slice(None), w)
+        def pooled(sel: NDArray[np.intp], node_w: NDArray[np.float64]) -> PropagatedDistribution:
+            idx = (np.arange(blocks)[:, None] * n_nodes + sel[None, :]).ravel()
+            wb = weights[idx] * np.tile(node_w, blocks)
+            wr = np.repeat(wb / wb.sum(), rows.shape[1]) / rows.shape[1]
+            return PropagatedDistribution.from_mixture(rows[idx].ravel(), wr, unit=unit, **common)
+
+        out = pooled(np.arange(n_nodes), w)
         sl, _, half_w = half_nodes(levels, w)
-        half = pooled(sl, half_w)
+        half = pooled(np.arange(n_nodes)[sl], half_w)
         y = np.union1d(out.support, half.support)
         node = float(np.max(np.abs(out.cdf(y) - half.cdf(y))))
-        sur = float(model.law_error(u, w))
-        mean_sur = float(model.mean_error(u, w))
+        sur, mean_sur = model.errors(u, w)
         mean_node = abs(float(out.mean) - float(half.mean))
         out.info.update(
             cv_ks=model.cv_ks_,

@@ -11,31 +11,19 @@ the field string's recorded threshold is ``tests/simulation/test_step_study.py``
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import pytest
 import tolerances as tol
+from _step_study import defaults_entry, load_study
 
 from uqdrill.params import NumericsParams
 
-STUDY = Path(__file__).resolve().parents[2] / "data" / "step_study.json"
 REFERENCE = "reference (dt_max 0.0025 s, rho_inf 0.6, newton_tol 1e-9)"
 DAMPED = "dt_max 0.04 s, rho_inf 0.6 on every component"
-NUMERICS_KEYS = ("dt_max", "rho_inf", "rho_inf_lateral", "newton_tol")
 
 
 @pytest.fixture(scope="module")
 def study() -> dict:
-    return json.loads(STUDY.read_text())
-
-
-def _defaults_entry(by_numerics: dict) -> dict:
-    defaults = NumericsParams()
-    want = {k: getattr(defaults, k) for k in NUMERICS_KEYS}
-    hits = [e for e in by_numerics.values() if e["numerics"] == want]
-    assert len(hits) == 1, f"the study has no entry for the default numerics {want}"
-    return hits[0]
+    return load_study()
 
 
 def test_the_study_covers_the_defaults_against_a_converged_reference(study):
@@ -45,7 +33,7 @@ def test_the_study_covers_the_defaults_against_a_converged_reference(study):
         ref = by[REFERENCE]["numerics"]
         assert ref["dt_max"] <= defaults.dt_max / 4
         assert ref["newton_tol"] <= defaults.newton_tol / 10
-        entry = _defaults_entry(by)
+        entry = defaults_entry(by)
         for e in (by[REFERENCE], entry):
             lo, hi = e["bracket"]
             assert lo < e["threshold_a1"] < hi
@@ -55,7 +43,7 @@ def test_the_study_covers_the_defaults_against_a_converged_reference(study):
 def test_the_default_numerics_locate_every_studied_threshold(study):
     for name, by in study["strings"].items():
         ref = by[REFERENCE]["threshold_a1"]
-        err = _defaults_entry(by)["threshold_a1"] / ref - 1.0
+        err = defaults_entry(by)["threshold_a1"] / ref - 1.0
         rtol = (
             tol.STEP_STUDY_PAPER_THRESHOLD_RTOL
             if name == "paper uniform pipe"

@@ -9,29 +9,16 @@ still put the threshold inside it.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import pytest
+from _step_study import defaults_entry, load_study
 
 from uqdrill.params import NumericsParams, field_string_parameters
 from uqdrill.simulation import simulate
 
-STUDY = Path(__file__).resolve().parents[2] / "data" / "step_study.json"
-NUMERICS_KEYS = ("dt_max", "rho_inf", "rho_inf_lateral", "newton_tol")
-
 
 @pytest.fixture(scope="module")
 def study() -> dict:
-    return json.loads(STUDY.read_text())
-
-
-def _defaults_entry(by_numerics: dict) -> dict:
-    defaults = NumericsParams()
-    want = {k: getattr(defaults, k) for k in NUMERICS_KEYS}
-    hits = [e for e in by_numerics.values() if e["numerics"] == want]
-    assert len(hits) == 1, f"the study has no entry for the default numerics {want}"
-    return hits[0]
+    return load_study()
 
 
 @pytest.mark.slow
@@ -39,7 +26,7 @@ def test_the_defaults_still_bracket_the_field_strings_recorded_threshold(study):
     """Two live 100-s runs at the ends of the bracket the study recorded for the defaults:
     stick-slip below, none above. A change of the core or of the defaults that moves the
     field string's threshold out of that 0.2 % bracket fails here."""
-    entry = _defaults_entry(study["strings"]["field string"])
+    entry = defaults_entry(study["strings"]["field string"])
     lo, hi = entry["bracket"]
     params = field_string_parameters()
     assert params.numerics.dt_max == NumericsParams().dt_max

@@ -250,7 +250,7 @@ def bootstrap_noise(
 def surrogate_vs_direct(db, direct: dict, *, random_state: int = 1) -> dict:
     """The surrogate's pooled law, P(stick-slip) and E[SSI] under `check_law` against the runs."""
     from uqdrill.uq import PooledChannel
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate, propagate_nd
+    from uqdrill.uq._propagate_nd import fit_surrogate, propagate_nd
 
     law = check_law()
     rows = direct["quantiles"]
@@ -259,7 +259,7 @@ def surrogate_vs_direct(db, direct: dict, *, random_state: int = 1) -> dict:
     dist = propagate_nd(db, law, PooledChannel("bit_speed"), random_state=random_state)
     ks = float(np.max(np.abs(dist.cdf(grid) - full)))
     gap = (grid > 0.5) & (grid < 2.5)
-    model = fit_nd_surrogate(db, PooledChannel("bit_speed"))
+    model = fit_surrogate(db, PooledChannel("bit_speed"))
     u_law = db.space.to_unit(draw_points(N_LAW_DRAWS, db.space, seed=LAW_DRAWS_SEED))
     own = float(model.law_error(u_law)) if hasattr(model, "law_error") else float("nan")
     stated = float(dist.info.get("ks_error", own))
@@ -323,7 +323,7 @@ def study_law_check(db) -> dict:
 
     from uqdrill.uq import PooledChannel
     from uqdrill.uq._nd import quantile_rows
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate, propagate_nd
+    from uqdrill.uq._propagate_nd import fit_surrogate, propagate_nd
 
     sys.path.insert(0, str(ROOT / "pipelines"))
     from nd_study import study_law
@@ -335,7 +335,7 @@ def study_law_check(db) -> dict:
         flags, ssi = f["stick_slip"][:][ok], f["ssi"][:][ok]
     grid = grid_of(rows)
     dist = propagate_nd(db, study_law(), PooledChannel("bit_speed"), random_state=1)
-    model = fit_nd_surrogate(db, PooledChannel("bit_speed"))
+    model = fit_surrogate(db, PooledChannel("bit_speed"))
     u = db.space.to_unit(draw_points(N_LAW_DRAWS, db.space, LAW_DRAWS_SEED, study_law()))
     own = float(model.law_error(u)) if hasattr(model, "law_error") else float("nan")
     noise = bootstrap_noise(rows, flags, ssi)
@@ -374,11 +374,11 @@ def check(argv: list[str], label: str) -> None:
     _CACHE.clear()
     t0 = time.perf_counter()
     from uqdrill.uq import PooledChannel
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+    from uqdrill.uq._propagate_nd import fit_surrogate
 
-    fit_nd_surrogate(db, "stick_slip")  # the classifier, shared by every QoI
+    fit_surrogate(db, "stick_slip")  # the classifier, shared by every QoI
     t1 = time.perf_counter()
-    fit_nd_surrogate(db, PooledChannel("bit_speed"))
+    fit_surrogate(db, PooledChannel("bit_speed"))
     fit_s = time.perf_counter() - t1
     sur = surrogate_vs_direct(db, direct)
     study = study_law_check(db)

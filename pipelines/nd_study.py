@@ -242,13 +242,13 @@ def _paired(sub, points, flags, ssi, pooled, grid, full) -> dict:
     """The surrogates evaluated at the direct runs' own points: the comparison without the
     Monte Carlo noise of drawing the points (what is left is the surrogate's error)."""
     from uqdrill.uq import PooledChannel
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+    from uqdrill.uq._propagate_nd import fit_surrogate
 
     inside = np.all((points >= sub.space.lower) & (points <= sub.space.upper), axis=1)
     u = sub.space.to_unit(points[inside])
-    clf = fit_nd_surrogate(sub, "stick_slip")
-    ssi_model = fit_nd_surrogate(sub, "ssi")
-    qs = fit_nd_surrogate(sub, PooledChannel("bit_speed"))
+    clf = fit_surrogate(sub, "stick_slip")
+    ssi_model = fit_surrogate(sub, "ssi")
+    qs = fit_surrogate(sub, PooledChannel("bit_speed"))
     rows, weights = qs.predict(u)
     values = rows.ravel()
     w = np.repeat(weights, rows.shape[1])
@@ -483,7 +483,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
     from uqdrill.sweep import SweepDatabase
     from uqdrill.uq import StickDurations
     from uqdrill.uq._durations_nd import _ks_cdf
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate, propagate_nd
+    from uqdrill.uq._propagate_nd import fit_surrogate, propagate_nd
 
     with h5py.File(DIRECT, "r") as f:
         ok = f["ok"][:]
@@ -517,7 +517,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
     law = propagate_nd(db, study_law(), StickDurations(), random_state=1)
     took = time.perf_counter() - t0
     ks = float(np.max(np.abs(law.cdf(grid) - direct_cdf)))
-    model = fit_nd_surrogate(db, StickDurations())
+    model = fit_surrogate(db, StickDurations())
     inside = np.all((points >= db.space.lower) & (points <= db.space.upper), axis=1)
     paired = _ks_cdf(grid, *model.law(db.space.to_unit(points[inside])))
     n_med = float(np.median(boot_ks))
@@ -553,7 +553,7 @@ def durations(out: Path, n_boot: int = 200) -> None:
             continue
         o_db = SweepDatabase(path)
         o_law = propagate_nd(o_db, study_law(), StickDurations(), random_state=1)
-        o_model = fit_nd_surrogate(o_db, StickDurations())
+        o_model = fit_surrogate(o_db, StickDurations())
         o_pair = _ks_cdf(grid, *o_model.law(o_db.space.to_unit(points[inside])))
         other.append(
             {
@@ -746,7 +746,7 @@ def variance_report(n_start: int) -> None:
     size, and of P(stick-slip); written into ``VARIANCE_JSON``."""
     from uqdrill.space import qmc
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+    from uqdrill.uq._propagate_nd import fit_surrogate
 
     with h5py.File(DIRECT, "r") as f:
         ok = f["ok"][:]
@@ -772,14 +772,14 @@ def variance_report(n_start: int) -> None:
     for label, db in designs.items():
         out = {"n_samples": len(db)}
         for q, truth in (("ssi", ssi), ("mean_bit_speed", mbs)):
-            model = fit_nd_surrogate(db, q)
+            model = fit_surrogate(db, q)
             pred = model.predict(u)[0]
             out[q] = {
                 "mean_error": float(np.mean(pred) - np.mean(truth[inside])),
                 "rmse": float(np.sqrt(np.mean((pred - truth[inside]) ** 2))),
                 "cv_rmse": float(model.cv_rmse_),
             }
-        clf = fit_nd_surrogate(db, "stick_slip")
+        clf = fit_surrogate(db, "stick_slip")
         out["p_stick_slip_error"] = float(np.mean(clf.predict_proba(u)) - flags[inside].mean())
         rows[label] = out
         print(label, out, flush=True)
@@ -842,7 +842,7 @@ def sobol_compare(n_big: int = 4096) -> None:
     flips between neighbouring points in the band, which the direct estimator sees as
     variance of every input; a mean function has none of it)."""
     from uqdrill.sweep import SweepDatabase
-    from uqdrill.uq._propagate_nd import fit_nd_surrogate
+    from uqdrill.uq._propagate_nd import fit_surrogate
 
     rec = json.loads(SOBOL_DIRECT_JSON.read_text())
     n = int(rec["base_n"])
@@ -855,9 +855,9 @@ def sobol_compare(n_big: int = 4096) -> None:
     def surrogate(q: str, x: np.ndarray, sampled: bool) -> np.ndarray:
         u = db.space.to_unit(np.clip(x, db.space.lower, db.space.upper))
         if q in ("stick_slip", "sustained_stick_slip"):
-            p = fit_nd_surrogate(db, q).predict_proba(u)
+            p = fit_surrogate(db, q).predict_proba(u)
             return (rng.random(p.size) < p).astype(float) if sampled else p
-        model = fit_nd_surrogate(db, q)
+        model = fit_surrogate(db, q)
         if not sampled:
             return model.predict(u)[0]
         g = rng.random(u.shape[0]) < model.classifier_.predict_proba(u)

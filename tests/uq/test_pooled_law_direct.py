@@ -26,7 +26,7 @@ from tolerances import (
 
 from uqdrill.uq import PooledChannel
 from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, quantile_rows
-from uqdrill.uq._propagate_nd import fit_nd_surrogate, propagate_nd
+from uqdrill.uq._propagate_nd import fit_surrogate, propagate_nd
 
 ROOT = Path(__file__).resolve().parents[2]
 DATABASE = ROOT / "data" / "nd_sweep_adaptive.h5"
@@ -50,7 +50,7 @@ def comparison(check):
     grid = check["grid_of"](rows)
     law = check["check_law"]()
     dist = propagate_nd(db, law, PooledChannel("bit_speed"), random_state=1)
-    model = fit_nd_surrogate(db, PooledChannel("bit_speed"))
+    model = fit_surrogate(db, PooledChannel("bit_speed"))
     u_law = db.space.to_unit(check["draw_points"](4000, db.space, seed=99))
     paired = check["_rows_cdf"](*model.predict(db.space.to_unit(direct["points"])), grid)
     full = check["pooled_cdf"](rows, grid)

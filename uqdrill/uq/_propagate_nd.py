@@ -1,12 +1,14 @@
-"""Propagate a joint input law through an N-D sweep database: *sweep once, propagate any law*.
+"""The regime-split surrogates of a database, and the propagation of a joint law through them.
 
-`propagate_nd` draws the input law (design axes fixed at ``design_point``), evaluates a
-regime-aware surrogate of the database (`uqdrill.uq._nd`) at the draws and returns the output
-law as a `PropagatedDistribution`, with the surrogate's own error and the finite-draw error in
-``info``. `sobol` gives the Sobol indices of a scalar QoI on the same surrogate. Fitted
-surrogates are cached per database file (path, size, modification time) and QoI, in memory and
-in ``$UQDRILL_CACHE`` (default ``~/.cache/uqdrill``; ``off`` to switch off), so a second law,
-in this session or the next, costs only the draws.
+`fit_surrogate` fits (once per database and QoI) the surrogate of a QoI over the database's
+unit cube; `propagate_nd`, the ``gp``/``pce`` methods of `uqdrill.uq.propagate`, integrates it
+over the quadrature nodes of the input law (design axes fixed at ``design_point``) and returns
+the output law as a `PropagatedDistribution`, with the surrogate's own error and the
+quadrature's in ``info``. `sobol` gives the Sobol indices of a scalar QoI on the same
+surrogate. Fitted surrogates are cached per database file (path, size, modification time),
+fitting rule (`FIT_FORMAT`) and QoI, in memory and in ``$UQDRILL_CACHE`` (default
+``~/.cache/uqdrill``; ``off`` to switch off), so a second law, in this process or a later one,
+costs only the quadrature.
 """
 
 from __future__ import annotations
@@ -210,7 +212,7 @@ def fit_surrogate(
         raise ValueError(f"the database has {len(db)} samples; an N-D surrogate needs >= 10")
     what = name if isinstance(qoi, str) else repr(qoi)
     if name == "stick_durations":
-        what += f":v{DurationSurrogate.FORMAT}"  # the model of earlier versions is refitted
+        what += f":v{DurationSurrogate.FORMAT}"  # a model of another FORMAT is refitted
     if name.startswith("pooled:"):
         what += f":v{getattr(QuantileSurrogate, 'FORMAT', 1)}"
     key = (_key(db), FIT_FORMAT, what, method, regime, random_state)
@@ -256,10 +258,6 @@ def fit_surrogate(
     _CACHE[key] = model
     _disk_store(key, model)
     return model
-
-
-#: The name the study scripts used before there was one `fit_surrogate`.
-fit_nd_surrogate = fit_surrogate
 
 
 def _check_law(

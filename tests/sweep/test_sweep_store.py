@@ -111,6 +111,25 @@ def test_a_tampered_row_is_recovered_from_the_journal(tmp_path):
     SweepDatabase(path)  # no warning: sound again (warnings are errors here)
 
 
+def test_a_version_2_file_relabelled_version_1_is_not_read_unverified(tmp_path):
+    """A version-1 file is read without checksums: a checksummed file that claims version 1
+    is not trusted (rebuilt from its journal, refused without one), so a damaged row is
+    never served."""
+    import shutil
+
+    path, reference = tmp_path / "s.h5", tmp_path / "ref.h5"
+    _sweep(path)
+    _sweep(reference)
+    with h5py.File(path, "r+") as f:
+        f.attrs["format_version"] = 1
+        f["derived/ssi"][2] = 1e6
+    with pytest.warns(SweepRecoveryWarning, match="contradict its version"):
+        assert_same_arrays(database_arrays(path), database_arrays(reference))
+    shutil.rmtree(journal_dir(path))
+    with pytest.raises(SweepError, match="contradict its version"):
+        SweepDatabase(path)
+
+
 def test_a_damaged_row_without_journal_is_named_and_recomputed(tmp_path):
     path = tmp_path / "s.h5"
     _sweep(path)

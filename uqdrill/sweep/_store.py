@@ -30,6 +30,10 @@ class UnreadableFileError(SweepError):
     """The database file exists but is not a readable HDF5 file."""
 
 
+#: Datasets only a version-2 file has (its checksummed rows).
+_VERSION_2_ONLY = ("samples/checksum", "samples/point")
+
+
 def describe_unreadable(path: Path, exc: BaseException) -> str:
     """Say what a file that HDF5 cannot open is: empty, not HDF5, or a damaged HDF5 file."""
     size = path.stat().st_size
@@ -287,6 +291,15 @@ def _load_file(path: Path, verify: str, messages: list[str]) -> Snapshot:
     with open_hdf5(path) as f:
         attrs = {key: _schema.plain(value) for key, value in f.attrs.items()}
         version = _schema.check_identity(attrs, str(path))
+        if version == 1 and any(name in f for name in _VERSION_2_ONLY):
+            # a version-1 file is read without checksums: a file that holds checksummed rows
+            # and says it is version 1 would be read unverified
+            raise UnreadableFileError(
+                f"{path} says format_version 1 but holds the checksummed rows of version 2 "
+                f"({', '.join(n for n in _VERSION_2_ONLY if n in f)}): its datasets contradict "
+                "its version, so it is not trusted; restore it from a copy or rebuild it from "
+                "its journal"
+            )
         try:
             if version == 1:
                 snap = _load_v1(path, f, attrs, verify, messages)

@@ -28,11 +28,9 @@ point itself).
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import math
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -406,38 +404,17 @@ def _git(*args: str) -> str:
 
 
 def provenance(argv: list[str]) -> dict:
-    import chaospy
-    import scipy
+    """The benchmarks' provenance record (`bench/_provenance.py`) and the package files that
+    were not committed when the runs were made."""
+    from _provenance import provenance as record
 
-    import uqdrill
-    from uqdrill.simulation import build_info
-
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "command": " ".join(["python", "bench/bisect_thresholds.py", *argv]),
-        "git_commit": _git("rev-parse", "HEAD"),
-        "uncommitted_package_files": [
-            ln[3:]
-            for ln in _git("status", "--porcelain").splitlines()
-            if ln[3:].startswith(("uqdrill/", "solver/"))
-        ],
-        "date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "cpu": cpu,
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "chaospy": chaospy.__version__,
-        "uqdrill": uqdrill.__version__,
-        "solver_build": str(build_info()),
-    }
+    out = record(command=["bench/bisect_thresholds.py", *argv])
+    out["uncommitted_package_files"] = [
+        ln[3:]
+        for ln in _git("status", "--porcelain").splitlines()
+        if ln[3:].startswith(("uqdrill/", "solver/"))
+    ]
+    return out
 
 
 def paths_before(points: list[tuple[float, float]], commit: str) -> dict:

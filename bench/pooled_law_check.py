@@ -31,8 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
-import subprocess
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -119,41 +117,11 @@ def _run(point: np.ndarray) -> dict:
 
 
 def _provenance(argv: list[str]) -> dict:
-    import chaospy
-    import scipy
-    import sklearn
+    """The benchmarks' provenance record (`bench/_provenance.py`)."""
+    from _provenance import provenance
 
-    import uqdrill
-
-    def git(*args: str) -> str:
-        return subprocess.run(
-            ["git", *args], cwd=ROOT, capture_output=True, text=True, check=False
-        ).stdout.strip()
-
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "git_commit": git("rev-parse", "HEAD"),
-        "git_dirty": bool(git("status", "--porcelain", "--", "uqdrill", "bench")),
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "python": platform.python_version(),
-        "versions": {
-            "uqdrill": uqdrill.__version__,
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-            "scikit-learn": sklearn.__version__,
-            "chaospy": chaospy.__version__,
-        },
-        "command": " ".join(["python", "bench/pooled_law_check.py", *argv]),
-        "date_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-    }
+    seeds = {"direct runs": SEED, "law draws": LAW_DRAWS_SEED}
+    return provenance(seeds=seeds, command=["bench/pooled_law_check.py", *argv])
 
 
 def run(n: int, workers: int, argv: list[str]) -> None:

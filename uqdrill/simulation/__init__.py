@@ -1,5 +1,6 @@
 """Deterministic drill-string simulation: the compiled Cosserat rod core and its API."""
 
+from uqdrill.simulation._derived import StickStats, analyse_bit_speed
 from uqdrill.simulation._io import (
     OverwriteError,
     check_result_path,
@@ -25,6 +26,8 @@ __all__ = [
     "OverwriteError",
     "SimulationError",
     "SimulationResult",
+    "StickStats",
+    "analyse_bit_speed",
     "build_info",
     "check_result_path",
     "check_simulation_memory",

@@ -154,3 +154,13 @@ WALK_MOVES_PER_CALL = 0.01
 # with no record-length error at all)
 RECORD_SD_ESTIMATE_FACTOR = 2.0
 STATS_POSTERIOR_SD_FACTOR = 1.4
+# the torsional shortcut of a deviated well (uqdrill/studies/_torsional.py,
+# tests/studies/test_torsional_shortcut.py): the steady rotating surface torque and bit speed
+# of a J well against TOB + the lumped wall torques (the run's end against the steady state),
+# and the vertical paper case against the Cosserat core at F = WOB (100-s runs at a1 = 3.2 and
+# 3.4 mm/s, and a 30-s start-up at 2.5 mm/s): the largest bit-speed difference over the run,
+# the difference of the mean bit speed and the mean surface torque's on the analysis window
+SHORTCUT_STEADY_RTOL = 1e-4  # the last 20 s of 100 s (kp 1000, ki 300): the start-up's tail
+SHORTCUT_VERTICAL_HISTORY_RPM = 0.5  # measured 0.26, 0.29 (100 s), 0.16 rpm (30 s)
+SHORTCUT_VERTICAL_MEAN_RPM = 0.02  # measured 7.6e-5, 9.0e-5, 1.5e-4 rpm
+SHORTCUT_VERTICAL_TORQUE_RTOL = 1e-4  # measured 5.6e-6, 2.9e-6

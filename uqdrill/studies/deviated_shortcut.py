@@ -152,8 +152,12 @@ def _whirl_rate(res: Any, window: tuple[float, float]) -> list[float]:
 
 
 def _cosserat_run(params: Any, a1: float) -> dict[str, Any]:
+    """One Cosserat run's flags and diagnostics; a failed run is ``{"a1", "failed"}``."""
     t0 = time.perf_counter()
-    res = _simulation.simulate(params, a1=a1)
+    try:
+        res = _simulation.simulate(params, a1=a1)
+    except _simulation.SimulationError as exc:
+        return {"a1": float(a1), "failed": str(exc), "wall_s": time.perf_counter() - t0}
     an = params.analysis
     w = res.t >= an.analysis_start
     window = (an.analysis_start, float(res.t[-1]))
@@ -254,37 +258,47 @@ def cosserat_threshold(params: Any, guess: float, *, steps: int = COSSERAT_STEPS
     widening an end (by the same factor) until the bracket holds the flip."""
     runs: list[dict[str, Any]] = []
 
+    class _Failed(Exception):
+        pass
+
     def flag(a1: float) -> bool:
         r = _cosserat_run(params, a1)
         runs.append(r)
+        if "failed" in r:
+            raise _Failed(r["failed"])
         return bool(r["sustained"])
 
     lo, hi = guess / COSSERAT_HALF_WIDTH, guess * COSSERAT_HALF_WIDTH
     held = True
-    for _ in range(COSSERAT_MAX_WIDEN):
-        if flag(lo):
-            break
-        hi, lo = lo, lo / COSSERAT_HALF_WIDTH**2
-    else:
-        held = False
-    if held:
+    failure = None
+    try:
         for _ in range(COSSERAT_MAX_WIDEN):
-            if not flag(hi):
+            if flag(lo):
                 break
-            lo, hi = hi, hi * COSSERAT_HALF_WIDTH**2
+            hi, lo = lo, lo / COSSERAT_HALF_WIDTH**2
         else:
             held = False
-    if held:
-        for _ in range(steps):
-            mid = math.sqrt(lo * hi)
-            if flag(mid):
-                lo = mid
+        if held:
+            for _ in range(COSSERAT_MAX_WIDEN):
+                if not flag(hi):
+                    break
+                lo, hi = hi, hi * COSSERAT_HALF_WIDTH**2
             else:
-                hi = mid
+                held = False
+        if held:
+            for _ in range(steps):
+                mid = math.sqrt(lo * hi)
+                if flag(mid):
+                    lo = mid
+                else:
+                    hi = mid
+    except _Failed as exc:
+        held, failure = False, str(exc)
     return {
         "bracket": [lo, hi],
         "threshold": math.sqrt(lo * hi) if held else None,
         "bracket_holds_flip": held,
+        "failure": failure,
         "runs": runs,
     }
 
@@ -320,9 +334,10 @@ def law_case(inc: float, mu: float, *, n: int = N_LAW, t_end: float = 100.0) -> 
     cos = [_cosserat_run(p, float(a)) for a in a1]
     rng = np.random.default_rng(SEED)
     out: dict[str, Any] = {"a1": [float(a) for a in a1], "shortcut": short, "cosserat": cos}
+    out["cosserat_failed"] = sum("failed" in r for r in cos)
     for name in ("mean_top_torque", "mean_bit_speed_rpm"):
         for model, runs in (("shortcut", short), ("cosserat", cos)):
-            vals = np.array([r[name] for r in runs])
+            vals = np.array([r[name] for r in runs if "failed" not in r])
             out[f"{model}_{name}"] = _bootstrap(vals, rng)
     return out
 

@@ -65,7 +65,7 @@ SHORTCUT_BRACKET = (0.5e-3, 8.0e-3)
 SHORTCUT_STEPS = 12
 #: The Cosserat bisection: bracket about the shortcut's threshold, widening factor, steps.
 COSSERAT_HALF_WIDTH = 1.15
-COSSERAT_STEPS = 6
+COSSERAT_STEPS = 5
 COSSERAT_MAX_WIDEN = 4
 N_LAW = 12
 #: Cases whose shortcut threshold is bisected again at half the step.
@@ -343,6 +343,9 @@ def law_case(inc: float, mu: float, *, n: int = N_LAW, t_end: float = 100.0) -> 
 
 
 def _write(path: Path, data: dict[str, Any]) -> None:
+    """The file as it stands, with its summary of what is done (atomic replace)."""
+    if "cosserat" in data.get("thresholds", {}):
+        data["summary"] = _summarise(data)
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(data, indent=1))
     os.replace(tmp, path)
@@ -418,6 +421,7 @@ def run_study(
     }
     if data.get("setup") != setup:
         data = {"setup": setup}
+    data["complete"] = False
     data.update(
         what="The stick-slip threshold in a1 and the laws of the mean surface torque and bit "
         "speed under the paper's a1 law, in a 3000 m J well (kickoff 500 m, build 3 deg/30 m) "
@@ -496,5 +500,6 @@ def run_study(
             _write(path, data)
             log(f"law {key}: {lc['wall_s']:.0f} s")
     data["summary"] = _summarise(data)
+    data["complete"] = True
     _write(path, data)
     return data

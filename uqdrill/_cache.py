@@ -53,6 +53,8 @@ __all__ = [
     "database_identity",
     "file_content_hash",
     "fitted",
+    "produced",
+    "source_digest",
 ]
 
 T = TypeVar("T")
@@ -357,6 +359,36 @@ def fitted(
     obj = fit()
     store(kind, key, fmt, obj)
     return obj
+
+
+def produced(
+    kind: str, key: Mapping[str, Any] | None, make: Callable[[], bytes], *, fmt: str
+) -> bytes:
+    """The bytes of an output file (a figure, a dataset) of ``(kind, key, fmt)`` from the
+    cache, else ``make()``, stored: a deterministic output of the same inputs is produced once.
+    ``key`` must hold every input of it (a result's content key, the options, `source_digest`
+    of the code that draws it); None produces it without the cache."""
+    out = fitted(kind, key, make, fmt=fmt, check=lambda b: isinstance(b, bytes))
+    return out
+
+
+def source_digest(*modules: str) -> str:
+    """sha256 (first 16 hex digits) of the source files of the named, imported modules: in a
+    cache key, so that an entry computed by other code (an edit without a new version) is
+    recomputed."""
+    import sys
+
+    h = hashlib.sha256()
+    for name in modules:
+        mod = sys.modules.get(name)
+        path = getattr(mod, "__file__", None)
+        h.update(name.encode() + b"|")
+        if path is not None:
+            try:
+                h.update(Path(path).read_bytes())
+            except OSError:
+                h.update(b"unreadable")
+    return h.hexdigest()[:16]
 
 
 # ------------------------------------------------------------------ info and clear

@@ -34,6 +34,7 @@ __all__ = [
     "display_quantity",
     "display_unit",
     "empty_figure",
+    "figure_png",
     "format_percent",
     "format_quantity",
     "new_figure",
@@ -203,6 +204,15 @@ def save_figure(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
     return path
+
+
+def figure_png(fig: Any, dpi: int = 120) -> bytes:
+    """The PNG bytes of ``fig``, the same bytes `save_figure` writes (for a cache of figures)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
 
 
 #: Names of the quantities of interest on a figure (the QoI's name -> what a user reads).

@@ -42,7 +42,7 @@ __all__ = ["NdSummarySurrogate", "fit_nd_surrogate", "friction_axes"]
 #: Folds of the cross-validation that scales the surrogate's standard deviation.
 CV_FOLDS = 5
 #: Version of the fitting rule in the cache keys (`uqdrill._cache`, with the package version).
-FIT_FORMAT = "calibrate-nd-1"
+FIT_FORMAT = "calibrate-nd-2"
 
 
 def inside_axis(axis: Any, value: float) -> bool:
@@ -133,6 +133,7 @@ class _GPEval:
         self.matern = _matern52(self.kernel)
         if self.matern is not None:
             self.xs = self.x / self.matern[1]
+            self.kernel = None  # not read again: a cached fit is read back without sklearn
 
     def _k(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.matern is None:

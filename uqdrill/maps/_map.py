@@ -53,6 +53,7 @@ quantity in [0, 1]), and its band ``[f - e, f + e]`` is read clipped to [0, 1] (
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -63,6 +64,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+import uqdrill._cache as _cache
 from uqdrill._errors import UqdrillError
 from uqdrill._io import OutputMixin, check_output_suffix, fmt, jsonable
 from uqdrill._io import save as save_output
@@ -71,6 +73,7 @@ from uqdrill._types import SweepReader
 from uqdrill.maps._models import (
     classifier_proba,
     fit_map_models,
+    models_identity,
     scalar_predict,
     target_speed,
 )
@@ -206,6 +209,9 @@ class StabilityMap(OutputMixin):
     design_point: dict[str, float]
     info: dict[str, Any] = field(default_factory=dict)
     _boundary_fn: Any = field(default=None, repr=False)
+    #: Digest of everything the map was computed from (`stability_map`'s result cache key),
+    #: None for a database without content identity: the key of its figures' cache entries.
+    _content_key: str | None = field(default=None, repr=False, compare=False)
 
     def __getattr__(self, name: str) -> Any:
         fields = self.__dict__.get("fields", {})
@@ -418,6 +424,25 @@ class StabilityMap(OutputMixin):
                 rows.append((what, str(self.info[key])))
         return f"Stability map over {self.x_axis} x {self.y_axis} (SI units)", rows
 
+    def _save_netcdf(self, path: Path) -> Path:
+        """``map.nc`` (`to_xarray`); of a map with a content key, the file's bytes are kept
+        in the cache (`uqdrill._cache.produced`): xarray is not imported again for it."""
+        if self._content_key is None or not _cache.enabled():
+            return save_output(self, path)
+
+        def make() -> bytes:
+            save_output(self, path)
+            return path.read_bytes()
+
+        key = {
+            "map": self._content_key,
+            "code": _cache.source_digest("uqdrill._io", "uqdrill.maps._map"),
+        }
+        data = _cache.produced("map-netcdf", key, make, fmt=MAP_OUTPUT_FORMAT)
+        if not path.exists() or path.read_bytes() != data:
+            path.write_bytes(data)
+        return path
+
     def save(  # type: ignore[override]
         self, folder: str | Path, risk: float = 0.05, *, raw: bool = False
     ) -> dict[str, Path]:
@@ -444,7 +469,7 @@ class StabilityMap(OutputMixin):
         arrays["nominal_latent"] = self.nominal_latent
         arrays.update(self.fields)
         np.savez_compressed(npz, **arrays)
-        nc = save_output(self, folder / "map.nc")
+        nc = self._save_netcdf(folder / "map.nc")
         js = folder / "map.json"
         js.write_text(json.dumps(self.to_dict(risk), indent=1))
         return {"npz": npz, "nc": nc, "json": js}
@@ -798,6 +823,30 @@ def stability_map(
     names, fine, fixed = _resolve(space, law, grid, design_point)
     nodes, w, levels, outside = _nodes(space, law, int(n_nodes), mass_tol, truncate, random_state)
     nominal_point = _nominal(space, law, nominal)
+    settings = {
+        "coarse": int(coarse),
+        "low_level": low_level,
+        "band": band,
+        "mass_tol": mass_tol,
+        "truncate": bool(truncate),
+        "random_state": random_state,
+    }
+    result_key = None
+    if not _RESULTS["off"]:
+        result_key = _result_key(
+            db, law, names, fine, fixed, (nodes, w, levels, outside), nominal_point, wanted,
+            settings, hyperparameters,
+        )  # fmt: skip
+    if result_key is not None:
+        hit = _cache.load(
+            "map-result", result_key, MAP_RESULT_FORMAT, check=lambda m: isinstance(m, StabilityMap)
+        )
+        if isinstance(hit, StabilityMap):
+            hit._boundary_fn = _LazyBoundary(
+                db, law, qoi, grid, design_point, nominal, n_nodes, hyperparameters, settings
+            )
+            hit._content_key = _result_digest(result_key)
+            return hit
     models = fit_map_models(
         db,
         band=band,
@@ -933,7 +982,7 @@ def stability_map(
         "kernels_from": models.kernels_from,
         "surrogate_cv": models.cv,
     }
-    return StabilityMap(
+    result = StabilityMap(
         names[0],
         names[1],
         fine[0],
@@ -947,6 +996,126 @@ def stability_map(
         info,
         boundary_fn,
     )
+    if result_key is not None:
+        _cache.store(
+            "map-result",
+            result_key,
+            MAP_RESULT_FORMAT,
+            dataclasses.replace(result, _boundary_fn=None),
+        )
+        result._content_key = _result_digest(result_key)
+    return result
+
+
+#: Version of a map result's computation in its cache key (with the package version).
+MAP_RESULT_FORMAT = "map-result-1"
+#: Version of the map's output files (netCDF, figures) in their cache keys.
+MAP_OUTPUT_FORMAT = "map-output-1"
+#: ``off``: `stability_map` neither reads nor writes map results (`_LazyBoundary` recomputes).
+_RESULTS = {"off": False}
+
+
+def _array_digest(*arrays: Any) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for a in arrays:
+        if a is None:
+            h.update(b"none|")
+            continue
+        a = np.ascontiguousarray(np.asarray(a, dtype=float))
+        h.update(f"{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _result_key(
+    db: Any,
+    law: JointLaw,
+    names: Sequence[str],
+    fine: list[NDArray],
+    fixed: Mapping[str, float],
+    quadrature: tuple[Any, Any, Any, float],
+    nominal_point: Mapping[str, float],
+    wanted: Sequence[str],
+    settings: Mapping[str, Any],
+    hyperparameters: Any,
+) -> dict[str, Any] | None:
+    """The cache key of a map: the database's content, its models' key, and every input of
+    the evaluation (the law as it enters it: its names, description, quadrature nodes,
+    weights and levels, means), None without content identity or with the cache off."""
+    if not _cache.enabled():
+        return None
+    models = models_identity(
+        db,
+        band=settings["band"],
+        hyperparameters=hyperparameters,
+        random_state=settings["random_state"],
+    )
+    if models is None:
+        return None
+    space = db.space
+    nodes, w, levels, outside = quadrature
+    return {
+        "models": models,
+        "n_samples": len(db),
+        "law": {
+            "names": list(law.names),
+            "describe": law.describe({n: space.axis(n).units for n in law.names}),
+            "quadrature": _array_digest(nodes, w, levels),
+            "outside": repr(float(outside)),
+        },
+        "nominal": {k: repr(float(v)) for k, v in nominal_point.items()},
+        "grid": {"names": list(names), "values": _array_digest(*fine)},
+        "fixed": {k: repr(float(v)) for k, v in fixed.items()},
+        "fields": list(wanted),
+        "settings": {k: repr(v) for k, v in settings.items()},
+        "code": _cache.source_digest(*_RESULT_CODE),
+    }
+
+
+#: The modules whose code computes a map (their source is in the result's cache key).
+_RESULT_CODE = (
+    "uqdrill.maps._map",
+    "uqdrill.maps._models",
+    "uqdrill.maps._safe",
+    "uqdrill.uq._nd",
+    "uqdrill.uq._quadrature",
+    "uqdrill.uq._fastgp",
+    "uqdrill.uq._plaingp",
+    "uqdrill.uq._propagate_nd",
+    "uqdrill.uq._samples",
+    "uqdrill.uq._joint",
+)
+
+
+def _result_digest(key: Mapping[str, Any]) -> str:
+    import hashlib
+
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:40]
+
+
+class _LazyBoundary:
+    """The deterministic boundary of a map read from the cache: the map is evaluated again
+    (its models from the cache) on the first call, and its boundary function answers."""
+
+    def __init__(self, db: Any, law: Any, qoi: Any, grid: Any, *rest: Any) -> None:
+        self.args = (db, law, qoi, grid, *rest)
+        self.fn: Any = None
+
+    def __call__(self, axis: str, value: float, line: NDArray) -> NDArray:
+        if self.fn is None:
+            db, law, qoi, grid, design_point, nominal, n_nodes, hyper, settings = self.args
+            _RESULTS["off"] = True
+            try:
+                m = stability_map(
+                    db, law, qoi, grid=grid, design_point=design_point, nominal=nominal,
+                    n_nodes=n_nodes, hyperparameters=hyper, **settings,
+                )  # fmt: skip
+            finally:
+                _RESULTS["off"] = False
+            self.fn = m._boundary_fn
+        return np.asarray(self.fn(axis, value, line))
 
 
 def _n_eff_grid(

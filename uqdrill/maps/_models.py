@@ -51,6 +51,7 @@ from uqdrill.uq.surrogates import (
     ScalarSurrogate,
     database_key,
     find_slice,
+    plainify,
 )
 from uqdrill.uq.surrogates import gp_kernel as _gp_kernel
 
@@ -59,6 +60,7 @@ __all__ = [
     "SliceModel",
     "bit_speed_rows",
     "fit_map_models",
+    "models_identity",
     "sample_speed_stats",
     "target_speed",
 ]
@@ -71,7 +73,7 @@ N_SPEED_LEVELS = 100
 SLICE_RTOL = 1e-3
 _FORMAT = "uqdrill-map-hyperparameters"
 #: Version of the map's fitting rule in the cache keys (with the package version).
-MAP_FORMAT = "map-1"
+MAP_FORMAT = "map-2"
 _CACHE: dict[tuple, MapModels] = {}
 
 
@@ -278,32 +280,19 @@ def fit_map_models(
         None: always fit the kernels. Either way the fitted models are kept in the user's
         cache (`uqdrill._cache`) unless it is off.
     """
-    path: Path | None
-    if hyperparameters is True:
-        path = _hyper_path(db)
-    elif hyperparameters in (False, None):
-        path = None
-    else:
-        path = Path(hyperparameters)
-    content = _cache.database_identity(db)
-    fingerprint = _fingerprint(db, band)
-    stored = _read_hyper(path, fingerprint, content)
-    key = (database_key(db), band, random_state, _kernels_digest(stored))
+    path = _hyper_file(db, hyperparameters)
+    key, disk_key, stored, fingerprint, content = _models_key(
+        db, band, hyperparameters, random_state
+    )
     if key in _CACHE:
         return _CACHE[key]
-    disk_key = None
-    if key[0][0] == "content":
-        disk_key = {
-            "database": key[0][1],
-            "band": band,
-            "random_state": random_state,
-            "kernels": key[3],
-            "rule": f"{N_SPEED_LEVELS} {MIN_SLICE} all-samples",
-        }
 
     def fit() -> MapModels:
         write = None if hyperparameters is True else path  # never beside the database unasked
-        return _fit_map_models(db, band, random_state, stored, write, fingerprint, content)
+        # every GP as arrays (`uqdrill.uq.surrogates.plainify`): read back without scikit-learn
+        return plainify(
+            _fit_map_models(db, band, random_state, stored, write, fingerprint, content)
+        )
 
     models = _cache.fitted(
         "map-models",
@@ -314,6 +303,44 @@ def fit_map_models(
     )
     _CACHE[key] = models
     return models
+
+
+def _hyper_file(db: Any, hyperparameters: Any) -> Path | None:
+    if hyperparameters is True:
+        return _hyper_path(db)
+    if hyperparameters in (False, None):
+        return None
+    return Path(hyperparameters)
+
+
+def _models_key(
+    db: Any, band: float, hyperparameters: Any, random_state: int
+) -> tuple[tuple[Any, ...], dict[str, Any] | None, dict[str, Any] | None, str, str | None]:
+    """``(memory key, cache-file key or None, stored kernels, fingerprint, content hash)``."""
+    path = _hyper_file(db, hyperparameters)
+    content = _cache.database_identity(db)
+    fingerprint = _fingerprint(db, band)
+    stored = _read_hyper(path, fingerprint, content)
+    key = (database_key(db), band, random_state, _kernels_digest(stored))
+    disk_key = None
+    if key[0][0] == "content":
+        disk_key = {
+            "database": key[0][1],
+            "band": band,
+            "random_state": random_state,
+            "kernels": key[3],
+            "rule": f"{N_SPEED_LEVELS} {MIN_SLICE} all-samples",
+        }
+    return key, disk_key, stored, fingerprint, content
+
+
+def models_identity(
+    db: Any, *, band: float = 0.1, hyperparameters: Any = True, random_state: int = 0
+) -> dict[str, Any] | None:
+    """What selects the map's fitted models of ``db`` (the key of their cache entry), None for
+    a database without content identity: the part of a map result's cache key
+    (`uqdrill.maps.stability_map`) that the models make."""
+    return _models_key(db, band, hyperparameters, random_state)[1]
 
 
 def _kernels_digest(stored: dict[str, Any] | None) -> str:

@@ -10,18 +10,27 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+import uqdrill._cache as _cache
 from uqdrill._figures import (
     COLORS,
     DIVERGING,
     SEQUENTIAL,
     axis_label,
     display_unit,
+    figure_png,
     format_quantity,
     new_figure,
     ramp,
     save_figure,
 )
-from uqdrill.maps._map import FIELD_LABELS, FIELD_UNITS, WINDOW_SIGMAS, MapError, StabilityMap
+from uqdrill.maps._map import (
+    FIELD_LABELS,
+    FIELD_UNITS,
+    MAP_OUTPUT_FORMAT,
+    WINDOW_SIGMAS,
+    MapError,
+    StabilityMap,
+)
 
 __all__ = ["display_units", "plot_map", "plot_variance_sensitivity"]
 
@@ -177,6 +186,42 @@ def plot_map(
     and the recommended window; and the field's standard error."""
     if field not in m.fields or field.endswith("_error"):
         raise MapError(f"field must be one of the map's fields, got {field!r}")
+    key = _figure_key(m, "plot_map", field=field, risk=risk, title=title)
+    if key is None:
+        return save_figure(_map_figure(m, field, risk, title), path, dpi=MAP_DPI)
+    data = _cache.produced(
+        "map-figure",
+        key,
+        lambda: figure_png(_map_figure(m, field, risk, title), dpi=MAP_DPI),
+        fmt=MAP_OUTPUT_FORMAT,
+    )
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(data)
+    return path
+
+
+#: Resolution of the map figures (dots per inch).
+MAP_DPI = 110
+
+
+def _figure_key(m: StabilityMap, kind: str, **options: Any) -> dict[str, Any] | None:
+    """The cache key of a figure of a map with a content key (None without one, or with the
+    cache off): the map's key, the options, matplotlib's version and the drawing code."""
+    if m._content_key is None or not _cache.enabled():
+        return None
+    from importlib.metadata import version
+
+    return {
+        "map": m._content_key,
+        "figure": kind,
+        "options": {k: repr(v) for k, v in sorted(options.items())},
+        "matplotlib": version("matplotlib"),
+        "code": _cache.source_digest("uqdrill.maps._plot", "uqdrill._figures"),
+    }
+
+
+def _map_figure(m: StabilityMap, field: str, risk: float, title: str | None) -> Any:
     x, xl, y, yl = _axes_values(m)
     value = m.fields[field]
     err = m.fields[field + "_error"]
@@ -222,7 +267,7 @@ def plot_map(
             frameon=False,
         )
     fig.suptitle(title or _default_title(m), fontsize=10)
-    return save_figure(fig, path, dpi=110)
+    return fig
 
 
 def display_quantity_array(

@@ -26,7 +26,12 @@ CHECK_RTOL = 1e-3
 
 
 def _kernel_parts(kernel: Any) -> tuple[float, NDArray[np.float64]] | None:
-    """``(constant, length_scales)`` of ``C * Matern(nu=2.5) + White``, None for another shape."""
+    """``(constant, length_scales)`` of ``C * Matern(nu=2.5) + White``, None for another shape
+    (``kernel`` a scikit-learn kernel or a `uqdrill.uq._plaingp.PlainGP`)."""
+    from uqdrill.uq._plaingp import PlainGP
+
+    if isinstance(kernel, PlainGP):
+        return kernel.matern52_parts()
     from sklearn.gaussian_process.kernels import ConstantKernel, Matern, Product, Sum, WhiteKernel
 
     if not isinstance(kernel, Sum) or not isinstance(kernel.k2, WhiteKernel):
@@ -61,6 +66,22 @@ def cross_covariance(
     return out
 
 
+def _kernel_of(gp: Any) -> Any:
+    """What `cross_covariance` reads the kernel from: a `PlainGP` itself (no scikit-learn),
+    else the estimator's fitted kernel."""
+    from uqdrill.uq._plaingp import PlainGP
+
+    return gp if isinstance(gp, PlainGP) else gp.kernel_
+
+
+def _same_kernel(gp: Any, base: Any) -> bool:
+    from uqdrill.uq._plaingp import PlainGP
+
+    if isinstance(gp, PlainGP) or isinstance(base, PlainGP):
+        return isinstance(gp, PlainGP) and gp.same_kernel(base)
+    return bool(gp.kernel_ == base.kernel_)
+
+
 def _y_scale(gp: Any) -> tuple[float, float]:
     """``(mean, std)`` that ``normalize_y`` removed (``(0, 1)`` without it)."""
     if not getattr(gp, "normalize_y", False):
@@ -79,10 +100,10 @@ def gp_means(models: list[Any], u: NDArray[np.float64]) -> list[NDArray[np.float
         return []
     base = models[0]
     xb = np.asarray(base.X_train_, dtype=float)
-    kb = cross_covariance(base.kernel_, u, xb)
+    kb = cross_covariance(_kernel_of(base), u, xb)
     out = []
     for gp in models:
-        shared = kb if gp.kernel_ == base.kernel_ else None
+        shared = kb if _same_kernel(gp, base) else None
         mean = _fast_mean(gp, u, shared, xb)
         out.append(mean if mean is not None else np.asarray(gp.predict(u), dtype=float))
     return out
@@ -104,7 +125,7 @@ def _fast_mean(
         if cols is not None:
             k = kb[:, cols]
     if k is None:
-        k = cross_covariance(gp.kernel_, u, x)
+        k = cross_covariance(_kernel_of(gp), u, x)
         if k is None:
             return None
     alpha: NDArray[np.float64] = np.asarray(gp.alpha_, dtype=float).reshape(-1)
@@ -115,7 +136,7 @@ def _fast_mean(
     mean: NDArray[np.float64] = (k @ alpha.astype(k.dtype)).astype(float) * y_std + y_mean
     if np.max(np.abs(ref - mean[probe])) <= CHECK_RTOL * scale:
         return mean
-    k64 = cross_covariance(gp.kernel_, u, x, np.float64)
+    k64 = cross_covariance(_kernel_of(gp), u, x, np.float64)
     assert k64 is not None  # the kernel's shape passed above
     mean = (k64 @ alpha) * y_std + y_mean
     if np.max(np.abs(ref - mean[probe])) <= CHECK_RTOL * scale:

@@ -125,10 +125,12 @@ class RegimeClassifier:
     def _fit(self, u: NDArray[np.float64], flag: NDArray[np.bool_]) -> Any:
         from sklearn.gaussian_process import GaussianProcessRegressor
 
+        from uqdrill.uq._plaingp import as_sklearn_kernel
+
         fixed = self.kernel is not None
         with _quiet():
             return GaussianProcessRegressor(
-                self.kernel if fixed else _label_kernel(u.shape[1]),
+                as_sklearn_kernel(self.kernel) if fixed else _label_kernel(u.shape[1]),
                 normalize_y=False,
                 optimizer=None if fixed else "fmin_l_bfgs_b",
                 random_state=self.random_state,
@@ -214,10 +216,18 @@ class RegimeClassifier:
         return wrong
 
 
+def _noise_level(model: Any) -> float:
+    """``kernel_.k2.noise_level`` of a label GP (a `PlainGP` says it without scikit-learn)."""
+    level = getattr(model, "noise_level", None)
+    if isinstance(level, float):
+        return level
+    return float(model.kernel_.k2.noise_level)
+
+
 def _latent(model: Any, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Mean and noise-free standard deviation of a label GP (its white-noise level removed)."""
     mu, sigma = model.predict(u, return_std=True)
-    noise = float(model.kernel_.k2.noise_level)
+    noise = _noise_level(model)
     var = np.maximum(np.asarray(sigma, float) ** 2 - noise, 1e-24)
     return np.asarray(mu, float), np.sqrt(var)
 
@@ -240,10 +250,12 @@ class _Regressor:
         if self.method == "gp":
             from sklearn.gaussian_process import GaussianProcessRegressor
 
+            from uqdrill.uq._plaingp import as_sklearn_kernel
+
             fixed = self.kernel is not None
             with _quiet():
                 self.model_ = GaussianProcessRegressor(
-                    self.kernel if fixed else _gp_kernel(u.shape[1]),
+                    as_sklearn_kernel(self.kernel) if fixed else _gp_kernel(u.shape[1]),
                     normalize_y=True,
                     optimizer=None if fixed else "fmin_l_bfgs_b",
                     n_restarts_optimizer=0,

@@ -35,6 +35,7 @@ from uqdrill.uq._nd import (
     ScalarSurrogate,
     quantile_rows,
 )
+from uqdrill.uq._plaingp import plainify
 from uqdrill.uq._propagated import PropagatedDistribution
 from uqdrill.uq._quadrature import classifier_latents, half_nodes, law_nodes, regime_probability
 
@@ -48,7 +49,7 @@ _CACHE: dict[tuple[Any, ...], Any] = {}
 #: Readers without a content identity, by `id` (kept to tell a reused id from its reader).
 _OWNERS: dict[tuple[Any, ...], weakref.ref[Any]] = {}
 #: Version of the fitting rule in the cache keys: a surrogate fitted by another rule is refitted.
-FIT_FORMAT = "fit-3"
+FIT_FORMAT = "fit-4"
 
 
 def database_key(db: Any) -> tuple[Any, ...]:
@@ -110,7 +111,12 @@ def _cached_fit(kind: str, key: tuple[Any, ...], db: Any, fit: Callable[[], Any]
         clf = obj if kind == "classifier" else obj.classifier_
         return int(np.size(clf.cv_wrong_)) == len(db)
 
-    model = _cache.fitted(f"surrogate-{kind}", _disk_key(key), fit, fmt=FIT_FORMAT, check=check)
+    def fit_plain() -> Any:  # evaluated from arrays: reading it back needs no scikit-learn
+        return plainify(fit())
+
+    model = _cache.fitted(
+        f"surrogate-{kind}", _disk_key(key), fit_plain, fmt=FIT_FORMAT, check=check
+    )
     _memo_put(key, db, model)
     return model
 

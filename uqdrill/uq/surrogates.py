@@ -9,7 +9,9 @@ and take them from here so that they answer with the same code:
   classifier (`fit_regime_classifier`);
 - the quadrature of an input law over a database's box and the probability of a regime
   (`law_nodes`, `half_nodes`, `regime_probability`, `classifier_latents`);
-- the fast evaluation of fitted Gaussian processes on many points (`gp_means`, `gp_mean_std`);
+- the fast evaluation of fitted Gaussian processes on many points (`gp_means`, `gp_mean_std`),
+  and a fitted GP as plain arrays (`PlainGP`, `plainify`: scikit-learn's numbers without
+  importing it, what the caches of fitted surrogates hold);
 - what identifies a database's samples in the caches of fitted surrogates (`database_key`);
 - designed slices of a database (`find_slice`, `MIN_SLICE`);
 - the scalar QoIs a database answers (`SCALAR_QOIS`, name -> unit).
@@ -23,12 +25,14 @@ from uqdrill.uq._nd import (
     ScalarSurrogate,
 )
 from uqdrill.uq._nd import _gp_kernel as gp_kernel
+from uqdrill.uq._plaingp import PlainGP, plainify
 from uqdrill.uq._propagate_nd import database_key, fit_regime_classifier
 from uqdrill.uq._quadrature import classifier_latents, half_nodes, law_nodes, regime_probability
 from uqdrill.uq._samples import MIN_SLICE, find_slice
 
 __all__ = [
     "MIN_SLICE",
+    "PlainGP",
     "SCALAR_QOIS",
     "QuantileSurrogate",
     "RegimeClassifier",
@@ -42,5 +46,6 @@ __all__ = [
     "gp_means",
     "half_nodes",
     "law_nodes",
+    "plainify",
     "regime_probability",
 ]

@@ -75,7 +75,7 @@ def test_run_study_resumes_from_its_file(tmp_path, monkeypatch):
     def fake_law(inc, mu, *, n, t_end):
         return {"shortcut_mean_top_torque": {}, "cosserat_mean_top_torque": {}}
 
-    def fake_shortcut(cases, *, steps, t_end, dt=0.02):
+    def fake_shortcut(cases, *, steps, t_end, dt=0.02, redistributed=False):
         # a guess 2.5 mm/s: the Cosserat bracket (2.17, 2.88) mm/s must move up once
         return {ds.case_key(*c): {"threshold": 2.5e-3, "bracket": [2.4e-3, 2.6e-3]} for c in cases}
 

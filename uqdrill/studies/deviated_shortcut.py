@@ -23,6 +23,7 @@ kill loses at most one case.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -221,10 +222,21 @@ def shortcut_thresholds(
     steps: int = SHORTCUT_STEPS,
     t_end: float = 100.0,
     dt: float = _tor.DEFAULT_DT,
+    redistributed: bool = False,
 ) -> dict[str, dict[str, Any]]:
-    """Bisect the shortcut's threshold of every case at once (one batch per step)."""
+    """Bisect the shortcut's threshold of every case at once (one batch per step).
+
+    ``redistributed``: the wall torques divided by ``sqrt(1 + mu^2)``, the share of the soft
+    string's contact force a rotating Cosserat string puts into the normal force (DESIGN.md,
+    "Deviated wells"): the shortcut corrected for that one effect.
+    """
     ps = [case_parameters(i, m, t_end=t_end) for i, m in cases]
     strings = [_tor.torsional_string(p) for p in ps]
+    if redistributed:
+        strings = [
+            dataclasses.replace(s, wall_torque=s.wall_torque / math.sqrt(1.0 + m * m))
+            for s, (_, m) in zip(strings, cases, strict=True)
+        ]
     lo = np.full(len(cases), SHORTCUT_BRACKET[0])
     hi = np.full(len(cases), SHORTCUT_BRACKET[1])
     runs: list[list[dict[str, Any]]] = [[] for _ in cases]
@@ -370,6 +382,10 @@ def _summarise(data: dict[str, Any]) -> dict[str, Any]:
                 "cosserat_bracket_rtol": math.sqrt(c["bracket"][1] / c["bracket"][0]) - 1.0,
             }
         )
+        red = data["thresholds"].get("shortcut_redistributed", {}).get(key)
+        if red and red.get("threshold") is not None:
+            rows[-1]["redistributed"] = red["threshold"]
+            rows[-1]["redistributed_relative_difference"] = red["threshold"] / c["threshold"] - 1.0
     laws = []
     for key, lc in data["laws"].items():
         row: dict[str, Any] = {
@@ -483,6 +499,15 @@ def run_study(
         th["cosserat"][key] = res
         _write(path, data)
         log(f"{key}: cosserat {res['threshold']}, shortcut {guess} ({res['wall_s']:.0f} s)")
+    if "shortcut_redistributed" not in th:
+        t0 = time.perf_counter()
+        red = shortcut_thresholds(cases, steps=shortcut_steps, t_end=t_end, redistributed=True)
+        for (inc, mu), v in zip(cases, red.values(), strict=True):
+            v.update(inclination_deg=inc, wall_friction=mu)
+            v.pop("runs", None)
+        th["shortcut_redistributed"] = red
+        _write(path, data)
+        log(f"shortcut thresholds, wall torque / sqrt(1 + mu^2): {time.perf_counter() - t0:.0f} s")
     for inc in law_inclinations:
         for mu in law_frictions:
             key = case_key(float(inc), float(mu))

@@ -61,9 +61,9 @@ A1_LAW = (3.429e-3, 0.8915e-3)
 #: Within this relative difference the shortcut "agrees".
 AGREEMENT = 0.05
 WALL_STIFFNESS = 2.0e6
-#: The shortcut's bisection: bracket (m/s) and steps in log a1 (16^(1/2^12) - 1 = 0.07 %).
+#: The shortcut's bisection: bracket (m/s) and steps in log a1 (16^(1/2^10) - 1 = 0.27 %).
 SHORTCUT_BRACKET = (0.5e-3, 8.0e-3)
-SHORTCUT_STEPS = 12
+SHORTCUT_STEPS = 10
 #: The Cosserat bisection: bracket about the shortcut's threshold, widening factor, steps.
 COSSERAT_HALF_WIDTH = 1.15
 COSSERAT_STEPS = 5

@@ -1132,8 +1132,9 @@ def _n_eff_grid(
     one): the ``n_eff`` of `uqdrill.uq.propagate`'s surrogate error of a mean."""
     train = space.to_unit(np.asarray(db.points, dtype=float))
     out = np.ones((fine[0].size, fine[1].size))
-    lo_law = space.to_unit(_fill(space, names, law, nodes.min(axis=0), fixed, nominal_point))
-    hi_law = space.to_unit(_fill(space, names, law, nodes.max(axis=0), fixed, nominal_point))
+    # one point each, (dim,): the box of the law's nodes in the unit cube
+    lo_law = space.to_unit(_fill(space, names, law, nodes.min(axis=0), fixed, nominal_point))[0]
+    hi_law = space.to_unit(_fill(space, names, law, nodes.max(axis=0), fixed, nominal_point))[0]
     j0, j1 = space.names.index(names[0]), space.names.index(names[1])
     cx = space.to_unit(_axis_points(space, j0, fine[0]))[:, j0]
     cy = space.to_unit(_axis_points(space, j1, fine[1]))[:, j1]

@@ -373,15 +373,19 @@ def produced(
 
 
 def source_digest(*modules: str) -> str:
-    """sha256 (first 16 hex digits) of the source files of the named, imported modules: in a
-    cache key, so that an entry computed by other code (an edit without a new version) is
-    recomputed."""
+    """sha256 (first 16 hex digits) of the source files of the named modules: in a cache key,
+    so that an entry computed by other code (an edit without a new version) is recomputed."""
     import sys
 
     h = hashlib.sha256()
     for name in modules:
         mod = sys.modules.get(name)
         path = getattr(mod, "__file__", None)
+        if mod is None:  # not imported: its file, without importing it
+            import importlib.util
+
+            spec = importlib.util.find_spec(name)
+            path = None if spec is None else spec.origin
         h.update(name.encode() + b"|")
         if path is not None:
             try:

@@ -185,3 +185,38 @@ def test_a_record_without_a_steady_part_is_refused():
     rec = SurfaceRecord.from_arrays(t, speed, np.full(t.size, 3e3))
     with pytest.raises(AdviseError, match="steady part"):
         advise(rec, str(ENVELOPE), setpoint={"wob": 1e5})
+
+
+def test_the_same_record_and_settings_read_the_advice_back(record, tmp_path, monkeypatch):
+    """An advice of the same record content, database and settings is read from the cache
+    (`uqdrill._cache`, the user's folder here as in every test): the same numbers, the same
+    page and netCDF bytes; another setting is advised again."""
+    from uqdrill import _cache
+    from uqdrill.advise import _advise
+
+    if not _cache.enabled():
+        pytest.skip("the cache is off")
+    setpoint = {"wob": HIDDEN["wob"], "omega_target": HIDDEN["rpm"] * RPM}
+    first = advise(record, str(ENVELOPE), setpoint=setpoint, risk=RISK)  # stored (or read)
+    assert first.content_key is not None
+    calls = []
+    real = _advise._advise
+    monkeypatch.setattr(_advise, "_advise", lambda *a, **k: calls.append(1) or real(*a, **k))
+    again = advise(record, str(ENVELOPE), setpoint=setpoint, risk=RISK)
+    assert calls == []
+    a, b = first.to_dict(), again.to_dict()
+    a.pop("timings_s"), b.pop("timings_s")
+    assert a == b
+    for suffix in (".html", ".nc"):
+        fa = first.save(tmp_path / f"first{suffix}")
+        fb = again.save(tmp_path / f"again{suffix}")
+        assert fa.read_bytes() == fb.read_bytes()
+    monkeypatch.setattr(_advise, "_ADVICE", {"off": True})
+    plain = advise(record, str(ENVELOPE), setpoint=setpoint, risk=RISK)  # computed afresh
+    assert calls == [1] and plain.content_key is None
+    c = plain.to_dict()
+    c.pop("timings_s")
+    assert c == a
+    assert (
+        plain.save(tmp_path / "plain.html").read_bytes() == (tmp_path / "first.html").read_bytes()
+    )

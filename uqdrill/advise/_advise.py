@@ -159,6 +159,9 @@ class Advice:
     posterior_draws: Any = None
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    #: Digest of every input of the advice (`advise`'s cache key), None when it was computed
+    #: without the cache: the key of its page's and netCDF's cache entries.
+    content_key: str | None = field(default=None, repr=False, compare=False)
 
     def sentence(self) -> str:
         """The terminal's one sentence."""
@@ -241,12 +244,40 @@ class Advice:
         if suffix == ".json":
             return write_json(self.to_dict(), p)
         if suffix == ".nc":
-            return write_netcdf(self.to_xarray(), p)
+            return self._produced(p, lambda q: write_netcdf(self.to_xarray(), q))
         if suffix in (".html", ".htm"):
             from uqdrill.advise._page import write_page
 
-            return write_page(self, p)
+            return self._produced(p, lambda q: write_page(self, q))
         raise AdviseError(f"cannot write {p.name}: advise writes .json, .nc or .html")
+
+    def _produced(self, path: Path, write: Any) -> Path:
+        """Write ``path`` by ``write(path)``; of an advice with a `content_key`, the bytes are
+        kept in the cache (`uqdrill._cache.produced`) and written from there next time."""
+        import uqdrill._cache as _cache
+
+        if self.content_key is None or not _cache.enabled():
+            write(path)
+            return path
+        from importlib.metadata import version
+
+        key = {
+            "advice": self.content_key,
+            "suffix": path.suffix.lower(),
+            "matplotlib": version("matplotlib"),
+            "code": _cache.source_digest(
+                "uqdrill.advise._advise", "uqdrill.advise._page", "uqdrill._figures", "uqdrill._io"
+            ),
+        }
+
+        def make() -> bytes:
+            write(path)
+            return path.read_bytes()
+
+        data = _cache.produced("advice-output", key, make, fmt=ADVICE_FORMAT)
+        if not path.exists() or path.read_bytes() != data:
+            path.write_bytes(data)
+        return path
 
     def figures(self) -> dict[str, Any]:
         """The page's figures (matplotlib, Agg canvas) by name: ``record``, ``posterior``,
@@ -450,10 +481,6 @@ def advise(
     n_walkers, n_steps, random_state
         The posterior's sampler (`uqdrill.calibrate.calibrate`).
     """
-    from uqdrill.calibrate import calibrate
-    from uqdrill.maps import WINDOW_SIGMAS, stability_map
-
-    timings: dict[str, float] = {}
     start = time.perf_counter()
     risk = _check_risk(risk)
     if isinstance(grid, bool) or not isinstance(grid, int) or grid < 8:
@@ -464,8 +491,143 @@ def advise(
         rig = record
     else:
         rig = RigRecord(record)
-    rec = rig.record
     database = _database(db)
+    settings: dict[str, Any] = {
+        "setpoint": setpoint,
+        "risk": risk,
+        "max_torque": max_torque,
+        "min_rpm": min_rpm,
+        "max_rpm": max_rpm,
+        "window": window,
+        "grid": grid,
+        "n_walkers": n_walkers,
+        "n_steps": n_steps,
+        "random_state": random_state,
+    }
+    key = None if _ADVICE["off"] else _advice_key(rig, database, settings)
+    if key is None:
+        return _advise(rig, database, start, **settings)
+    import uqdrill._cache as _cache
+
+    hit = _cache.load("advice", key, ADVICE_FORMAT, check=lambda a: isinstance(a, Advice))
+    if isinstance(hit, Advice):
+        hit.map._boundary_fn = _LazyAdviceBoundary(rig, database, settings)
+        hit.timings = {"read_from_cache": time.perf_counter() - start}
+        hit.timings["total"] = hit.timings["read_from_cache"]
+        hit.content_key = _digest(key)
+        return hit
+    advice = _advise(rig, database, start, **settings)
+    boundary = advice.map._boundary_fn
+    advice.map._boundary_fn = None  # a closure over the surrogates: not kept
+    try:
+        _cache.store("advice", key, ADVICE_FORMAT, advice)
+    finally:
+        advice.map._boundary_fn = boundary
+    advice.content_key = _digest(key)
+    return advice
+
+
+#: Version of a cached advice and its output files (with the package version, the code).
+ADVICE_FORMAT = "advice-1"
+#: ``off``: `advise` neither reads nor writes cached advice.
+_ADVICE = {"off": False}
+#: The modules whose code computes an advice (their source is in its cache key).
+_ADVICE_CODE = (
+    "uqdrill.advise._advise",
+    "uqdrill.advise._optimize",
+    "uqdrill.advise._steady",
+    "uqdrill.advise._las",
+    "uqdrill.calibrate._calibrate",
+    "uqdrill.calibrate._posterior",
+    "uqdrill.calibrate._likelihood",
+    "uqdrill.calibrate._nd",
+    "uqdrill.calibrate._stats",
+    "uqdrill.calibrate._record",
+    "uqdrill.maps._map",
+    "uqdrill.maps._models",
+    "uqdrill.maps._safe",
+    "uqdrill.uq._nd",
+    "uqdrill.uq._propagate",
+    "uqdrill.uq._propagate_nd",
+    "uqdrill.uq._quadrature",
+    "uqdrill.uq._joint",
+    "uqdrill.uq._plaingp",
+    "uqdrill.uq._fastgp",
+)
+
+
+def _digest(key: Mapping[str, Any]) -> str:
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:40]
+
+
+def _advice_key(
+    rig: RigRecord, database: Any, settings: Mapping[str, Any]
+) -> dict[str, Any] | None:
+    """The cache key of an advice: a content hash of the record (its every array and note),
+    the database's content, every setting (the seed an integer) and the code; None when the
+    cache is off, the database has no content identity or an input cannot be hashed."""
+    import hashlib
+    import pickle
+
+    import uqdrill._cache as _cache
+
+    seed = settings["random_state"]
+    if not _cache.enabled() or isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        return None
+    ident = _cache.database_identity(database)
+    if ident is None:
+        return None
+    try:
+        blob = pickle.dumps(rig, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return None
+    return {
+        "record": hashlib.sha256(blob).hexdigest(),
+        "database": ident,
+        "settings": {k: repr(v) for k, v in sorted(settings.items())},
+        "code": _cache.source_digest(*_ADVICE_CODE),
+    }
+
+
+class _LazyAdviceBoundary:
+    """The deterministic boundary of the map of an advice read from the cache: the advice is
+    computed again (its surrogates and map from the cache) on the first call."""
+
+    def __init__(self, rig: RigRecord, database: Any, settings: dict[str, Any]) -> None:
+        self.args = (rig, database, settings)
+        self.fn: Any = None
+
+    def __call__(self, axis: str, value: float, line: Any) -> Any:
+        if self.fn is None:
+            rig, database, settings = self.args
+            self.fn = _advise(rig, database, time.perf_counter(), **settings).map._boundary_fn
+        return self.fn(axis, value, line)
+
+
+def _advise(
+    rig: RigRecord,
+    database: Any,
+    start: float,
+    *,
+    setpoint: Mapping[str, float] | None,
+    risk: float,
+    max_torque: float | None,
+    min_rpm: float | None,
+    max_rpm: float | None,
+    window: tuple[float | None, float | None] | None,
+    grid: int,
+    n_walkers: int,
+    n_steps: int,
+    random_state: int,
+) -> Advice:
+    from uqdrill.calibrate import calibrate
+    from uqdrill.maps import WINDOW_SIGMAS, stability_map
+
+    timings: dict[str, float] = {}
+    rec = rig.record
     space = database.space
     _check_speed_limits(space, min_rpm, max_rpm)  # before the work: no setpoint could meet them
     params = getattr(database, "params", None)

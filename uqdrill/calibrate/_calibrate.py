@@ -158,6 +158,39 @@ class CalibrationResult(PosteriorOutputs):
     fit_p_value: float
     warnings: list[str] = field(default_factory=list)
     database_window: tuple[float, float] | None = None
+    #: Digest of everything the result was computed from, when its posterior is in the cache
+    #: (an integer seed, the cache on): the key of its output files' cache entries.
+    content_key: str | None = field(default=None, repr=False, compare=False)
+
+    def output_file(self, name: str, path: str | os.PathLike[str], write: Any) -> Path:
+        """Write one output file by ``write(path)``; of a result with a `content_key`, its
+        bytes are kept in the cache (`uqdrill._cache.produced`) and written from there next
+        time (a figure, the netCDF: matplotlib and xarray are not imported again for them)."""
+        import uqdrill._cache as _cache
+
+        path = Path(path)
+        if self.content_key is None or not _cache.enabled():
+            write(path)
+            return path
+        from importlib.metadata import version
+
+        key = {
+            "result": self.content_key,
+            "output": name,
+            "suffix": path.suffix,
+            "matplotlib": version("matplotlib"),
+            "code": _cache.source_digest(*_OUTPUT_CODE),
+        }
+
+        def make() -> bytes:
+            write(path)
+            return path.read_bytes()
+
+        data = _cache.produced("calibrate-output", key, make, fmt=OUTPUT_FORMAT)
+        if not path.exists() or path.read_bytes() != data:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        return path
 
     @property
     def param_names(self) -> tuple[str, ...]:
@@ -253,11 +286,16 @@ class CalibrationResult(PosteriorOutputs):
         if figures:
             from uqdrill.calibrate._plots import plot_pairs, plot_prior_posterior, plot_statistics
 
-            if len(self.param_names) > 1:
-                files["prior_posterior"] = plot_pairs(self, out / "prior_posterior.png")
-            else:
-                files["prior_posterior"] = plot_prior_posterior(self, out / "prior_posterior.png")
-            files["statistics"] = plot_statistics(self, out / "statistics.png")
+            pairs = len(self.param_names) > 1
+            plot = plot_pairs if pairs else plot_prior_posterior
+            files["prior_posterior"] = self.output_file(
+                "plot_pairs" if pairs else "plot_prior_posterior",
+                out / "prior_posterior.png",
+                lambda p: plot(self, p),
+            )
+            files["statistics"] = self.output_file(
+                "plot_statistics", out / "statistics.png", lambda p: plot_statistics(self, p)
+            )
         files.update({k: Path(v) for k, v in (written or {}).items()})
         summary = self.summary()
         summary.update(extra or {})
@@ -338,9 +376,58 @@ def predictive(
     :func:`posterior_law` on a 1-D database, with :func:`posterior_joint_law` at the values the
     calibration was conditioned on for an N-D one.
     """
-    from uqdrill.uq import PooledChannel, propagate
+    from uqdrill.uq import PooledChannel
 
     qoi = PooledChannel("bit_speed") if qoi is None else qoi
+    key = predictive_key(db, result, qoi, opts)
+    if key is None:
+        return _predictive(db, result, qoi, opts)
+    import uqdrill._cache as _cache
+
+    law: PropagatedDistribution = _cache.fitted(
+        "calibrate-predictive",
+        key,
+        lambda: _predictive(db, result, qoi, opts),
+        fmt=OUTPUT_FORMAT,
+        check=lambda x: type(x).__name__ == "PropagatedDistribution",
+    )
+    return law
+
+
+def predictive_key(
+    db: Any, result: CalibrationResult, qoi: Any, opts: Mapping[str, Any]
+) -> dict[str, Any] | None:
+    """The cache key of a posterior predictive law: the database's content, the result's
+    `CalibrationResult.content_key`, the QoI, the options and the code; None without them."""
+    import uqdrill._cache as _cache
+
+    if result.content_key is None or not _cache.enabled():
+        return None
+    ident = _cache.database_identity(db)
+    if ident is None:
+        return None
+    return {
+        "database": ident,
+        "result": result.content_key,
+        "qoi": repr(qoi),
+        "options": {k: repr(v) for k, v in sorted(opts.items())},
+        "code": _cache.source_digest(
+            "uqdrill.calibrate._calibrate",
+            "uqdrill.uq._propagate",
+            "uqdrill.uq._propagate_nd",
+            "uqdrill.uq._nd",
+            "uqdrill.uq._joint",
+            "uqdrill.uq._quadrature",
+            "uqdrill.uq._propagated",
+        ),
+    }
+
+
+def _predictive(
+    db: SweepReader, result: CalibrationResult, qoi: Any, opts: Mapping[str, Any]
+) -> PropagatedDistribution:
+    from uqdrill.uq import propagate
+
     space = getattr(db, "space", None)
     if space is not None and space.dim > 1:
         fixed = dict(getattr(result.likelihood.surrogate, "fixed", {}))
@@ -648,10 +735,10 @@ def calibrate(
     sampling = dict(
         n_walkers=n_walkers, n_steps=n_steps, max_steps=max_steps, names=sur.param_names
     )
+    post_key = _posterior_key(like, prior, sampling, random_state)
     if gp is None:
-        mcmc = sample_posterior(log_post, prior, rng=rng, **sampling)  # type: ignore[arg-type]
-        lp = log_post(mcmc.samples)
-        best = mcmc.samples[int(np.argmax(lp))]
+        mcmc = _sample(log_post, prior, rng, sampling, post_key)
+        best = mcmc.samples[_best_index(log_post, mcmc, post_key)]
     chi2 = float(like.chi2(best[None, :])[0])
     dof = max(len(names) - len(best), 1)
     p_value = float(sps.chi2.sf(chi2, dof))
@@ -666,7 +753,7 @@ def calibrate(
             raise RecordOutsideDatabase(message)
         warnings.append(message)
     if mcmc is None:
-        mcmc = sample_posterior(log_post, prior, rng=rng, **sampling)  # type: ignore[arg-type]
+        mcmc = _sample(log_post, prior, rng, sampling, post_key)
     warnings += [f"MCMC: {p}" for p in mcmc.problems]
     if gp is not None:
         warnings += _grid_mismatch(mcmc, gp, sur.param_names[0])
@@ -674,9 +761,167 @@ def calibrate(
     warnings += _edge_warnings(
         mcmc.samples, prior.bounds, sur.param_names, getattr(sur, "space", None)
     )
-    return CalibrationResult(
+    result = CalibrationResult(
         names, observed, like, prior, mcmc, gp, best, p_value, warnings, db_window
     )
+    if post_key is not None:
+        result.content_key = _digest(
+            {
+                "posterior": post_key,
+                "grid": None if gp is None else _array_digest(gp.x, gp.density),
+                "best": _array_digest(best),
+                "fit_p_value": repr(p_value),
+                "warnings": list(warnings),
+                "database_window": repr(db_window),
+                "statistics": list(names),
+            }
+        )
+    return result
+
+
+#: Version of the cached posterior samples (with the package version and the code's digest).
+POSTERIOR_FORMAT = "calibrate-posterior-1"
+#: Version of a calibration's cached output files (figures, netCDF, predictive law).
+OUTPUT_FORMAT = "calibrate-output-1"
+#: The modules whose code writes a calibration's output files (in their cache keys).
+_OUTPUT_CODE = (
+    "uqdrill.calibrate._calibrate",
+    "uqdrill.calibrate._posterior",
+    "uqdrill.calibrate._plots",
+    "uqdrill._figures",
+    "uqdrill._io",
+)
+#: The modules whose code computes a posterior (their source is in its cache key).
+_POSTERIOR_CODE = (
+    "uqdrill.calibrate._calibrate",
+    "uqdrill.calibrate._posterior",
+    "uqdrill.calibrate._likelihood",
+    "uqdrill.calibrate._nd",
+    "uqdrill.calibrate._surrogate",
+    "uqdrill.calibrate._stats",
+)
+
+
+def _digest(obj: Any) -> str:
+    import hashlib
+
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=repr).encode()).hexdigest()[:40]
+
+
+def _array_digest(*arrays: Any) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(np.asarray(a, dtype=float))
+        h.update(f"{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _posterior_key(
+    like: Any, prior: Any, sampling: Mapping[str, Any], random_state: Any
+) -> dict[str, Any] | None:
+    """The cache key of a posterior: a content hash of the log posterior's every input (the
+    likelihood with its surrogate, observed statistics and noise, the prior), the sampler's
+    settings, the seed, emcee's version and the code's digest; None when the cache is off or
+    the seed is not an integer (a Generator's state, or None: fresh entropy)."""
+    import hashlib
+    import pickle
+
+    import uqdrill._cache as _cache
+
+    if not _cache.enabled() or isinstance(random_state, bool):
+        return None
+    if not isinstance(random_state, int | np.integer):
+        return None
+    try:
+        blob = pickle.dumps(like, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return None
+    law = _law_text(getattr(prior, "dist", None))
+    if law is None:
+        return None
+    from importlib.metadata import version
+
+    return {
+        "likelihood": hashlib.sha256(blob).hexdigest(),
+        "prior": {
+            "type": type(prior).__qualname__,
+            "bounds": [[repr(float(v)) for v in row] for row in np.asarray(prior.bounds)],
+            "law": law,
+            "mass_outside": repr(float(getattr(prior, "mass_outside", math.nan))),
+        },
+        "sampling": {k: repr(v) for k, v in sorted(sampling.items())},
+        "seed": int(random_state),
+        "emcee": version("emcee"),
+        "code": _cache.source_digest(*_POSTERIOR_CODE),
+    }
+
+
+def _best_index(log_post: Any, mcmc: McmcPosterior, key: dict[str, Any] | None) -> int:
+    """Index of the sample of highest log posterior (from the cache with its samples: one
+    evaluation of the likelihood at every sample)."""
+    import uqdrill._cache as _cache
+
+    def run() -> int:
+        return int(np.argmax(log_post(mcmc.samples)))
+
+    if key is None:
+        return run()
+    index: int = _cache.fitted(
+        "calibrate-posterior",
+        {**key, "what": "index of the highest log posterior"},
+        run,
+        fmt=POSTERIOR_FORMAT,
+        check=lambda i: isinstance(i, int) and 0 <= i < len(mcmc.samples),
+    )
+    return index
+
+
+def _law_text(law: Any) -> str | None:
+    """A law as exact text: chaospy's ``repr`` (every parameter, shortest exact floats), a
+    frozen scipy.stats law's name and arguments, a tuple of them; None for another object
+    (whose pickle is not the same bytes for the same law: it is not cached)."""
+    import chaospy
+
+    if isinstance(law, tuple | list):
+        parts = [_law_text(m) for m in law]
+        return None if any(p is None for p in parts) else "(" + ", ".join(parts) + ")"  # type: ignore[arg-type]
+    if isinstance(law, chaospy.Distribution):
+        return f"chaospy {law!r}"
+    dist = getattr(law, "dist", None)
+    if dist is not None and hasattr(law, "args") and hasattr(law, "kwds"):
+        args = ", ".join(repr(float(a)) for a in law.args)
+        kwds = ", ".join(f"{k}={float(v)!r}" for k, v in sorted(law.kwds.items()))
+        return f"scipy.stats {type(dist).__module__}.{getattr(dist, 'name', '?')}({args}; {kwds})"
+    return None
+
+
+def _sample(
+    log_post: Any,
+    prior: Any,
+    rng: np.random.Generator,
+    sampling: Mapping[str, Any],
+    key: dict[str, Any] | None,
+) -> McmcPosterior:
+    """`sample_posterior` of ``log_post``, or its samples and diagnostics from the cache (the
+    same log posterior, settings and seed: the same chain)."""
+    import uqdrill._cache as _cache
+
+    def run() -> McmcPosterior:
+        return sample_posterior(log_post, prior, rng=rng, **sampling)
+
+    if key is None:
+        return run()
+    out: McmcPosterior = _cache.fitted(
+        "calibrate-posterior",
+        key,
+        run,
+        fmt=POSTERIOR_FORMAT,
+        check=lambda m: isinstance(m, McmcPosterior),
+    )
+    return out
 
 
 def statistics_from_mapping(values: Mapping[str, float], **kwargs: Any) -> SummaryStatistics:

@@ -453,11 +453,17 @@ def _run(args: argparse.Namespace) -> int:
     }
     written: dict[str, Path] = {}
     if not args.no_predictive:
-        from uqdrill.uq import RPM_PER_RAD_S
+        from uqdrill.calibrate._calibrate import predictive_key
+        from uqdrill.uq import RPM_PER_RAD_S, PooledChannel
 
         args.activity.stage("the posterior predictive of the pooled bit speed")
         law = predictive(db, result)
-        written["predictive"] = law.save(Path(out) / "predictive_bit_speed.csv")
+        key = predictive_key(db, result, PooledChannel("bit_speed"), {})
+        written["predictive"] = result.output_file(
+            "predictive_bit_speed" + ("" if key is None else f" {sorted(key.items())!r}"),
+            Path(out) / "predictive_bit_speed.csv",
+            law.save,
+        )
         extra["posterior_predictive"] = {
             "qoi": "pooled bit_speed",
             "conditioned_on": fixed,
@@ -466,7 +472,9 @@ def _run(args: argparse.Namespace) -> int:
             "file": str(Path(out) / "predictive_bit_speed.csv"),
         }
     try:
-        written["posterior"] = result.save(Path(out) / "posterior.nc")
+        written["posterior"] = result.output_file(
+            "posterior_netcdf", Path(out) / "posterior.nc", result.save
+        )
         files = result.write(out, extra=extra, written=written)
     except OSError as exc:
         raise CommandFailure(f"cannot write: {describe(exc)}", "choose another --out") from exc

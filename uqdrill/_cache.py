@@ -17,11 +17,19 @@ renamed over the entry (`os.replace`), so a reader sees a whole old entry, a who
 none; two processes fitting the same entry both write a valid one and the last rename wins.
 An entry holds a sha256 of its payload, verified before the payload is unpickled: a damaged
 entry (truncated, garbled, of another layout, or whose object fails the caller's check) is
-refitted with a `CacheWarning`, never trusted. The payload is a pickle of the fitted object
-(its scikit-learn estimators with their kernels and factorisations): an array format would
-have to rebuild every estimator's private state, and any slip there would move the numbers
-the cache exists to reproduce. The checksum protects against damage, not against someone who
-can write to the user's own cache folder.
+refitted with a `CacheWarning`, never trusted. The payload is a pickle of the fitted object;
+its Gaussian processes are held as plain arrays (`uqdrill.uq._plaingp.PlainGP`: training
+points, ``alpha_``, Cholesky factor, kernel hyper-parameters, evaluated exactly as
+scikit-learn does), so reading an entry back imports neither scikit-learn nor the estimators'
+state. The checksum protects against damage, not against someone who can write to the user's
+own cache folder.
+
+Answers that are deterministic functions of their inputs are kept the same way, "fitted once,
+answered many times" (`fitted` for objects, `produced` for the bytes of an output file): a
+stability map's fields, figures and netCDF; a calibration's MCMC chain, its figures and
+posterior predictive; an advice and its page; pint's factor of a record's unit. Each key
+holds a content hash of every input (database content, law, grid, record, settings, an
+integer seed) and `source_digest` of the code that computes it; ``uqdrill cache`` lists them.
 
 The content hash of a database file costs a read of its data (about 0.8 s on the shipped
 version-1 database); it is itself cached under the file's (path, size, modification time,

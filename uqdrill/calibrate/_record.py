@@ -70,6 +70,31 @@ def _registry() -> Any:
 def to_si(values: NDArray[np.float64], unit: str, column: str) -> NDArray[np.float64]:
     """``values`` in ``unit`` converted to the SI unit of ``column`` (a record column)."""
     target = RECORD_COLUMNS[column]
+    return np.asarray(values, dtype=float) * _factor(unit, target, column)
+
+
+def _factor(unit: str, target: str, column: str) -> float:
+    """pint's factor from ``unit`` to ``target``, kept in the user's cache (`uqdrill._cache`,
+    by the unit, the target and pint's version): a later record in the same units does not
+    import pint (half a second, with the dask it imports)."""
+    import uqdrill._cache as _cache
+
+    if not _cache.enabled():
+        return _pint_factor(unit, target, column)
+    from importlib.metadata import version
+
+    key = {"unit": unit, "target": target, "pint": version("pint")}
+    factor: float = _cache.fitted(
+        "unit-factor",
+        key,
+        lambda: _pint_factor(unit, target, column),
+        fmt="unit-factor-1",
+        check=lambda f: isinstance(f, float),
+    )
+    return factor
+
+
+def _pint_factor(unit: str, target: str, column: str) -> float:
     ureg = _registry()
     try:
         q = ureg.Quantity(1.0, unit)
@@ -79,13 +104,12 @@ def to_si(values: NDArray[np.float64], unit: str, column: str) -> NDArray[np.flo
             f"e.g. {_EXAMPLES[column]}"
         ) from None
     try:
-        factor = float(q.to(target).magnitude)
+        return float(q.to(target).magnitude)
     except Exception:
         raise RecordError(
             f"column {column!r}: unit {unit!r} is not a unit of {_WHAT[column]} "
             f"(expected something convertible to {target}, e.g. {_EXAMPLES[column]})"
         ) from None
-    return np.asarray(values, dtype=float) * factor
 
 
 _EXAMPLES = {"time": "'s' or 'min'", "top_speed": "'rpm' or 'rad/s'", "top_torque": "'kN m'"}

@@ -4,6 +4,13 @@ Fitted surrogates are kept in the user's cache folder (``$UQDRILL_CACHE`` overri
 switches it off), one entry per database content, QoI, method, settings and code version
 (`uqdrill._cache`). ``--no-cache`` on the UQ commands (`add_no_cache_option`) fits afresh and
 keeps nothing.
+
+Beside the surrogates the same folder keeps *answers* that are deterministic functions of
+their inputs, so that asking the same question again costs a read (`CACHED_ANSWERS`): each is
+keyed by a content hash of every input — the database's content, the law as it enters the
+computation, the grid, the record, every setting, the seed (an integer; a random generator
+is never cached) and the source of the code that computes it — and is exactly what the
+computation gives (the same numbers, the output files the same bytes).
 """
 
 from __future__ import annotations
@@ -13,6 +20,18 @@ import json
 from typing import Any
 
 from uqdrill.cli._common import CommandFailure, UsageError, add_command, check_input_file, describe
+
+#: What the cache keeps besides the fitted surrogates (kind -> what), for ``--help``.
+CACHED_ANSWERS = {
+    "map-result": "a stability map's fields for the same database, law, grid and settings",
+    "map-figure, map-netcdf": "its figures and netCDF (PNG and file bytes)",
+    "calibrate-posterior": "a calibration's MCMC chain for the same likelihood (surrogate, "
+    "record statistics, noise), prior, sampler settings and seed",
+    "calibrate-output, calibrate-predictive": "its figures, netCDF and posterior predictive",
+    "advice, advice-output": "an advice for the same record content, database and settings, "
+    "its page and netCDF",
+    "unit-factor": "pint's factor of a record's unit (a later record does not import pint)",
+}
 
 _EPILOG = """\
 Examples:
@@ -78,7 +97,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="The cache of fitted surrogates (classifiers, Gaussian processes, PCEs, "
         "quantile models with their cross-validation): one entry per database content, QoI, "
         "method, settings and code version, in the user's cache folder ($UQDRILL_CACHE "
-        "overrides it, 'off' switches it off).",
+        "overrides it, 'off' switches it off). It also keeps answers that are deterministic "
+        "functions of their inputs, keyed by a content hash of every input (database, law, "
+        "grid, record, settings, the seed, the code): "
+        + "; ".join(f"{k}: {v}" for k, v in CACHED_ANSWERS.items())
+        + ". A repeated question is read back (the same numbers, the same file bytes); "
+        "`--no-cache` on a command computes everything afresh.",
         epilog=_EPILOG,
     )
     parser.add_argument("action", choices=("info", "clear", "fit"), help="what to do")
@@ -129,7 +153,8 @@ def run(args: argparse.Namespace) -> int:
             return 0
         kinds = ", ".join(f"{k} {n}" for k, n in info.by_kind.items()) or "none"
         print(
-            f"{info.folder}: {info.entries} fitted surrogate(s) ({kinds}), {info.hashes} "
+            f"{info.folder}: {info.entries} entries: fitted surrogates and cached answers "
+            f"({kinds}), {info.hashes} "
             f"database content hash(es), {info.legacy} file(s) of an earlier layout; "
             f"{_size(info.bytes)} in all"
         )

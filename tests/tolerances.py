@@ -164,3 +164,11 @@ SHORTCUT_STEADY_RTOL = 1e-4  # the last 20 s of 100 s (kp 1000, ki 300): the sta
 SHORTCUT_VERTICAL_HISTORY_RPM = 0.5  # measured 0.26, 0.29 (100 s), 0.16 rpm (30 s)
 SHORTCUT_VERTICAL_MEAN_RPM = 0.02  # measured 7.6e-5, 9.0e-5, 1.5e-4 rpm
 SHORTCUT_VERTICAL_TORQUE_RTOL = 1e-4  # measured 5.6e-6, 2.9e-6
+# the deviated-well study (data/deviated_study.json, tests/audit/test_audit_deviated_study.py):
+# the Cosserat bisection's final bracket, hi / lo - 1 (5 steps in log over a factor 1.3225:
+# 0.88 %); the vertical row's shortcut vs Cosserat thresholds (no wall contact: the brackets'
+# half widths 0.44 % + 0.14 % and the models' agreement of the torsional tests; measured
+# 0.44 %); the shortcut's threshold at half its step (measured 0: the same 0.27 % bracket)
+DEVIATED_COSSERAT_BRACKET_RTOL = 0.01
+DEVIATED_VERTICAL_THRESHOLD_RTOL = 0.01
+DEVIATED_SHORTCUT_STEP_RTOL = 3e-3

@@ -18,6 +18,8 @@ from sklearn.gaussian_process.kernels import RBF, ConstantKernel, Matern, WhiteK
 from uqdrill.uq._nd import QuantileSurrogate, RegimeClassifier, ScalarSurrogate, _gp_kernel
 from uqdrill.uq._plaingp import KernelRef, PlainGP, as_sklearn_kernel, plain_gp, plainify
 
+pytestmark = pytest.mark.filterwarnings("ignore::sklearn.exceptions.ConvergenceWarning")
+
 
 def _data(n=60, d=3, seed=0):
     rng = np.random.default_rng(seed)

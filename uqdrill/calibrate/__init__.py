@@ -31,6 +31,7 @@ from uqdrill.calibrate._calibrate import (
     calibrate,
     posterior_joint_law,
     predictive,
+    predictive_key,
     resolve_roles,
 )
 from uqdrill.calibrate._likelihood import parse_noise
@@ -76,6 +77,7 @@ __all__ = [
     "plot_coverage_nd_figure",
     "posterior_joint_law",
     "predictive",
+    "predictive_key",
     "read_record",
     "read_statistics_json",
     "record_statistics",

@@ -453,7 +453,7 @@ def _run(args: argparse.Namespace) -> int:
     }
     written: dict[str, Path] = {}
     if not args.no_predictive:
-        from uqdrill.calibrate._calibrate import predictive_key
+        from uqdrill.calibrate import predictive_key
         from uqdrill.uq import RPM_PER_RAD_S, PooledChannel
 
         args.activity.stage("the posterior predictive of the pooled bit speed")

@@ -7,7 +7,7 @@ shipped envelope database at 100 kN / 100 rpm, risk 0.1, as a user runs it (``py
 uqdrill.cli advise ... --out DIR``: JSON, netCDF and the HTML page). *Cold*: an empty cache
 folder (``UQDRILL_CACHE``), every surrogate fitted; *warm*: the same folder afterwards (the
 next record of the same well). Medians of ``--repeat`` warm runs; the load average beside.
-Target (issue 20): <= 60 s.
+Target (issue 20): <= 60 s; issue 22: <= 2 s warm, <= 30 s cold.
 """
 
 from __future__ import annotations
@@ -69,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
         "warm_s": warm,
         "warm_median_s": statistics.median(warm),
         "target_s": 60.0,
+        "targets_issue_22_s": {"warm": 2.0, "cold": 30.0},
+        # d0dfff3 (before the cache of answers), load 2-3: warm median 24.8 s, cold 227 s
+        "before_issue_22": {"warm_median_s": 24.8, "cold_s": 227.0},
         "page_bytes": page,
         "load_average_start": load0,
         "load_average_end": os.getloadavg()[0],

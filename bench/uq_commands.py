@@ -63,6 +63,15 @@ BEFORE = {
         "calibrate_envelope_s": [25.0, 30.0],
         "propagate_three_inputs_s": 3.5,
     },
+    "with_surrogate_cache_4a10e9b": {
+        # this script at 4a10e9b (surrogates cached, GPs pickled as scikit-learn estimators,
+        # no cache of answers), 2026-12-21 12:00 UTC, load 0.2-2.5: medians of 5 warm runs
+        "propagate_at": {"cold_s": 4.8, "warm_s": 2.8},
+        "propagate_law": {"cold_s": 2.9, "warm_s": 2.8},
+        "sensitivity": {"cold_s": 3.9, "warm_s": 3.8},
+        "map": {"cold_s": 49.8, "warm_s": 15.6},
+        "calibrate": {"cold_s": 74.8, "warm_s": 25.2},
+    },
     "measured_loaded": {
         "propagate_at": {"cold_s": 29.1, "warm_s": [7.8, 11.2]},
         "propagate_law": {"cold_s": 24.5, "warm_s": [10.4, 8.3]},

@@ -172,3 +172,6 @@ SHORTCUT_VERTICAL_TORQUE_RTOL = 1e-4  # measured 5.6e-6, 2.9e-6
 DEVIATED_COSSERAT_BRACKET_RTOL = 0.01
 DEVIATED_VERTICAL_THRESHOLD_RTOL = 0.01
 DEVIATED_SHORTCUT_STEP_RTOL = 3e-3
+# the shortcut's surface-torque excess against the one predicted from the Cosserat runs' own
+# wall contact force, W (1 - c) / T (percentage points as a fraction; measured 0.0021, 90 deg/0.4)
+DEVIATED_TORQUE_EXPLAINED = 0.005

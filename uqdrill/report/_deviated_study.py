@@ -489,7 +489,7 @@ def _why(data: dict[str, Any]) -> str:
         rolls = max(whirls) >= WHIRL_REV_PER_S
         parts.append(
             f"Whirl: the contact point's net rate about the hole at the monitor depths is at "
-            f"most {max(whirls):.3f} rev/s in those runs, and the largest radial offset "
+            f"most {3600 * max(whirls):.2f} rev/h in those runs, and the largest radial offset "
             f"{1e3 * max(offsets):.1f} mm (clearance "
             f"{1e3 * data.get('clearance', 0.01):.0f} mm): "
             + (

@@ -3,6 +3,7 @@ the error band; and the map's sensitivity to the input law's variance."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -64,15 +65,22 @@ def _percent(v: float) -> str:
 
 def _nominal_text(m: StabilityMap) -> str:
     units = m.info.get("units", {})
-    return ", ".join(
-        f"{k} = {format_quantity(v, units.get(k, _NOMINAL_UNITS.get(k, '')))}"
-        for k, v in m.nominal.items()
-    )
+    parts = []
+    for k, v in m.nominal.items():
+        unit = units.get(k, _NOMINAL_UNITS.get(k, ""))
+        name = _NOMINAL_NAMES.get(k, k.replace("_", " "))
+        if unit == "rad":  # an angle (a well's inclination) reads in degrees
+            parts.append(f"{name} = {math.degrees(v):.4g}°")
+        else:
+            parts.append(f"{name} = {format_quantity(v, unit)}")
+    return ", ".join(parts)
 
 
 #: SI units of the uncertain axes a map's nominal point usually holds (a map read back from a
 #: file may not keep its space).
-_NOMINAL_UNITS = {"a1": "m/s", "a5": "N m", "wob": "N"}
+_NOMINAL_UNITS = {"a1": "m/s", "a5": "N m", "wob": "N", "tangent_inclination": "rad"}
+#: Their names in a legend (an axis name not here reads with spaces for underscores).
+_NOMINAL_NAMES = {"a1": "a1", "a5": "a5", "wob": "WOB", "tangent_inclination": "inclination"}
 
 
 def _label_line(ax: Any, cs: Any, text: str, size: float = 7.5) -> None:

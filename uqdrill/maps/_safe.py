@@ -8,7 +8,8 @@ in the recommended window; ``k = 0`` without it). Its edge is the first crossing
 grid points that bracket it. The edge's own error is the delta-method standard error of the
 ``P = risk`` crossing, ``e / |dP/dx|`` at the crossing (the slope from centred differences on
 the grid, interpolated to the crossing): how far the line moves for one standard error of
-``P``.
+``P``, at most the grid's extent in ``x`` (where ``P`` is flat at the crossing the formula
+has no slope to divide by, and the band rather than ``P`` places the edge).
 """
 
 from __future__ import annotations
@@ -190,6 +191,9 @@ def largest_safe(
         p_edge[j] = pj[k - 1] + t * (pj[k] - pj[k - 1])
         e_edge[j] = ej[k - 1] + t * (ej[k] - ej[k - 1])
         slope = (1 - t) * dp[k - 1, j] + t * dp[k, j]  # dP/dx, second order on the grid
-        error[j] = e_edge[j] / abs(slope) if slope != 0 else np.inf
+        # where P is (nearly) flat at the crossing the delta method has no slope to divide
+        # by: the band, not P, sets the edge there, and its error is bounded by the grid
+        span = float(np.ptp(x))
+        error[j] = min(e_edge[j] / abs(slope), span) if slope != 0 else span
         status.append(EDGE)
     return largest, error, lo, hi, p_edge, e_edge, tuple(status)

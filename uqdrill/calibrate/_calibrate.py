@@ -835,8 +835,15 @@ def _posterior_key(
         return None
     if not isinstance(random_state, int | np.integer):
         return None
+    sur = like.surrogate
+    sur_key = getattr(sur, "content_key", None)
+    rest = {k: v for k, v in vars(like).items() if k != "surrogate"}
     try:
-        blob = pickle.dumps(like, protocol=pickle.HIGHEST_PROTOCOL)
+        if sur_key is not None:  # a cached fit: its content key and the values it is at
+            fixed = sorted((k, repr(float(v))) for k, v in getattr(sur, "fixed", {}).items())
+            blob = pickle.dumps((sur_key, fixed, rest), protocol=pickle.HIGHEST_PROTOCOL)
+        else:
+            blob = pickle.dumps((sur, rest), protocol=pickle.HIGHEST_PROTOCOL)
     except (pickle.PicklingError, TypeError, AttributeError):
         return None
     law = _law_text(getattr(prior, "dist", None))

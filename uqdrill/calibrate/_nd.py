@@ -26,6 +26,8 @@ millisecond instead of tens.
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
@@ -197,6 +199,10 @@ class NdSummarySurrogate:
     classifier_error_ : float
         K-fold misclassification rate of the regime classifier (nan if not estimated).
     """
+
+    #: A digest of what the fit is (`fit_nd_surrogate`'s cache key), when it came through the
+    #: cache: a calibration's posterior is keyed by it.
+    content_key: str | None = None
 
     def __init__(
         self,
@@ -439,4 +445,10 @@ def fit_nd_surrogate(
         )
 
     sur = _cache.fitted("calibrate-nd", key, fit, fmt=FIT_FORMAT, check=check)
-    return sur if sur.fixed == probe.fixed else sur.conditioned(probe.fixed)
+    out = sur if sur.fixed == probe.fixed else sur.conditioned(probe.fixed)
+    # what the fit is, by content: the key of a calibration's posterior (a fresh fit and one
+    # read back are the same surrogate, though their objects differ in cached state)
+    out.content_key = hashlib.sha256(
+        json.dumps({"fit": key, "format": FIT_FORMAT}, sort_keys=True).encode()
+    ).hexdigest()
+    return out

@@ -40,8 +40,20 @@ ARGS = (
 )
 
 
+#: CPU seconds (user + system) of each run's process.
+CPU: list[float] = []
+
+
+def _children_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _run(cache: Path, out: Path) -> float:
     env = dict(os.environ, UQDRILL_CACHE=str(cache))
+    cpu0 = _children_cpu()
     start = time.perf_counter()
     subprocess.run(
         [sys.executable, "-m", "uqdrill.cli", "advise", *ARGS, "--out", str(out)],
@@ -49,7 +61,9 @@ def _run(cache: Path, out: Path) -> float:
         env=env,
         capture_output=True,
     )
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    CPU.append(_children_cpu() - cpu0)
+    return wall
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -68,6 +82,9 @@ def main(argv: list[str] | None = None) -> int:
         "cold_s": cold,
         "warm_s": warm,
         "warm_median_s": statistics.median(warm),
+        "cold_cpu_s": CPU[0],
+        "warm_cpu_s": CPU[1:],
+        "warm_cpu_median_s": statistics.median(CPU[1:]),
         "target_s": 60.0,
         "targets_issue_22_s": {"warm": 2.0, "cold": 30.0},
         # d0dfff3 (before the cache of answers), load 2-3: warm median 24.8 s, cold 227 s

@@ -18,7 +18,9 @@ shipped databases:
 is fitted. *Warm*: the same folder after the cold run: the surrogates are read back. The
 figures are medians of ``--repeat`` warm runs and ``--cold-repeat`` cold runs (each cold run
 with a new empty folder). ``import uqdrill`` is timed the same way (``python -c "import
-uqdrill"`` minus ``python -c pass``). The machine's load average is recorded beside them.
+uqdrill"`` minus ``python -c pass``). The machine's load average is recorded beside them, and
+the CPU time (user + system) of each command's process (``*_cpu_s``), which moves much less
+with the load than the wall time.
 """
 
 from __future__ import annotations
@@ -129,8 +131,21 @@ _FROM_CHECKOUT = (
 )
 
 
+#: CPU seconds (user + system) of each command's process, by `_run` (wall times move with the
+#: machine's load; the CPU time of a process much less).
+CPU: list[float] = []
+
+
+def _children_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _run(words: list[str], cache: Path, checkout: Path | None = None) -> float:
     env = dict(os.environ, UQDRILL_CACHE=str(cache))
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     launch = ["-m", "uqdrill.cli"] if checkout is None else ["-c", _FROM_CHECKOUT, str(checkout)]
     done = subprocess.run(
@@ -141,6 +156,7 @@ def _run(words: list[str], cache: Path, checkout: Path | None = None) -> float:
         check=False,
     )
     wall = time.perf_counter() - t0
+    CPU.append(_children_cpu() - cpu0)
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(words)} failed ({done.returncode}):\n{done.stderr}")
     return wall
@@ -201,10 +217,14 @@ def main(argv: list[str] | None = None) -> None:
         for name in only:
             words = cmds[name]
             cold = []
+            CPU.clear()
             for k in range(args.cold_repeat):
                 cache = folder / f"cache-{name}-{k}"
                 cold.append(_run(words, cache, args.checkout))
+            cold_cpu = list(CPU)
+            CPU.clear()
             warm = [_run(words, cache, args.checkout) for _ in range(args.repeat)]
+            warm_cpu = list(CPU)
             loads.append(os.getloadavg()[0])
             results[name] = {
                 "command": "uqdrill " + " ".join(w.replace(str(ROOT) + "/", "") for w in words),
@@ -212,6 +232,9 @@ def main(argv: list[str] | None = None) -> None:
                 "cold_runs_s": cold,
                 "warm_s": statistics.median(warm),
                 "warm_runs_s": warm,
+                "cold_cpu_s": statistics.median(cold_cpu),
+                "warm_cpu_s": statistics.median(warm_cpu),
+                "warm_cpu_runs_s": warm_cpu,
             }
             print(f"{name}: cold {cold}, warm {warm}", file=sys.stderr)
     out = {

@@ -165,7 +165,7 @@ def validate(n_boot: int = 2000) -> None:
     import numpy as np
 
     import uqdrill
-    from uqdrill.studies.deviated_well import jwell_law
+    from uqdrill.studies.deviated_well import N_NODES, jwell_law
     from uqdrill.sweep import SweepDatabase
 
     data = json.loads(VALIDATION.read_text())
@@ -179,6 +179,7 @@ def validate(n_boot: int = 2000) -> None:
             db,
             jwell_law(),
             grid={"wob": [pt["wob_kN"] * 1e3], "omega_target": [pt["rpm"] * 2 * math.pi / 60]},
+            n_nodes=N_NODES,
         )
         value = float(m.fields["p_sustained"][0, 0])
         err = float(m.fields["p_sustained_error"][0, 0])
@@ -202,6 +203,7 @@ def validate(n_boot: int = 2000) -> None:
     data["validation"] = {
         "command": " ".join(["python", "pipelines/jwell.py", *sys.argv[1:]]),
         "n_samples": len(db),
+        "n_nodes": N_NODES,
         "rows": rows,
     }
     VALIDATION.write_text(json.dumps(data, indent=1))

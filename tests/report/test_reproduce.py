@@ -49,11 +49,28 @@ def test_every_figure_of_the_report_keeps_the_rules(drawn):
     shown = {p.name for p, _ in saved}
     n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
     n_figures += len(summary.advice.get("figures", []))
+    n_figures += len(summary.deviated.get("figures", []))
+    n_figures += len(summary.deviated.get("study_figures", []))
     n_figures += len(summary.beyond.get("figures", [])) + len(
         summary.calibration.get("figures", [])
     )
     assert len(shown) >= n_figures > 0
     assert problems_of(saved) == {}
+
+
+@pytest.mark.slow
+def test_the_report_has_the_deviated_well_sections(summary):
+    """The J-well database's map, safe edge and Sobol indices, and the shortcut study."""
+    dev = summary.deviated
+    assert dev["available"], dev.get("message")
+    assert set(dev["figures"]) == {"jwell_map.png", "jwell_sobol.png"}
+    assert len(dev["study_figures"]) >= 3
+    text = summary.report_path.read_text()
+    assert "Deviated wells: stick-slip risk in a J well" in text
+    assert "Where 3-D matters" in text
+    for fig in dev["figures"] + dev["study_figures"]:
+        assert (summary.out_dir / fig).is_file() and f"]({fig})" in text
+    assert "bit-rock friction a1" in text  # the drivers' sentence
 
 
 @pytest.mark.slow

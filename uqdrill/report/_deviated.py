@@ -53,7 +53,7 @@ def run_deviated(out: Path, *, small: bool = False, data: Path | None = None) ->
 
 def deviated_blocks(res: dict[str, Any]) -> list[tuple[Any, ...]]:
     """Report blocks of the section (see `uqdrill.report._writer.report_blocks`)."""
-    blocks: list[tuple[Any, ...]] = [("h2", "Deviated wells: where the 3-D model earns its keep")]
+    blocks: list[tuple[Any, ...]] = [("h2", "Deviated wells: stick-slip risk in a J well")]
     if not res.get("available"):
         blocks.append(("p", f"Left out: {res.get('message', 'no J-well database')}."))
     else:

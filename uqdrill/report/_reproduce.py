@@ -19,6 +19,7 @@ from uqdrill._types import SweepReader
 from uqdrill.report._advise import advise_blocks, run_advise
 from uqdrill.report._beyond import beyond_blocks, run_beyond
 from uqdrill.report._calibration import calibration_blocks, run_calibration
+from uqdrill.report._deviated import deviated_blocks, run_deviated
 from uqdrill.report._statements import check_statements
 from uqdrill.report._writer import report_blocks, write_html, write_markdown
 from uqdrill.studies import STUDIES, load_study, open_database
@@ -80,6 +81,10 @@ class ReproduceSummary:
     advice : dict
         What the advise section found on the shipped twin record (its ``figures`` are in the
         report too); empty when the section was not made.
+    deviated : dict
+        What the deviated-well section computed from the shipped J-well database and read
+        from the shortcut study (its ``figures`` and ``study_figures`` are in the report
+        too); empty when the section was not made.
     """
 
     out_dir: Path
@@ -93,6 +98,7 @@ class ReproduceSummary:
     beyond: dict[str, Any] = field(default_factory=dict)
     calibration: dict[str, Any] = field(default_factory=dict)
     advice: dict[str, Any] = field(default_factory=dict)
+    deviated: dict[str, Any] = field(default_factory=dict)
 
     def format_table(self) -> str:
         """The summary table as aligned plain text."""
@@ -236,6 +242,7 @@ def reproduce(
     envelope: Any = None,
     calibration: bool = True,
     advise: bool = True,
+    deviated: bool = True,
 ) -> ReproduceSummary:
     """Run every study from the cached sweep and write ``report.md`` with its figures.
 
@@ -269,6 +276,10 @@ def reproduce(
         Add the section on ``uqdrill advise``: the shipped twin record advised on the envelope
         database (no simulation; left out with ``envelope=False``) and the shipped twin
         experiments (``data/advise_twins.json``).
+    deviated : bool
+        Add the section on deviated wells: the stability map and sensitivity indices of the
+        shipped J-well database (``data/jwell_sweep.h5``, no simulation) and the study of the
+        torsional shortcut (``data/deviated_study.json``).
 
     Returns
     -------
@@ -287,7 +298,7 @@ def reproduce(
     database = str(getattr(db, "path", None) or type(db).__name__)
     results: dict[str, dict[str, Any]] = {}
     wall: dict[str, float] = {}
-    bar = _Steps(progress, len(STUDIES) + 4)  # the studies, then the sections after them
+    bar = _Steps(progress, len(STUDIES) + 5)  # the studies, then the sections after them
     for name in STUDIES:
         bar.step(name)
         kwargs: dict[str, Any] = {"small": small}
@@ -324,6 +335,13 @@ def reproduce(
         advice = run_advise(out, envelope, small=small)
         wall["advise (shipped twin record)"] = time.perf_counter() - t0
         blocks[-2:-2] = advise_blocks(advice)
+    dev: dict[str, Any] = {}
+    if deviated:
+        bar.step("deviated-well section")
+        t0 = time.perf_counter()
+        dev = run_deviated(out, small=small)
+        wall["deviated wells (J-well database)"] = time.perf_counter() - t0
+        blocks[-2:-2] = deviated_blocks(dev)
     bar.step("writing report.md and report.html")
     report_path = write_markdown(out, blocks)
     html_path = write_html(out, blocks)
@@ -340,6 +358,7 @@ def reproduce(
         beyond,
         cal,
         advice,
+        dev,
     )
     write_json(
         {
@@ -351,6 +370,7 @@ def reproduce(
             "beyond_the_paper": jsonable(beyond),
             "calibration": jsonable(cal),
             "advise": jsonable(advice),
+            "deviated": jsonable({k: v for k, v in dev.items() if k != "study_blocks"}),
         },
         out / "summary.json",
     )

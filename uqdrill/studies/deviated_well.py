@@ -31,6 +31,7 @@ from uqdrill._types import SweepReader
 __all__ = [
     "AXES",
     "JWELL_DATABASE",
+    "N_NODES",
     "RISK",
     "SETPOINTS",
     "jwell_law",
@@ -52,6 +53,9 @@ AXES = (
     ("wob", "bit_torque.wob", 6.0e4, 1.4e5, "N", "linear", "design"),
     ("omega_target", "top_drive.omega_target", 60 * RPM, 160 * RPM, "rad/s", "linear", "design"),
 )  # fmt: skip
+#: Quadrature nodes of the three-input law in the maps (the map's default, 32, resolves a
+#: probability only to 1/32 over three inputs).
+N_NODES = 256
 #: Risk of the map's contour and safe edge.
 RISK = 0.1
 #: Setpoints (WOB in kN, speed in rpm) of the sensitivity indices.
@@ -160,8 +164,12 @@ def main(
         db = SweepDatabase(path)
     grid = {n: (24 if small else 60) for n in db.space.design}
     law = jwell_law()
-    full = stability_map(db, law, grid=grid)
-    a1_only = stability_map(db, jwell_law(well_uncertain=False), grid=grid)
+    full = stability_map(db, law, grid=grid, n_nodes=N_NODES)
+    means = {"wall_friction": float(np.mean(WALL_FRICTION_RANGE)),
+             "tangent_inclination": float(np.mean(INCLINATION_RANGE_DEG)) * DEG}  # fmt: skip
+    a1_only = stability_map(
+        db, jwell_law(well_uncertain=False), grid=grid, design_point=means, n_nodes=N_NODES
+    )
     figures = [
         plot_map(
             full,

@@ -154,3 +154,15 @@ WALK_MOVES_PER_CALL = 0.01
 # with no record-length error at all)
 RECORD_SD_ESTIMATE_FACTOR = 2.0
 STATS_POSTERIOR_SD_FACTOR = 1.4
+# pick-up and slack-off (tests/simulation/test_pickup_slackoff.py): the library's vector soft
+# string against Johancsik's scalar form written in the test, 1 m elements (both first order
+# with the same leading term); a vertical string picked up at 0.2 m/s, servo force vs weight +
+# drag; J and S wells (60 elements of 50 m, wall friction 0.25) at 0.2 m/s up and down, not
+# turning and at 100 rpm: steady hook load less the top drive vs the soft string of the same
+# motion (measured 6.1e-3 at most, J slacking off: mu sum(N) times the contact's 1 %), torque
+# turning (measured -2.1 % to +0.3 %, first order in the element length: -1.56 % on 50 m and
+# -0.78 % on 25 m elements in pure rotation)
+SOFT_STRING_SCALAR_RTOL = 1e-6  # measured 1.4e-7
+PICKUP_VERTICAL_RTOL = 1e-4  # measured 9.9e-6 (the axial waves of the start, 10 s)
+PICKUP_HOOK_RTOL = 1e-2
+SOFT_STRING_MOVING_TORQUE_RTOL = 0.03

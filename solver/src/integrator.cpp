@@ -485,7 +485,8 @@ int Rod::relax_static(double tol, int max_iter, double* residual_out) {
     for (int i = 0; i <= n_; ++i) scale = std::max(scale, node_mass_[i] * c_.gravity);
     // at a fixed height with the bit on bottom, the rock holds the bit with the WOB (then the
     // rock surface is put where its spring gives that force): the static state of the WOB
-    relax_wob_ = c_.top_axial_fixed && dot(v3(&x_[3 * n_]), t_bit_) > z_rock_;
+    relax_wob_ = (c_.top_axial_fixed || c_.top_servo_stiffness > 0.0) &&
+                 dot(v3(&x_[3 * n_]), t_bit_) > z_rock_;
     auto static_residual = [&](const double* x, const double* q, bool tangent) {
         forces(x, q, vel_.data(), 0.0, phi_top_, f_.data(), false, tangent);
         double r = 0.0;

@@ -55,7 +55,7 @@ void Rod::non_elastic_loads(const double* x, const double* vel, double t, double
     load_gravity(f);
     load_mud_damping(vel, f, tangent, p);
     load_wall_contact(x, vel, f, record, tangent, p);
-    load_top_drive(vel, t, phi_top, f, tangent, p);
+    load_top_drive(x, vel, t, phi_top, f, tangent, p);
     const double fc = load_rock_contact(x, f, tangent);
     if (pin_spring_) load_bit_pin(x, f, tangent);
     load_bit_torque(vel, fc, f, tangent, p);
@@ -67,6 +67,7 @@ void Rod::non_elastic_loads(const double* x, const double* vel, double t, double
         rec_wall_force_ = p->wall_force;
         rec_power_ext_ = p->external;
         rec_power_diss_ = p->dissipated;
+        rec_servo_force_ = p->servo_force;
     }
 }
 
@@ -306,16 +307,30 @@ double Rod::radial_contact(int slot, int i, double k, double clearance, double r
 }
 
 // Top drive: PI speed controller about z (paper eq. 8) and, if its height is free, the
-// constant hook load.
-void Rod::load_top_drive(const double* vel, double t, double phi_top, double* f, bool tangent,
-                         LoadPowers* p) {
+// constant hook load, or the height servo: a critically damped spring pulling the top drive
+// towards the height z(0) + v t moving at the set axial speed v (pick-up v < 0, slack-off
+// v > 0), whose upward force is then the hook load (an external force: its power is work).
+void Rod::load_top_drive(const double* x, const double* vel, double t, double phi_top,
+                         double* f, bool tangent, LoadPowers* p) {
     const double om_top = vel[5];
     const double torque =
         c_.kp * (c_.omega_target - om_top) + c_.ki * (c_.omega_target * t - phi_top);
     f[5] += torque;
     p->top_torque = torque;
     p->external += torque * om_top;
-    if (!c_.top_axial_fixed) f[2] -= hook_load_;
+    if (c_.top_servo_stiffness > 0.0) {
+        const double z_ref = servo_z0_ + c_.top_axial_speed * t;
+        const double up = c_.top_servo_stiffness * (x[2] - z_ref) + servo_damping_ * vel[2];
+        f[2] -= up;
+        p->servo_force = up;
+        p->external -= up * vel[2];
+        if (tangent) {
+            add_entry(stiffness_, 0, 2, 0, 2, c_.top_servo_stiffness);
+            add_entry(damping_, 0, 2, 0, 2, servo_damping_);
+        }
+    } else if (!c_.top_axial_fixed) {
+        f[2] -= hook_load_;
+    }
     if (tangent) {
         add_entry(damping_, 0, 5, 0, 5, c_.kp);
         add_entry(stiffness_, 0, 5, 0, 5, c_.ki);  // phi_top moves with the spin increment

@@ -81,6 +81,13 @@ void check_config(const RodConfig& c) {
             " must satisfy 0 < dt_min <= dt_initial <= dt_max (set numerics.dt_min, "
             "numerics.dt_initial and numerics.dt_max)");
     positive("dt_explicit", c.dt_explicit, "set numerics.explicit_dt, e.g. 1e-5 s");
+    if (!std::isfinite(c.top_axial_speed))
+        fail("top_axial_speed", c.top_axial_speed, "must be finite (set top_drive.axial_speed)");
+    if (!(c.top_servo_stiffness >= 0.0 && std::isfinite(c.top_servo_stiffness)))
+        fail("top_servo_stiffness", c.top_servo_stiffness, "must be finite and >= 0");
+    if (c.top_servo_stiffness > 0.0 && c.top_axial_fixed)
+        fail("top_servo_stiffness", c.top_servo_stiffness,
+             "must be 0 when top_axial_fixed = 1 (the height servo moves the top drive)");
 }
 
 void check_layout(const RodConfig& c, const StringLayout& s) {
@@ -251,6 +258,7 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     }
     node_mass_[0] += c_.top_mass;
     node_mass_[n_] += c_.bit_mass;
+    servo_damping_ = 2.0 * std::sqrt(c_.top_servo_stiffness * node_mass_[0]);
     // Joints k = 0..n-1 between links k and k+1. The top drive sits at s = 0, half an element
     // above the first element's centre (joint 0 spans half of element 0). The bit is rigidly
     // fixed to the last element, whose centre is half an element above s = L; the last joint
@@ -323,6 +331,7 @@ void Rod::init_static(const double* imp) {
     }
     z_rock_ = z - c_.wob / c_.rock_stiffness;
     hook_load_ = (below + node_mass_[0] * c_.gravity) - c_.wob;
+    servo_z0_ = 0.0;
     if (imp != nullptr) {
         for (int i = 0; i <= n_; ++i) {
             if (!fixed_[6 * i + 0]) x_[3 * i + 0] += imp[2 * i + 0];
@@ -358,6 +367,7 @@ void Rod::init_state(const double* x, const double* q, double hook_load) {
     std::fill(vel_.begin(), vel_.end(), 0.0);
     z_rock_ = dot(v3(&x_[3 * n_]), t_bit_) - c_.wob / c_.rock_stiffness;
     hook_load_ = hook_load;
+    servo_z0_ = x_[2];
     t_ = 0.0;
     phi_top_ = 0.0;
     bit_angle_ = bit_twist(&q_[4 * n_]);
@@ -548,7 +558,7 @@ void Rod::channels_now(double* ch) const {
         const V3 d = v3(&rad[3 * n_]);
         pe += 0.5 * c_.rock_stiffness * dot(d, d);
     }
-    if (!c_.top_axial_fixed) pe += hook_load_ * x_[2];
+    if (!c_.top_axial_fixed && !(c_.top_servo_stiffness > 0.0)) pe += hook_load_ * x_[2];
     ch[CH_KINETIC_ENERGY] = ke;
     ch[CH_POTENTIAL_ENERGY] = pe;
     ch[CH_EXTERNAL_WORK] = ext_work_;
@@ -562,6 +572,8 @@ void Rod::channels_now(double* ch) const {
         const double ga = shear_stiff_[0];
         const V3 nl = mul(&rot_[9], V3{ga * sig.x, ga * sig.y, axial_stiff_[0] * sig.z});
         ch[CH_HOOK_LOAD] = nl.z + node_mass_[0] * c_.gravity;
+    } else if (c_.top_servo_stiffness > 0.0) {
+        ch[CH_HOOK_LOAD] = rec_servo_force_;
     } else {
         ch[CH_HOOK_LOAD] = hook_load_;
     }

@@ -37,6 +37,9 @@ namespace uqdrill {
     /* top drive; top_axial_fixed 1: fixed height, 0: constant hook load */                  \
     X(double, top_mass) X(double, top_inertia) X(double, kp) X(double, ki)                   \
     X(double, omega_target) X(int, top_axial_fixed)                                          \
+    /* top_servo_stiffness > 0 (N/m; with top_axial_fixed 0): the top follows the height   */ \
+    /* z(0) + top_axial_speed t (m/s, positive down) on a critically damped spring         */ \
+    X(double, top_axial_speed) X(double, top_servo_stiffness)                                \
     /* bit / BHA; bit_pinned 1: pinned at the hole axis, 0: free inside the wall contact */  \
     X(double, bit_mass) X(double, bit_inertia) X(double, rock_stiffness) X(int, bit_pinned)  \
     /* borehole wall (wall_stiffness in N/m per m of string; clearances in StringLayout) */  \
@@ -220,7 +223,7 @@ private:
     // powers and diagnostics of the loads at one state
     struct LoadPowers {
         double top_torque = 0.0, bit_torque = 0.0, rop = 0.0, wall_force = 0.0;
-        double external = 0.0, dissipated = 0.0;
+        double external = 0.0, dissipated = 0.0, servo_force = 0.0;
     };
 
     // ---- loads (loads.cpp): one function per load, each adds its force and tangent ----
@@ -234,8 +237,8 @@ private:
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
     void load_wall_contact(const double* x, const double* vel, double* f, bool record,
                            bool tangent, LoadPowers* p);
-    void load_top_drive(const double* vel, double t, double phi_top, double* f, bool tangent,
-                        LoadPowers* p);
+    void load_top_drive(const double* x, const double* vel, double t, double phi_top,
+                        double* f, bool tangent, LoadPowers* p);
     double load_rock_contact(const double* x, double* f, bool tangent);
     void load_bit_torque(const double* vel, double fc, double* f, bool tangent, LoadPowers* p);
     double tucker_wang(double omega, double force, double* rop, double* dtdw = nullptr,
@@ -308,6 +311,9 @@ private:
     double q_bit_ref_[4] = {1.0, 0.0, 0.0, 0.0};
     bool pin_spring_ = false;
     bool relax_wob_ = false;  // relax_static: the rock pushes with the WOB
+    // the top drive's height servo (top_servo_stiffness > 0): its damping (critical, with the
+    // top node's mass) and the height it starts from
+    double servo_damping_ = 0.0, servo_z0_ = 0.0;
     // generalized-alpha coefficients per dof component (x, y, z, phi_x, phi_y, phi_z):
     // rho_inf on the axial and torsional components (2, 5), rho_inf_lateral on the others
     double am_[6], af_[6], gamma_[6], beta_[6];
@@ -341,6 +347,7 @@ private:
     // diagnostics recorded by forces() when record = true
     double rec_top_torque_ = 0.0, rec_tob_ = 0.0, rec_bit_force_ = 0.0, rec_rop_ = 0.0;
     double rec_wall_force_ = 0.0, rec_power_ext_ = 0.0, rec_power_diss_ = 0.0;
+    double rec_servo_force_ = 0.0;  // the height servo's upward force on the top drive
     double max_penetration_ = 0.0;
 
     // output

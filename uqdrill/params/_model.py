@@ -551,10 +551,17 @@ class TopDriveParams:
     omega_target : float
         Target speed Omega (rad/s), > 0; default 100 rpm = 100 * 2 pi / 60 rad/s. Plausible
         range 1 to 600 rpm.
-    axial_mode : {"fixed", "hook_load"}
+    axial_mode : {"fixed", "hook_load", "velocity"}
         ``"fixed"`` (default): the top is held at a fixed height chosen so that the static bit
         force equals the WOB. ``"hook_load"``: the top hangs on a constant hook load computed
-        so that the static bit force equals the WOB.
+        so that the static bit force equals the WOB. ``"velocity"``: the top drive moves at
+        the set ``axial_speed`` from its static height (pick-up and slack-off): a critically
+        damped height servo (1e8 N/m on the top drive's mass, lag below a millimetre per 100 kN)
+        pulls it along, and the ``hook_load`` channel is the servo's force.
+    axial_speed : float
+        Axial speed of the top drive in ``"velocity"`` mode (m/s), positive down: > 0 slacks
+        off, < 0 picks up; must be 0 in the other modes. Plausible range -2 to 2 m/s
+        (tripping speeds are below about 1 m/s).
     """
 
     mass: float = 5.08e4
@@ -562,7 +569,8 @@ class TopDriveParams:
     kp: float = 200.0
     ki: float = 100.0
     omega_target: float = 100.0 * 2.0 * math.pi / 60.0
-    axial_mode: Literal["fixed", "hook_load"] = "fixed"
+    axial_mode: Literal["fixed", "hook_load", "velocity"] = "fixed"
+    axial_speed: float = 0.0
 
     def __post_init__(self) -> None:
         _positive(self, "mass")
@@ -574,7 +582,16 @@ class TopDriveParams:
             "omega_target",
             " (rad/s, the top drive turns the string forwards; 100 rpm = 10.47 rad/s)",
         )
-        _choice(self, "axial_mode", ("fixed", "hook_load"))
+        mode = _choice(self, "axial_mode", ("fixed", "hook_load", "velocity"))
+        speed = _real(self, "axial_speed")
+        if mode != "velocity" and speed != 0.0:
+            raise _fail(
+                self,
+                "axial_speed",
+                speed,
+                f"must be 0 with axial_mode={mode!r} (the speed is that of axial_mode="
+                "'velocity': set axial_mode = 'velocity' to move the top drive)",
+            )
         _plausible_fields(self)
 
 

@@ -19,6 +19,19 @@ with ``s = +1`` picking up (the string moves up, friction acts down), ``-1`` sla
 much faster than along it). The recurrence runs from the bit to the surface; it is first order
 in the element length (``F_b`` stands for the element's force).
 
+Mode ``"moving"`` splits the friction by the direction of the contact point's sliding velocity
+when the string moves along the hole at ``v`` (positive down) and turns at ``omega``: with the
+sliding speed ``u = sqrt(v^2 + (omega r)^2)`` and the law's regularisation speed ``e``
+(``|f| = mu N u / sqrt(u^2 + e^2)``, the core's; 0 for Coulomb),
+
+    F_a = F_b + W cos(a) - mu N v / sqrt(u^2 + e^2) - c v dL,
+    M_a = M_b + mu r N omega r / sqrt(u^2 + e^2),
+
+``c`` a viscous drag per unit length (the core's translational damping). With
+``lateral_friction`` the circumferential friction takes its share of the lateral load (the pipe
+climbs the wall): ``N = |n| / sqrt(1 + (mu omega r / sqrt(u^2 + e^2))^2)`` instead of Johancsik's
+``N = |n|``. At ``omega = 0`` and ``e = c = 0`` it is ``"pick_up"`` / ``"slack_off"`` exactly.
+
 The tests hold an independent reimplementation (the differential form integrated by an ODE
 solver) and the closed forms: a vertical well has no wall friction, a straight inclined section
 gives ``F = F0 + w L (cos a +- mu sin a)``, a weightless arc the capstan ``F = F0 exp(mu theta)``.
@@ -29,7 +42,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,8 +52,8 @@ from uqdrill.params._well import WellPath, WellPathError
 
 __all__ = ["SoftStringResult", "soft_string", "soft_string_of"]
 
-_MODES = ("rotating", "pick_up", "slack_off")
-_SIGN = {"rotating": 0.0, "pick_up": 1.0, "slack_off": -1.0}
+_MODES = ("rotating", "pick_up", "slack_off", "moving")
+_SIGN = {"rotating": 0.0, "pick_up": 1.0, "slack_off": -1.0, "moving": 0.0}
 
 #: A quantity along the string: a constant, or a function of MD (m) returning one value per MD.
 AlongString = float | Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -60,7 +73,7 @@ class SoftStringResult:
         Torque in the string at the element ends (N m).
     normal_force : ndarray, shape (m,)
         Wall contact force of each element (N): per unit length, divide by ``diff(md)``.
-    mode : {"rotating", "pick_up", "slack_off"}
+    mode : {"rotating", "pick_up", "slack_off", "moving"}
         What the string does.
     friction : float
         The Coulomb coefficient used.
@@ -103,10 +116,15 @@ def soft_string(
     weight: AlongString,
     friction: float,
     radius: AlongString = 0.0,
-    mode: Literal["rotating", "pick_up", "slack_off"] = "rotating",
+    mode: Literal["rotating", "pick_up", "slack_off", "moving"] = "rotating",
     bit_force: float = 0.0,
     bit_torque: float = 0.0,
     element_length: float = 1.0,
+    axial_speed: float = 0.0,
+    rotary_speed: float = 0.0,
+    regularisation: float = 0.0,
+    drag: float = 0.0,
+    lateral_friction: bool = False,
 ) -> SoftStringResult:
     """Torque and drag of a soft string from the bit at ``md_bit`` to the surface.
 
@@ -134,6 +152,17 @@ def soft_string(
         Torque at the bit (N m).
     element_length : float
         Largest element length (m); the stations of the path are element ends.
+    axial_speed, rotary_speed : float
+        Mode ``"moving"`` only: the string's speed along the hole (m/s, positive down:
+        slacking off) and its rotary speed (rad/s).
+    regularisation : float
+        Mode ``"moving"`` only: the friction law's regularisation speed (m/s, >= 0).
+    drag : float
+        Mode ``"moving"`` only: viscous drag per unit length (N s/m^2, >= 0), an axial force
+        ``drag * axial_speed`` per metre against the motion.
+    lateral_friction : bool
+        Mode ``"moving"`` only: the circumferential friction carries part of the lateral load
+        (module docstring).
 
     Returns
     -------
@@ -154,6 +183,18 @@ def soft_string(
         raise ValueError(f"friction must be a Coulomb coefficient >= 0, got {friction!r}")
     if not element_length > 0.0:
         raise ValueError(f"element_length must be > 0 m, got {element_length!r}")
+    for name, value in (("regularisation", regularisation), ("drag", drag)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    for name, value in (("axial_speed", axial_speed), ("rotary_speed", rotary_speed)):
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+    moving = mode == "moving"
+    if moving and axial_speed == 0.0 and rotary_speed == 0.0 and regularisation == 0.0:
+        raise ValueError(
+            "mode 'moving' needs a sliding direction: a non-zero axial_speed or rotary_speed "
+            "(or a regularisation > 0, with which a string at rest has no friction)"
+        )
     top = path.md_start
     if not top < md_bit <= path.md_end * (1.0 + 1e-12):
         raise WellPathError(
@@ -178,9 +219,22 @@ def soft_string(
     torque = np.empty(m + 1)
     normal = np.empty(m)
     tension[m], torque[m] = float(bit_force), float(bit_torque)
+    if moving:
+        # friction per unit normal force, along the hole (positive: against a downward
+        # motion, i.e. it pulls up) and round the pipe
+        slide = np.sqrt(axial_speed**2 + (rotary_speed * r) ** 2 + regularisation**2)
+        mu_axial = friction * axial_speed / slide
+        mu_round = friction * rotary_speed * r / slide
+        climb = np.sqrt(1.0 + mu_round**2) if lateral_friction else np.ones(len(dl))
+        viscous = drag * axial_speed * dl
     for j in range(m - 1, -1, -1):
         f_b = tension[j + 1]
         nv = f_b * turn[j] + w[j] * g_perp[j]
+        if moving:
+            normal[j] = math.sqrt(float(nv @ nv)) / climb[j]
+            tension[j] = f_b + w[j] * cos_a[j] - mu_axial[j] * normal[j] - viscous[j]
+            torque[j] = torque[j + 1] + mu_round[j] * r[j] * normal[j]
+            continue
         normal[j] = math.sqrt(float(nv @ nv))
         tension[j] = f_b + w[j] * cos_a[j] + sign * friction * normal[j]
         torque[j] = torque[j + 1] + (friction * r[j] * normal[j] if sign == 0.0 else 0.0)
@@ -192,11 +246,13 @@ def soft_string(
 def soft_string_of(
     params: DrillStringParams,
     *,
-    mode: Literal["rotating", "pick_up", "slack_off"] = "rotating",
+    mode: Literal["rotating", "pick_up", "slack_off", "moving"] = "rotating",
     on_bottom: bool = False,
     bit_torque: float = 0.0,
     mud_density: float = 0.0,
     element_length: float = 1.0,
+    rotary_speed: float | None = None,
+    lateral_friction: bool = False,
 ) -> SoftStringResult:
     """:func:`soft_string` of a parameter set: its well path, string and wall friction.
 
@@ -206,6 +262,11 @@ def soft_string_of(
     MD ``string.length``: off bottom (no axial force) or on bottom at ``bit_torque.wob``.
     ``bit_torque`` is the torque at the bit (N m; e.g. the Tucker-Wang torque at the target
     speed).
+
+    Mode ``"moving"`` is the core's steady motion: the string moves at
+    ``top_drive.axial_speed`` and turns at ``rotary_speed`` (default
+    ``top_drive.omega_target``; 0 for a string that does not turn), with the core's
+    ``borehole.friction_regularisation`` and its translational damping as the viscous drag.
     """
     props = params.string.element_properties()
     ends = np.concatenate([[0.0], np.cumsum(props["length"])])
@@ -220,6 +281,15 @@ def soft_string_of(
 
         return at
 
+    moving: dict[str, Any] = {}
+    if mode == "moving":
+        moving = {
+            "axial_speed": params.top_drive.axial_speed,
+            "rotary_speed": params.top_drive.omega_target if rotary_speed is None else rotary_speed,
+            "regularisation": params.borehole.friction_regularisation,
+            "drag": params.damping.translational,
+            "lateral_friction": lateral_friction,
+        }
     return soft_string(
         params.well_path(),
         md_bit=params.string.length,
@@ -230,4 +300,5 @@ def soft_string_of(
         bit_force=-params.bit_torque.wob if on_bottom else 0.0,
         bit_torque=bit_torque,
         element_length=element_length,
+        **moving,
     )

@@ -72,6 +72,8 @@ def _section_to_dict(section: object, name: str = "") -> dict[str, Any]:
             if value:  # empty lists are left out: the text of a uniform string is unchanged
                 out[f.name] = [_section_to_dict(item) for item in value]
             continue
+        if name == "top_drive" and f.name == "axial_speed" and section.axial_mode != "velocity":  # type: ignore[attr-defined]
+            continue  # 0 outside velocity mode: the text of the other modes is unchanged
         out[f.name] = list(value) if isinstance(value, tuple) else value
     return out
 

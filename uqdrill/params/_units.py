@@ -68,6 +68,7 @@ FIELD_UNITS: Mapping[str, str] = MappingProxyType(
         "top_drive.kp": "N*m*s/rad",
         "top_drive.ki": "N*m/rad",
         "top_drive.omega_target": "rad/s",
+        "top_drive.axial_speed": "m/s",
         "bit.mass": "kg",
         "bit.rotary_inertia": "kg*m^2",
         "bit.rock_stiffness": "N/m",
@@ -201,6 +202,13 @@ _PLAUSIBLE: dict[str, PlausibleRange] = {
         "rotary drilling turns the string at 1 to 600 rpm (top drives up to about 250 rpm); "
         "the value is an angular speed in rad/s",
         ("rpm",),
+    ),
+    "top_drive.axial_speed": PlausibleRange(
+        -2.0,
+        2.0,
+        "a top drive picks up and slacks off (trips) at up to about 1 m/s (3 600 m/h); the "
+        "value is a speed in m/s, positive down",
+        ("m/min", "m/hr"),
     ),
     "bit.mass": PlausibleRange(
         1.0,

@@ -24,6 +24,8 @@ class RodConfig:
     ki: float
     omega_target: float
     top_axial_fixed: int
+    top_axial_speed: float
+    top_servo_stiffness: float
     bit_mass: float
     bit_inertia: float
     rock_stiffness: float

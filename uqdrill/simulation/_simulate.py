@@ -131,6 +131,12 @@ _CENTRELINE_REACH = 1.1
 _RELAX_TOL = 1e-9
 _RELAX_ITERATIONS = 50
 
+#: Stiffness of the top drive's height servo in ``axial_mode = "velocity"`` (N/m), critically
+#: damped on the top node's mass in the core: 1e8 N/m lags 1 mm per 100 kN of hook load and
+#: is three orders above the axial stiffness E A / L of a kilometres-long string, so the top
+#: drive moves at the set speed; its period on the paper's top drive (50.8 t) is 0.14 s.
+_TOP_SERVO_STIFFNESS = 1.0e8
+
 
 def _core_centreline(params: DrillStringParams) -> NDArray[np.float64]:
     """The borehole centreline as the core takes it: (m, 10) arc samples, columns MD,
@@ -182,6 +188,9 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
     c.ki = td.ki
     c.omega_target = td.omega_target
     c.top_axial_fixed = 1 if td.axial_mode == "fixed" else 0
+    # velocity mode: the top drive follows its moving height on a stiff servo (TopDriveParams)
+    c.top_axial_speed = td.axial_speed
+    c.top_servo_stiffness = _TOP_SERVO_STIFFNESS if td.axial_mode == "velocity" else 0.0
     c.bit_mass = bit.mass
     c.bit_inertia = bit.rotary_inertia
     c.rock_stiffness = bit.rock_stiffness

@@ -166,3 +166,13 @@ SOFT_STRING_SCALAR_RTOL = 1e-6  # measured 1.4e-7
 PICKUP_VERTICAL_RTOL = 1e-4  # measured 9.9e-6 (the axial waves of the start, 10 s)
 PICKUP_HOOK_RTOL = 1e-2
 SOFT_STRING_MOVING_TORQUE_RTOL = 0.03
+# onset of sinusoidal buckling (tests/simulation/test_buckling_onset.py): the bisection's
+# relative bracket of the onset WOB; the onset in a horizontal lateral vs Dawson & Paslay
+# (measured within the 1e-3 bracket on 1 m elements, -5e-4 on 4 m, half-wavelength 12.2 m);
+# in a 60 deg tangent the onset above F_sin by the compression's fall (measured +10.8 %);
+# the sinusoidal pattern's half-wavelength vs pi sqrt(2 E I / F) (measured 0.3 % at 90 deg,
+# 8 % at 60 deg where F inside the window is below the bit's)
+BUCKLING_BISECTION_RTOL = 1e-3
+BUCKLING_ONSET_RTOL = 5e-3
+BUCKLING_GRADIENT_BAND = 0.15
+BUCKLING_WAVELENGTH_RTOL = 0.15

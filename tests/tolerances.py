@@ -176,3 +176,14 @@ BUCKLING_BISECTION_RTOL = 1e-3
 BUCKLING_ONSET_RTOL = 5e-3
 BUCKLING_GRADIENT_BAND = 0.15
 BUCKLING_WAVELENGTH_RTOL = 0.15
+# the wall-friction study (data/wall_friction_study.json, its audit in tests/audit/):
+# the deviated well's QoIs at the chosen numerics (regularisation 0.01 m/s, default step, the
+# stiffness of wall_stiffness_for) against the finest run (0.0025 m/s, a quarter of the step;
+# measured 0.028 rpm, 0.27 % SSI, 6.9e-5 torque) and ten times the stiffness; the observed
+# orders in the regularisation (measured 1.73-1.89 bit speed and SSI, 2.17-2.24 torque); the
+# largest penetration against the static soft-string estimate q / k (measured -1.7 to +3.9 %)
+WALL_FRICTION_BIT_RPM = 0.1
+WALL_FRICTION_SSI_RTOL = 5e-3
+WALL_FRICTION_TORQUE_RTOL = 5e-4
+WALL_FRICTION_ORDER_MIN = 1.5
+WALL_FRICTION_PENETRATION_RTOL = 0.1

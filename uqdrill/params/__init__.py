@@ -24,7 +24,14 @@ from uqdrill.params._model import (
     WellParams,
 )
 from uqdrill.params._sets import DATABASE_NUMERICS, field_string_parameters, paper_parameters
-from uqdrill.params._soft_string import SoftStringResult, soft_string, soft_string_of
+from uqdrill.params._soft_string import (
+    SoftStringResult,
+    check_wall_stiffness,
+    soft_string,
+    soft_string_of,
+    static_side_force,
+    wall_stiffness_for,
+)
 from uqdrill.params._toml import (
     from_toml_string,
     load_toml,
@@ -66,6 +73,7 @@ __all__ = [
     "WellPath",
     "WellPathError",
     "allow_implausible",
+    "check_wall_stiffness",
     "field_string_parameters",
     "from_toml_string",
     "helical_buckling_load",
@@ -80,5 +88,7 @@ __all__ = [
     "soft_string",
     "soft_string_of",
     "static_guess",
+    "static_side_force",
     "to_toml_string",
+    "wall_stiffness_for",
 ]

@@ -48,9 +48,28 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uqdrill.params._model import DrillStringParams
+from uqdrill.params._units import ImplausibleParameterError, implausible_allowed
 from uqdrill.params._well import WellPath, WellPathError
 
-__all__ = ["SoftStringResult", "soft_string", "soft_string_of"]
+__all__ = [
+    "DEVIATED_PENETRATION_LIMIT",
+    "DEVIATED_PENETRATION_TARGET",
+    "SoftStringResult",
+    "check_wall_stiffness",
+    "soft_string",
+    "soft_string_of",
+    "static_side_force",
+    "wall_stiffness_for",
+]
+
+#: A deviated well's static wall penetration ``q_max / wall_stiffness`` (the soft string's
+#: largest side force per unit length over the penalty stiffness) allowed, as a fraction of the
+#: clearance: above it `check_wall_stiffness` refuses the run (the result's own warning,
+#: ``uqdrill.simulation._result.PENETRATION_LIMIT``, flags the same fraction reached in motion).
+DEVIATED_PENETRATION_LIMIT = 0.25
+#: The fraction of the clearance `wall_stiffness_for` aims at (data/wall_friction_study.json:
+#: at it the torsional QoIs of the 3 000 m J well agree with ten times the stiffness).
+DEVIATED_PENETRATION_TARGET = 0.05
 
 _MODES = ("rotating", "pick_up", "slack_off", "moving")
 _SIGN = {"rotating": 0.0, "pick_up": 1.0, "slack_off": -1.0, "moving": 0.0}
@@ -301,4 +320,59 @@ def soft_string_of(
         bit_torque=bit_torque,
         element_length=element_length,
         **moving,
+    )
+
+
+def static_side_force(params: DrillStringParams, *, element_length: float = 10.0) -> float:
+    """The largest static side force per unit length (N/m) on the wall of a deviated well: the
+    soft string's ``normal_force / dL`` (no friction), off bottom and on bottom at the WOB,
+    whichever is larger (0 in a vertical well)."""
+    if params.well.is_vertical:
+        return 0.0
+    worst = 0.0
+    for on_bottom in (False, True):
+        r = soft_string_of(params, on_bottom=on_bottom, element_length=element_length)
+        worst = max(worst, float(np.max(r.normal_force / np.diff(r.md))))
+    return worst
+
+
+def wall_stiffness_for(
+    params: DrillStringParams, fraction: float = DEVIATED_PENETRATION_TARGET
+) -> float:
+    """The wall stiffness (N/m^2) at which the static side force of `static_side_force`
+    presses the string ``fraction`` of the clearance into the wall, rounded up to two
+    significant digits (the smallest clearance of the nodes; 0 in a vertical well)."""
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction must lie in (0, 1), got {fraction!r}")
+    q = static_side_force(params)
+    if q == 0.0:
+        return 0.0
+    clearance = float(np.min(params.node_wall_contact()[0]))
+    k = q / (fraction * clearance)
+    digits = 10.0 ** (math.floor(math.log10(k)) - 1)
+    return math.ceil(k / digits) * digits
+
+
+def check_wall_stiffness(params: DrillStringParams) -> None:
+    """Refuse a deviated well whose wall stiffness lets the static side force press the string
+    more than `DEVIATED_PENETRATION_LIMIT` of the clearance into the wall
+    (:class:`~uqdrill.params.ImplausibleParameterError`, naming the stiffness to use); vertical
+    wells and sets built inside :func:`~uqdrill.params.allow_implausible` pass."""
+    if params.well.is_vertical or getattr(params, "_implausible_allowed", False):
+        return
+    if implausible_allowed():
+        return
+    q = static_side_force(params)
+    clearance = float(np.min(params.node_wall_contact()[0]))
+    k = params.borehole.wall_stiffness
+    if q / k <= DEVIATED_PENETRATION_LIMIT * clearance:
+        return
+    raise ImplausibleParameterError(
+        f"BoreholeParams.wall_stiffness={k!r} N/m^2 lets the soft string's largest static side "
+        f"force, {q:.4g} N/m, press the string {1e3 * q / k:.3g} mm into the wall, "
+        f"{100 * q / (k * clearance):.0f} % of the clearance ({1e3 * clearance:.3g} mm; "
+        f"refused above {100 * DEVIATED_PENETRATION_LIMIT:.0f} %): the wall contact would not "
+        f"be resolved. Set borehole.wall_stiffness >= {wall_stiffness_for(params):.2g} N/m^2 "
+        f"({100 * DEVIATED_PENETRATION_TARGET:.0f} % of the clearance; "
+        "uqdrill.params.wall_stiffness_for(params))"
     )

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uqdrill._limits import MemoryBudgetError, check_memory
-from uqdrill.params import DrillStringParams, WellPathError, static_guess
+from uqdrill.params import DrillStringParams, WellPathError, check_wall_stiffness, static_guess
 from uqdrill.simulation import _core
 from uqdrill.simulation._derived import analyse_bit_speed
 from uqdrill.simulation._result import SimulationError, SimulationResult, penetration_warning
@@ -170,6 +170,7 @@ def _core_config(params: DrillStringParams) -> _core.RodConfig:
                 f"survey's first station has an inclination of {inc:.4g} deg (start the "
                 "survey with a vertical tie-on station at md 0)"
             )
+        check_wall_stiffness(params)  # the static side force's penetration, before any step
     s, td, bit, hole, tw, dmp, num = (
         params.string,
         params.top_drive,

@@ -160,8 +160,9 @@ STATS_POSTERIOR_SD_FACTOR = 1.4
 # drag; J and S wells (60 elements of 50 m, wall friction 0.25) at 0.2 m/s up and down, not
 # turning and at 100 rpm: steady hook load less the top drive vs the soft string of the same
 # motion (measured 6.1e-3 at most, J slacking off: mu sum(N) times the contact's 1 %), torque
-# turning (measured -2.1 % to +0.3 %, first order in the element length: -1.56 % on 50 m and
-# -0.78 % on 25 m elements in pure rotation)
+# turning (measured -2.1 % to +0.3 %; in pure rotation first order in the element length,
+# -1.56 / -0.78 / -0.43 % on 50 / 25 / 12.5 m elements; picking up while turning it tends to
+# about -1 %: -1.85 / -1.45 / -1.22 %)
 SOFT_STRING_SCALAR_RTOL = 1e-6  # measured 1.4e-7
 PICKUP_VERTICAL_RTOL = 1e-4  # measured 9.9e-6 (the axial waves of the start, 10 s)
 PICKUP_HOOK_RTOL = 1e-2

@@ -250,8 +250,11 @@ def test_steady_pick_up_and_slack_off_match_the_soft_string(well, v, rotating):
     turning), +0.23 % / -0.56 % (turning); S -0.21 % / +0.28 %, -0.07 % / +0.05 %. The rest is
     the wall contact force's error (0.5-1 %, the mesh and the bending stiffness in the build,
     as in the static state) times mu sum(N) / hook load (0.39 slacking off in the J well).
-    Torque turning: J -1.8 % / +0.3 %, S -2.1 % / -1.2 %: first order in the element length
-    (in pure rotation -1.56 % on 50 m elements, -0.78 % on 25 m). The torque's change with
+    Torque turning: J -1.8 % / +0.3 %, S -2.1 % / -1.2 %. In pure rotation (J, v = 0) the
+    error is first order in the element length (-1.56, -0.78, -0.43 % on 50, 25, 12.5 m
+    elements); picking up while turning it tends to about -1 % instead (-1.85, -1.45, -1.22 %),
+    the contact force likewise: a stiff-string effect of the higher tension in the build,
+    not resolved here (the soft string has no bending stiffness). The torque's change with
     the axial speed is the friction split by the contact point's velocity: picking up at
     0.2 m/s while turning at 100 rpm (surface speed 0.66 m/s) moves 29 % of the friction to
     the axis."""

@@ -158,15 +158,16 @@ STATS_POSTERIOR_SD_FACTOR = 1.4
 # string against Johancsik's scalar form written in the test, 1 m elements (both first order
 # with the same leading term); a vertical string picked up at 0.2 m/s, servo force vs weight +
 # drag; J and S wells (60 elements of 50 m, wall friction 0.25) at 0.2 m/s up and down, not
-# turning and at 100 rpm: steady hook load less the top drive vs the soft string of the same
-# motion (measured 6.1e-3 at most, J slacking off: mu sum(N) times the contact's 1 %), torque
-# turning (measured -2.1 % to +0.3 %; in pure rotation first order in the element length,
-# -1.56 / -0.78 / -0.43 % on 50 / 25 / 12.5 m elements; picking up while turning it tends to
-# about -1 %: -1.85 / -1.45 / -1.22 %)
+# turning and at 100 rpm, against the soft string of the same motion with the string moved
+# v t along the hole: hook load less the top drive (measured 3.5e-3 at most), wall contact
+# force (measured 1.75 % at most), torque turning (measured -1.95 % at most; first order in
+# the element length, -0.95 / -0.55 / -0.32 % on 50 / 25 / 12.5 m elements picking up in the
+# J well, -1.56 / -0.78 / -0.43 % in pure rotation)
 SOFT_STRING_SCALAR_RTOL = 1e-6  # measured 1.4e-7
 PICKUP_VERTICAL_RTOL = 1e-4  # measured 9.9e-6 (the axial waves of the start, 10 s)
-PICKUP_HOOK_RTOL = 1e-2
-SOFT_STRING_MOVING_TORQUE_RTOL = 0.03
+PICKUP_HOOK_RTOL = 5e-3
+PICKUP_CONTACT_RTOL = 0.025
+SOFT_STRING_MOVING_TORQUE_RTOL = 0.025
 # onset of sinusoidal buckling (tests/simulation/test_buckling_onset.py): the bisection's
 # relative bracket of the onset WOB; the onset in a horizontal lateral vs Dawson & Paslay
 # (measured within the 1e-3 bracket on 1 m elements, -5e-4 on 4 m, half-wavelength 12.2 m);

@@ -91,12 +91,14 @@ def _string(p):
     return s.density * area * s.gravity, s.r_ext
 
 
-def _library(p, v, omega, climb=True, reg=None, drag=DRAG):
-    """The library's soft string of the core's motion, with the bit's point load."""
+def _library(p, v, omega, climb=True, reg=None, drag=DRAG, md_bit=None):
+    """The library's soft string of the core's motion, with the bit's point load, the bit at
+    ``md_bit`` (default: the string's length)."""
     w, r = _string(p)
     g = p.string.gravity
-    path = p.well_path()
-    t_bit = path.tangent(p.string.length)
+    md_bit = p.string.length if md_bit is None else md_bit
+    path = p.well.path_beyond(md_bit + 1.0)
+    t_bit = path.tangent(md_bit)
     cos_a = float(t_bit[2])
     sin_a = math.sqrt(max(0.0, 1.0 - cos_a**2))
     e = p.borehole.friction_regularisation if reg is None else reg
@@ -105,7 +107,7 @@ def _library(p, v, omega, climb=True, reg=None, drag=DRAG):
     nb = p.bit.mass * g * sin_a / (math.sqrt(1.0 + round_**2) if climb else 1.0)
     return soft_string(
         path,
-        md_bit=p.string.length,
+        md_bit=md_bit,
         weight=w,
         friction=MU,
         radius=r,
@@ -117,6 +119,28 @@ def _library(p, v, omega, climb=True, reg=None, drag=DRAG):
         lateral_friction=climb,
         bit_force=p.bit.mass * g * cos_a - MU * v / slide * nb,
         bit_torque=round_ * r * nb,
+    )
+
+
+def _displaced(p, v, omega, shift, climb=True):
+    """Axial force and torque at the string's top and its total wall contact force, the string
+    moved ``shift`` (m, positive down) along the hole from where it started: the part above
+    the surface (picking up) hangs straight, with its weight and drag; slacking off, the string
+    begins at MD ``shift``."""
+    w, _ = _string(p)
+    ss = _library(p, v, omega, climb=climb, md_bit=p.string.length + shift)
+    if shift < 0.0:
+        lifted = -shift
+        return (
+            float(ss.tension[0]) + (w - DRAG * v) * lifted,
+            float(ss.torque[0]),
+            float(np.sum(ss.normal_force)),
+        )
+    mid = 0.5 * (ss.md[1:] + ss.md[:-1])
+    return (
+        float(np.interp(shift, ss.md, ss.tension)),
+        float(np.interp(shift, ss.md, ss.torque)),
+        float(np.sum(ss.normal_force[mid > shift])),
     )
 
 
@@ -243,21 +267,22 @@ CASES = [
 @pytest.mark.parametrize("well, v, rotating", CASES)
 def test_steady_pick_up_and_slack_off_match_the_soft_string(well, v, rotating):
     """Steady motion at 0.2 m/s up (pick-up) or down (slack-off), not turning (the top drive's
-    controller off) or at 100 rpm, off bottom, against the soft string of the same motion.
+    controller off) or at 100 rpm, off bottom, against the soft string of the same motion
+    with the string where it is: moved v t along the hole (17 m on the turning runs' window),
+    the part pulled above the surface hanging straight.
 
-    Measured (60 elements), the hook load less the top drive's weight against the soft
-    string's axial force at the surface: J -0.24 % / -0.61 % (pick-up / slack-off, not
-    turning), +0.23 % / -0.56 % (turning); S -0.21 % / +0.28 %, -0.07 % / +0.05 %. The rest is
-    the wall contact force's error (0.5-1 %, the mesh and the bending stiffness in the build,
-    as in the static state) times mu sum(N) / hook load (0.39 slacking off in the J well).
-    Torque turning: J -1.8 % / +0.3 %, S -2.1 % / -1.2 %. In pure rotation (J, v = 0) the
-    error is first order in the element length (-1.56, -0.78, -0.43 % on 50, 25, 12.5 m
-    elements); picking up while turning it tends to about -1 % instead (-1.85, -1.45, -1.22 %),
-    the contact force likewise: a stiff-string effect of the higher tension in the build,
-    not resolved here (the soft string has no bending stiffness). The torque's change with
-    the axial speed is the friction split by the contact point's velocity: picking up at
-    0.2 m/s while turning at 100 rpm (surface speed 0.66 m/s) moves 29 % of the friction to
-    the axis."""
+    Measured (60 elements), pick-up / slack-off: hook load less the top drive's weight J
+    -0.25 / -0.35 % (not turning), -0.07 / +0.04 % (turning), S -0.16 / +0.35 %, -0.02 /
+    +0.13 %; wall contact force J -0.85 / +1.39 %, -0.35 / +0.09 %, S -0.76 / -1.15 %, -1.11
+    / -1.75 %; torque turning J -0.95 / -0.61 %, S -1.28 / -1.95 % (in pure rotation at v = 0
+    -1.56 % J, -1.18 % S). The torque's error is first order in the element length: picking up
+    while turning in the J well -0.95, -0.55, -0.32 % on 50, 25, 12.5 m elements (pure
+    rotation -1.56, -0.78, -0.43 %), both extrapolating to -0.1 %. Without the string's
+    displacement the reference was 0.9 % off in torque and contact force (the 17 m moved out
+    of or into the tangent carry w sin(a) of side force each). The torque's change with the
+    axial speed is the friction split by the contact point's velocity: picking up at 0.2 m/s
+    while turning at 100 rpm (surface speed 0.66 m/s) moves 29 % of the friction to the axis.
+    """
     td = {"axial_mode": "velocity", "axial_speed": v}
     if not rotating:
         td |= {"kp": 0.0, "ki": 0.0}  # the top drive is free to turn and nothing turns it
@@ -267,16 +292,19 @@ def test_steady_pick_up_and_slack_off_match_the_soft_string(well, v, rotating):
     ch = model.channels()
     late = model.t > (70.0 if rotating else 15.0)
     omega = p.top_drive.omega_target if rotating else 0.0
-    ss = _library(p, v, omega, climb=rotating)
+    shift = v * float(np.mean(model.t[late]))  # where the string is, on the window's average
+    ref_hook, ref_torque, ref_contact = _displaced(p, v, omega, shift, climb=rotating)
     g = p.string.gravity
     hook = float(np.mean(ch["hook_load"][late])) - p.top_drive.mass * g
-    assert hook == pytest.approx(ss.tension[0], rel=tol.PICKUP_HOOK_RTOL)
+    assert hook == pytest.approx(ref_hook, rel=tol.PICKUP_HOOK_RTOL)
+    contact = float(np.mean(ch["wall_contact_force"][late]))
+    assert contact == pytest.approx(ref_contact, rel=tol.PICKUP_CONTACT_RTOL)
     # the top drive moves at the set speed
     speed = np.polyfit(model.t[late], ch["top_z"][late], 1)[0]
     assert speed == pytest.approx(v, rel=1e-3)
     if rotating:
         torque = float(np.mean(ch["top_torque"][late]))
-        assert torque == pytest.approx(ss.torque[0], rel=tol.SOFT_STRING_MOVING_TORQUE_RTOL)
+        assert torque == pytest.approx(ref_torque, rel=tol.SOFT_STRING_MOVING_TORQUE_RTOL)
         assert float(np.mean(ch["bit_speed"][late])) == pytest.approx(omega, rel=0.01)
     else:
         assert float(np.max(np.abs(ch["bit_speed"]))) < 1e-3

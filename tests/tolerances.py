@@ -175,3 +175,38 @@ DEVIATED_SHORTCUT_STEP_RTOL = 3e-3
 # the shortcut's surface-torque excess against the one predicted from the Cosserat runs' own
 # wall contact force, W (1 - c) / T (percentage points as a fraction; measured 0.0021, 90 deg/0.4)
 DEVIATED_TORQUE_EXPLAINED = 0.005
+# pick-up and slack-off (tests/simulation/test_pickup_slackoff.py): the library's vector soft
+# string against Johancsik's scalar form written in the test, 1 m elements (both first order
+# with the same leading term); a vertical string picked up at 0.2 m/s, servo force vs weight +
+# drag; J and S wells (60 elements of 50 m, wall friction 0.25) at 0.2 m/s up and down, not
+# turning and at 100 rpm, against the soft string of the same motion with the string moved
+# v t along the hole: hook load less the top drive (measured 3.5e-3 at most), wall contact
+# force (measured 1.75 % at most), torque turning (measured -1.95 % at most; first order in
+# the element length, -0.95 / -0.55 / -0.32 % on 50 / 25 / 12.5 m elements picking up in the
+# J well, -1.56 / -0.78 / -0.43 % in pure rotation)
+SOFT_STRING_SCALAR_RTOL = 1e-6  # measured 1.4e-7
+PICKUP_VERTICAL_RTOL = 1e-4  # measured 9.9e-6 (the axial waves of the start, 10 s)
+PICKUP_HOOK_RTOL = 5e-3
+PICKUP_CONTACT_RTOL = 0.025
+SOFT_STRING_MOVING_TORQUE_RTOL = 0.025
+# onset of sinusoidal buckling (tests/simulation/test_buckling_onset.py): the bisection's
+# relative bracket of the onset WOB; the onset in a horizontal lateral vs Dawson & Paslay
+# (measured within the 1e-3 bracket on 1 m elements, -5e-4 on 4 m, half-wavelength 12.2 m);
+# in a 60 deg tangent the onset above F_sin by the compression's fall (measured +10.8 %);
+# the sinusoidal pattern's half-wavelength vs pi sqrt(2 E I / F) (measured 0.3 % at 90 deg,
+# 8 % at 60 deg where F inside the window is below the bit's)
+BUCKLING_BISECTION_RTOL = 1e-3
+BUCKLING_ONSET_RTOL = 5e-3
+BUCKLING_GRADIENT_BAND = 0.15
+BUCKLING_WAVELENGTH_RTOL = 0.15
+# the wall-friction study (data/wall_friction_study.json, its audit in tests/audit/):
+# the deviated well's QoIs at the chosen numerics (regularisation 0.01 m/s, default step, the
+# stiffness of wall_stiffness_for) against the finest run (0.0025 m/s, a quarter of the step;
+# measured 0.028 rpm, 0.27 % SSI, 6.9e-5 torque) and ten times the stiffness; the observed
+# orders in the regularisation (measured 1.73-1.89 bit speed and SSI, 2.17-2.24 torque); the
+# largest penetration against the static soft-string estimate q / k (measured -1.7 to +3.9 %)
+WALL_FRICTION_BIT_RPM = 0.1
+WALL_FRICTION_SSI_RTOL = 5e-3
+WALL_FRICTION_TORQUE_RTOL = 5e-4
+WALL_FRICTION_ORDER_MIN = 1.5
+WALL_FRICTION_PENETRATION_RTOL = 0.1

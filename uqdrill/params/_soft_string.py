@@ -19,6 +19,19 @@ with ``s = +1`` picking up (the string moves up, friction acts down), ``-1`` sla
 much faster than along it). The recurrence runs from the bit to the surface; it is first order
 in the element length (``F_b`` stands for the element's force).
 
+Mode ``"moving"`` splits the friction by the direction of the contact point's sliding velocity
+when the string moves along the hole at ``v`` (positive down) and turns at ``omega``: with the
+sliding speed ``u = sqrt(v^2 + (omega r)^2)`` and the law's regularisation speed ``e``
+(``|f| = mu N u / sqrt(u^2 + e^2)``, the core's; 0 for Coulomb),
+
+    F_a = F_b + W cos(a) - mu N v / sqrt(u^2 + e^2) - c v dL,
+    M_a = M_b + mu r N omega r / sqrt(u^2 + e^2),
+
+``c`` a viscous drag per unit length (the core's translational damping). With
+``lateral_friction`` the circumferential friction takes its share of the lateral load (the pipe
+climbs the wall): ``N = |n| / sqrt(1 + (mu omega r / sqrt(u^2 + e^2))^2)`` instead of Johancsik's
+``N = |n|``. At ``omega = 0`` and ``e = c = 0`` it is ``"pick_up"`` / ``"slack_off"`` exactly.
+
 The tests hold an independent reimplementation (the differential form integrated by an ODE
 solver) and the closed forms: a vertical well has no wall friction, a straight inclined section
 gives ``F = F0 + w L (cos a +- mu sin a)``, a weightless arc the capstan ``F = F0 exp(mu theta)``.
@@ -29,18 +42,37 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from uqdrill.params._model import DrillStringParams
+from uqdrill.params._units import ImplausibleParameterError, implausible_allowed
 from uqdrill.params._well import WellPath, WellPathError
 
-__all__ = ["SoftStringResult", "soft_string", "soft_string_of"]
+__all__ = [
+    "DEVIATED_PENETRATION_LIMIT",
+    "DEVIATED_PENETRATION_TARGET",
+    "SoftStringResult",
+    "check_wall_stiffness",
+    "soft_string",
+    "soft_string_of",
+    "static_side_force",
+    "wall_stiffness_for",
+]
 
-_MODES = ("rotating", "pick_up", "slack_off")
-_SIGN = {"rotating": 0.0, "pick_up": 1.0, "slack_off": -1.0}
+#: A deviated well's static wall penetration ``q_max / wall_stiffness`` (the soft string's
+#: largest side force per unit length over the penalty stiffness) allowed, as a fraction of the
+#: clearance: above it `check_wall_stiffness` refuses the run (the result's own warning,
+#: ``uqdrill.simulation._result.PENETRATION_LIMIT``, flags the same fraction reached in motion).
+DEVIATED_PENETRATION_LIMIT = 0.25
+#: The fraction of the clearance `wall_stiffness_for` aims at (data/wall_friction_study.json:
+#: at it the torsional QoIs of the 3 000 m J well agree with ten times the stiffness).
+DEVIATED_PENETRATION_TARGET = 0.05
+
+_MODES = ("rotating", "pick_up", "slack_off", "moving")
+_SIGN = {"rotating": 0.0, "pick_up": 1.0, "slack_off": -1.0, "moving": 0.0}
 
 #: A quantity along the string: a constant, or a function of MD (m) returning one value per MD.
 AlongString = float | Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -60,7 +92,7 @@ class SoftStringResult:
         Torque in the string at the element ends (N m).
     normal_force : ndarray, shape (m,)
         Wall contact force of each element (N): per unit length, divide by ``diff(md)``.
-    mode : {"rotating", "pick_up", "slack_off"}
+    mode : {"rotating", "pick_up", "slack_off", "moving"}
         What the string does.
     friction : float
         The Coulomb coefficient used.
@@ -103,10 +135,15 @@ def soft_string(
     weight: AlongString,
     friction: float,
     radius: AlongString = 0.0,
-    mode: Literal["rotating", "pick_up", "slack_off"] = "rotating",
+    mode: Literal["rotating", "pick_up", "slack_off", "moving"] = "rotating",
     bit_force: float = 0.0,
     bit_torque: float = 0.0,
     element_length: float = 1.0,
+    axial_speed: float = 0.0,
+    rotary_speed: float = 0.0,
+    regularisation: float = 0.0,
+    drag: float = 0.0,
+    lateral_friction: bool = False,
 ) -> SoftStringResult:
     """Torque and drag of a soft string from the bit at ``md_bit`` to the surface.
 
@@ -134,6 +171,17 @@ def soft_string(
         Torque at the bit (N m).
     element_length : float
         Largest element length (m); the stations of the path are element ends.
+    axial_speed, rotary_speed : float
+        Mode ``"moving"`` only: the string's speed along the hole (m/s, positive down:
+        slacking off) and its rotary speed (rad/s).
+    regularisation : float
+        Mode ``"moving"`` only: the friction law's regularisation speed (m/s, >= 0).
+    drag : float
+        Mode ``"moving"`` only: viscous drag per unit length (N s/m^2, >= 0), an axial force
+        ``drag * axial_speed`` per metre against the motion.
+    lateral_friction : bool
+        Mode ``"moving"`` only: the circumferential friction carries part of the lateral load
+        (module docstring).
 
     Returns
     -------
@@ -154,6 +202,18 @@ def soft_string(
         raise ValueError(f"friction must be a Coulomb coefficient >= 0, got {friction!r}")
     if not element_length > 0.0:
         raise ValueError(f"element_length must be > 0 m, got {element_length!r}")
+    for name, value in (("regularisation", regularisation), ("drag", drag)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    for name, value in (("axial_speed", axial_speed), ("rotary_speed", rotary_speed)):
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+    moving = mode == "moving"
+    if moving and axial_speed == 0.0 and rotary_speed == 0.0 and regularisation == 0.0:
+        raise ValueError(
+            "mode 'moving' needs a sliding direction: a non-zero axial_speed or rotary_speed "
+            "(or a regularisation > 0, with which a string at rest has no friction)"
+        )
     top = path.md_start
     if not top < md_bit <= path.md_end * (1.0 + 1e-12):
         raise WellPathError(
@@ -178,9 +238,22 @@ def soft_string(
     torque = np.empty(m + 1)
     normal = np.empty(m)
     tension[m], torque[m] = float(bit_force), float(bit_torque)
+    if moving:
+        # friction per unit normal force, along the hole (positive: against a downward
+        # motion, i.e. it pulls up) and round the pipe
+        slide = np.sqrt(axial_speed**2 + (rotary_speed * r) ** 2 + regularisation**2)
+        mu_axial = friction * axial_speed / slide
+        mu_round = friction * rotary_speed * r / slide
+        climb = np.sqrt(1.0 + mu_round**2) if lateral_friction else np.ones(len(dl))
+        viscous = drag * axial_speed * dl
     for j in range(m - 1, -1, -1):
         f_b = tension[j + 1]
         nv = f_b * turn[j] + w[j] * g_perp[j]
+        if moving:
+            normal[j] = math.sqrt(float(nv @ nv)) / climb[j]
+            tension[j] = f_b + w[j] * cos_a[j] - mu_axial[j] * normal[j] - viscous[j]
+            torque[j] = torque[j + 1] + mu_round[j] * r[j] * normal[j]
+            continue
         normal[j] = math.sqrt(float(nv @ nv))
         tension[j] = f_b + w[j] * cos_a[j] + sign * friction * normal[j]
         torque[j] = torque[j + 1] + (friction * r[j] * normal[j] if sign == 0.0 else 0.0)
@@ -192,11 +265,13 @@ def soft_string(
 def soft_string_of(
     params: DrillStringParams,
     *,
-    mode: Literal["rotating", "pick_up", "slack_off"] = "rotating",
+    mode: Literal["rotating", "pick_up", "slack_off", "moving"] = "rotating",
     on_bottom: bool = False,
     bit_torque: float = 0.0,
     mud_density: float = 0.0,
     element_length: float = 1.0,
+    rotary_speed: float | None = None,
+    lateral_friction: bool = False,
 ) -> SoftStringResult:
     """:func:`soft_string` of a parameter set: its well path, string and wall friction.
 
@@ -206,6 +281,11 @@ def soft_string_of(
     MD ``string.length``: off bottom (no axial force) or on bottom at ``bit_torque.wob``.
     ``bit_torque`` is the torque at the bit (N m; e.g. the Tucker-Wang torque at the target
     speed).
+
+    Mode ``"moving"`` is the core's steady motion: the string moves at
+    ``top_drive.axial_speed`` and turns at ``rotary_speed`` (default
+    ``top_drive.omega_target``; 0 for a string that does not turn), with the core's
+    ``borehole.friction_regularisation`` and its translational damping as the viscous drag.
     """
     props = params.string.element_properties()
     ends = np.concatenate([[0.0], np.cumsum(props["length"])])
@@ -220,6 +300,15 @@ def soft_string_of(
 
         return at
 
+    moving: dict[str, Any] = {}
+    if mode == "moving":
+        moving = {
+            "axial_speed": params.top_drive.axial_speed,
+            "rotary_speed": params.top_drive.omega_target if rotary_speed is None else rotary_speed,
+            "regularisation": params.borehole.friction_regularisation,
+            "drag": params.damping.translational,
+            "lateral_friction": lateral_friction,
+        }
     return soft_string(
         params.well_path(),
         md_bit=params.string.length,
@@ -230,4 +319,60 @@ def soft_string_of(
         bit_force=-params.bit_torque.wob if on_bottom else 0.0,
         bit_torque=bit_torque,
         element_length=element_length,
+        **moving,
+    )
+
+
+def static_side_force(params: DrillStringParams, *, element_length: float = 10.0) -> float:
+    """The largest static side force per unit length (N/m) on the wall of a deviated well: the
+    soft string's ``normal_force / dL`` (no friction), off bottom and on bottom at the WOB,
+    whichever is larger (0 in a vertical well)."""
+    if params.well.is_vertical:
+        return 0.0
+    worst = 0.0
+    for on_bottom in (False, True):
+        r = soft_string_of(params, on_bottom=on_bottom, element_length=element_length)
+        worst = max(worst, float(np.max(r.normal_force / np.diff(r.md))))
+    return worst
+
+
+def wall_stiffness_for(
+    params: DrillStringParams, fraction: float = DEVIATED_PENETRATION_TARGET
+) -> float:
+    """The wall stiffness (N/m^2) at which the static side force of `static_side_force`
+    presses the string ``fraction`` of the clearance into the wall, rounded up to two
+    significant digits (the smallest clearance of the nodes; 0 in a vertical well)."""
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction must lie in (0, 1), got {fraction!r}")
+    q = static_side_force(params)
+    if q == 0.0:
+        return 0.0
+    clearance = float(np.min(params.node_wall_contact()[0]))
+    k = q / (fraction * clearance)
+    digits = 10.0 ** (math.floor(math.log10(k)) - 1)
+    return math.ceil(k / digits) * digits
+
+
+def check_wall_stiffness(params: DrillStringParams) -> None:
+    """Refuse a deviated well whose wall stiffness lets the static side force press the string
+    more than `DEVIATED_PENETRATION_LIMIT` of the clearance into the wall
+    (:class:`~uqdrill.params.ImplausibleParameterError`, naming the stiffness to use); vertical
+    wells and sets built inside :func:`~uqdrill.params.allow_implausible` pass."""
+    if params.well.is_vertical or getattr(params, "_implausible_allowed", False):
+        return
+    if implausible_allowed():
+        return
+    q = static_side_force(params)
+    clearance = float(np.min(params.node_wall_contact()[0]))
+    k = params.borehole.wall_stiffness
+    if q / k <= DEVIATED_PENETRATION_LIMIT * clearance:
+        return
+    raise ImplausibleParameterError(
+        f"BoreholeParams.wall_stiffness={k!r} N/m^2 lets the soft string's largest static side "
+        f"force, {q:.4g} N/m, press the string {1e3 * q / k:.3g} mm into the wall, "
+        f"{100 * q / (k * clearance):.0f} % of the clearance ({1e3 * clearance:.3g} mm; "
+        f"refused above {100 * DEVIATED_PENETRATION_LIMIT:.0f} %): the wall contact would not "
+        f"be resolved. Set borehole.wall_stiffness >= {wall_stiffness_for(params):.2g} N/m^2 "
+        f"({100 * DEVIATED_PENETRATION_TARGET:.0f} % of the clearance; "
+        "uqdrill.params.wall_stiffness_for(params))"
     )

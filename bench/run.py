@@ -59,6 +59,9 @@ BENCHMARKS: dict[str, Benchmark] = {
     "advise": Benchmark(
         "advise_time.py", ("--repeat", "5"), "uqdrill advise: a 100-s record to the rig's page"
     ),
+    "deviated": Benchmark(
+        "deviated.py", ("--repeat", "5"), "3 000 m J well beside the vertical paper case (issue 21)"
+    ),
 }
 
 

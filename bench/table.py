@@ -221,6 +221,33 @@ def _advise(d: dict[str, Any]) -> Rows:
     ]
 
 
+def _deviated(d: dict[str, Any]) -> Rows:
+    j, v = d["jwell"], d["vertical"]
+    c = j["convergence"]
+    rows = [
+        (
+            "3 000 m J well (60 deg tangent, wall friction 0.25), 150 elements, 100 s, median "
+            f"of {len(j['wall_time_s_all'])} / the vertical paper case in the same run",
+            f"**{j['wall_time_s_median']:.2f} s** (target 2 s) / {v['wall_time_s_median']:.2f} s",
+        ),
+        (
+            "its convergence (rtol, atol, dt_max / 4); penetration / clearance",
+            f"{c['max_bit_speed_difference_rpm']:.3f} rpm (target 1 rpm); "
+            f"{100 * j['max_penetration_share_of_clearance']:.1f} %",
+        ),
+    ]
+    sc = d.get("jwell_scaling")
+    if sc:
+        per = [r["wall_per_element_second_us"] for r in sc["elements"]]
+        rows.append(
+            (
+                "J well cost per element and simulated second (75-300 elements)",
+                f"{min(per):.1f}-{max(per):.1f} us",
+            )
+        )
+    return rows
+
+
 FIGURES: dict[str, Callable[[dict[str, Any]], Rows]] = {
     "solver": _solver,
     "sweep": _sweep,
@@ -235,6 +262,7 @@ FIGURES: dict[str, Callable[[dict[str, Any]], Rows]] = {
     "stress_store": _stress_store,
     "census": _census,
     "advise": _advise,
+    "deviated": _deviated,
 }
 
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "simd.hpp"
+
 namespace uqdrill {
 
 namespace {
@@ -48,21 +50,26 @@ inline void matmul6(const double* A, const double* B, double* C) {
             C[i * N + j] = s;
         }
 }
-// y -= A x
-inline void matvec6_sub(const double* A, const double* x, double* y) {
-    for (int i = 0; i < N; ++i) {
-        double s = 0.0;
-        for (int k = 0; k < N; ++k) s += A[i * N + k] * x[k];
-        y[i] -= s;
+// s = A x from the transpose At = A^T (A column-major): each s_i is summed in the order of a
+// row-major dot product (((0 + A_i0 x_0) + A_i1 x_1) + ...), so the result is that of the
+// plain loop bit for bit, but the six rows run side by side in pairs (simd.hpp; the compiler
+// does not vectorise the row-major dot product, whose sum it may not reorder)
+inline void matvec6_t(const double* At, const double* x, double* s) {
+    v2d a0 = splat2(0.0), a1 = a0, a2 = a0;
+    for (int k = 0; k < N; ++k) {
+        const v2d xk = splat2(x[k]);
+        const double* c = At + k * N;
+        a0 += load2(c) * xk;
+        a1 += load2(c + 2) * xk;
+        a2 += load2(c + 4) * xk;
     }
+    store2(s, a0);
+    store2(s + 2, a1);
+    store2(s + 4, a2);
 }
-// y = A x
-inline void matvec6(const double* A, const double* x, double* y) {
-    for (int i = 0; i < N; ++i) {
-        double s = 0.0;
-        for (int k = 0; k < N; ++k) s += A[i * N + k] * x[k];
-        y[i] = s;
-    }
+inline void transpose6(const double* A, double* At) {
+    for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j) At[j * N + i] = A[i * N + j];
 }
 
 }  // namespace
@@ -71,7 +78,7 @@ void BlockTridiagonal::resize(int n_blocks, bool factors) {
     nb_ = n_blocks;
     for (auto* v : {&lower_, &diag_, &upper_})
         v->assign(static_cast<size_t>(kBlockSize) * nb_, 0.0);
-    for (auto* v : {&inv_, &mult_, &back_})
+    for (auto* v : {&inv_, &inv_t_, &mult_t_, &back_t_})
         v->assign(factors ? static_cast<size_t>(kBlockSize) * nb_ : 0, 0.0);
 }
 
@@ -90,26 +97,39 @@ bool BlockTridiagonal::factorise(int first_row) {
     double dp[kBlockSize];
     for (int b = first_row; b < nb_; ++b) {
         std::copy(diag(b), diag(b) + kBlockSize, dp);
+        double tmp[kBlockSize];
         if (b > 0) {
-            double* m = &mult_[kBlockSize * b];
-            matmul6(lower(b), &inv_[kBlockSize * (b - 1)], m);
+            matmul6(lower(b), &inv_[kBlockSize * (b - 1)], tmp);
             double mu[kBlockSize];
-            matmul6(m, upper(b - 1), mu);
+            matmul6(tmp, upper(b - 1), mu);
             for (int k = 0; k < kBlockSize; ++k) dp[k] -= mu[k];
+            transpose6(tmp, &mult_t_[kBlockSize * b]);
         }
         if (!invert6(dp, &inv_[kBlockSize * b])) return false;
-        if (b + 1 < nb_) matmul6(&inv_[kBlockSize * b], upper(b), &back_[kBlockSize * b]);
+        transpose6(&inv_[kBlockSize * b], &inv_t_[kBlockSize * b]);
+        if (b + 1 < nb_) {
+            matmul6(&inv_[kBlockSize * b], upper(b), tmp);
+            transpose6(tmp, &back_t_[kBlockSize * b]);
+        }
     }
     // the row above first_row keeps its factors; its upper block is part of that row
     return true;
 }
 
 void BlockTridiagonal::solve(double* y) const {
-    for (int b = 1; b < nb_; ++b) matvec6_sub(&mult_[kBlockSize * b], &y[N * (b - 1)], &y[N * b]);
+    // forward: y_b -= M_b y_{b-1}; backward: y_b = D'_b^{-1} y_b - B_b y_{b+1}
+    double s[N];
+    for (int b = 1; b < nb_; ++b) {
+        matvec6_t(&mult_t_[kBlockSize * b], &y[N * (b - 1)], s);
+        for (int i = 0; i < N; ++i) y[N * b + i] -= s[i];
+    }
     double t[N];
     for (int b = nb_ - 1; b >= 0; --b) {
-        matvec6(&inv_[kBlockSize * b], &y[N * b], t);
-        if (b + 1 < nb_) matvec6_sub(&back_[kBlockSize * b], &y[N * (b + 1)], t);
+        matvec6_t(&inv_t_[kBlockSize * b], &y[N * b], t);
+        if (b + 1 < nb_) {
+            matvec6_t(&back_t_[kBlockSize * b], &y[N * (b + 1)], s);
+            for (int i = 0; i < N; ++i) t[i] -= s[i];
+        }
         std::copy(t, t + N, &y[N * b]);
     }
 }

@@ -38,14 +38,16 @@ public:
     void solve(double* y) const;
 
     // doubles allocated per block, with and without the factors (for memory accounting)
-    static constexpr int kDoublesPerBlock = 6 * kBlockSize;
+    static constexpr int kDoublesPerBlock = 7 * kBlockSize;
     static constexpr int kDoublesPerBlockMatrixOnly = 3 * kBlockSize;
 
 private:
     int nb_ = 0;
     std::vector<double> lower_, diag_, upper_;
-    // factors: inv_[b] = D'_b^{-1}, mult_[b] = A(b, b-1) D'_{b-1}^{-1}, back_[b] = D'_b^{-1} A(b, b+1)
-    std::vector<double> inv_, mult_, back_;
+    // factors: inv_[b] = D'_b^{-1}, M_b = A(b, b-1) D'_{b-1}^{-1}, B_b = D'_b^{-1} A(b, b+1);
+    // the solve reads them transposed (column-major: inv_t_, mult_t_, back_t_), so that its
+    // 6x6 products run over the rows side by side
+    std::vector<double> inv_, inv_t_, mult_t_, back_t_;
 };
 
 }  // namespace uqdrill

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "rod.hpp"
+#include "simd.hpp"
 #include "so3.hpp"
 
 namespace uqdrill {
@@ -28,17 +29,38 @@ void Rod::configure_from_increment(const double* d) {
         cpm[k] = am_[k] * iaf;
         caf[k] = af_[k] * iaf;
     }
+    // the same expressions per dof, two components at a time (simd.hpp)
+    v2d vib[3], vcd[3], vcg1[3], vcg[3], vcam[3], vcpm[3], vcaf[3];
+    for (int p = 0; p < 3; ++p) {
+        vib[p] = v2d{ib[2 * p], ib[2 * p + 1]};
+        vcd[p] = v2d{cd[2 * p], cd[2 * p + 1]};
+        vcg1[p] = v2d{cg1[2 * p], cg1[2 * p + 1]};
+        vcg[p] = v2d{cg[2 * p], cg[2 * p + 1]};
+        vcam[p] = v2d{cam[2 * p], cam[2 * p + 1]};
+        vcpm[p] = v2d{cpm[2 * p], cpm[2 * p + 1]};
+        vcaf[p] = v2d{caf[2 * p], caf[2 * p + 1]};
+    }
+    const v2d vdt = splat2(dt);
+    const double* __restrict vel = vel_.data();
+    const double* __restrict pacc = pacc_.data();
+    const double* __restrict acc = acc_.data();
+    double* __restrict pacct = pacct_.data();
+    double* __restrict velt = velt_.data();
+    double* __restrict acct = acct_.data();
     for (int b = 0; b < nb_; ++b) {
-        for (int k = 0; k < 6; ++k) {
-            const int i = 6 * b + k;
-            const double a = (d[i] - dt * vel_[i] - cd[k] * pacc_[i]) * ib[k];
-            pacct_[i] = a;
-            velt_[i] = vel_[i] + cg1[k] * pacc_[i] + cg[k] * a;
-            acct_[i] = cam[k] * a + cpm[k] * pacc_[i] - caf[k] * acc_[i];
+        for (int p = 0; p < 3; ++p) {
+            const int i = 6 * b + 2 * p;
+            const v2d v = load2(vel + i), pa = load2(pacc + i);
+            const v2d a = (load2(d + i) - vdt * v - vcd[p] * pa) * vib[p];
+            store2(pacct + i, a);
+            store2(velt + i, v + vcg1[p] * pa + vcg[p] * a);
+            store2(acct + i, vcam[p] * a + vcpm[p] * pa - vcaf[p] * load2(acc + i));
         }
     }
+    const double* __restrict x = x_.data();
+    double* __restrict xt = xt_.data();
     for (int i = 0; i <= n_; ++i)
-        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
+        for (int k = 0; k < 3; ++k) xt[3 * i + k] = x[3 * i + k] + d[6 * i + k];
     for (int j = 0; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     phit_ = phi_top_ + d[5];
 }
@@ -60,8 +82,7 @@ void Rod::residual(const double* d, double* r, bool tangent) {
         for (int k = 0; k < 3; ++k) r[6 * j + 3 + k] = -r[6 * j + 3 + k];
         add(&r[6 * j + 3], ia + g);
     }
-    for (int i = 0; i < ndof_; ++i)
-        if (fixed_[i]) r[i] = 0.0;
+    for (int i : fixed_dofs_) r[i] = 0.0;
 }
 
 namespace {
@@ -233,12 +254,23 @@ bool Rod::update_contact_tangents() {
 bool Rod::implicit_step(double dt, double* err_norm) {
     dt_ = dt;
     auto predictor = [&]() {  // true acceleration unchanged
-        for (int i = 0; i < ndof_; ++i) {
-            const int k = i % 6;
-            const double a = (acc_[i] - am_[k] * pacc_[i]) / (1.0 - am_[k]);
-            d_[i] = fixed_[i] ? 0.0
-                              : dt * vel_[i] + dt * dt * ((0.5 - beta_[k]) * pacc_[i] + beta_[k] * a);
+        v2d vam[3], v1am[3], vhb[3], vb[3];
+        for (int p = 0; p < 3; ++p) {
+            const int k = 2 * p;
+            vam[p] = v2d{am_[k], am_[k + 1]};
+            v1am[p] = v2d{1.0 - am_[k], 1.0 - am_[k + 1]};
+            vhb[p] = v2d{0.5 - beta_[k], 0.5 - beta_[k + 1]};
+            vb[p] = v2d{beta_[k], beta_[k + 1]};
         }
+        const v2d vdt = splat2(dt), vdt2 = splat2(dt * dt);
+        for (int b = 0; b < nb_; ++b)
+            for (int p = 0; p < 3; ++p) {
+                const int i = 6 * b + 2 * p;
+                const v2d pa = load2(&pacc_[i]);
+                const v2d a = (load2(&acc_[i]) - vam[p] * pa) / v1am[p];
+                store2(&d_[i], vdt * load2(&vel_[i]) + vdt2 * (vhb[p] * pa + vb[p] * a));
+            }
+        for (int i : fixed_dofs_) d_[i] = 0.0;
     };
     predictor();
     for (int attempt = 0; attempt < 2; ++attempt) {
@@ -302,14 +334,17 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             for (int k = 0; k < 6; ++k) ce[k] = dt * dt * std::fabs(beta_[k] - 1.0 / 6.0);
             double e2 = 0.0;
             int cnt = 0;
-            for (int i = 0; i < ndof_; ++i) {
-                if (fixed_[i]) continue;
-                const bool rot = (i % 6) >= 3;
-                const double sc = (rot ? c_.atol_rotation : c_.atol_position) +
-                                  c_.rtol * std::fabs(d_[i]);
-                const double e = ce[i % 6] * (pacct_[i] - pacc_[i]) / sc;
-                e2 += e * e;
-                ++cnt;
+            double atol[6];
+            for (int k = 0; k < 6; ++k) atol[k] = k >= 3 ? c_.atol_rotation : c_.atol_position;
+            for (int b = 0; b < nb_; ++b) {
+                for (int k = 0; k < 6; ++k) {
+                    const int i = 6 * b + k;
+                    if (fixed_[i]) continue;
+                    const double sc = atol[k] + c_.rtol * std::fabs(d_[i]);
+                    const double e = ce[k] * (pacct_[i] - pacc_[i]) / sc;
+                    e2 += e * e;
+                    ++cnt;
+                }
             }
             *err_norm = std::sqrt(e2 / std::max(cnt, 1));
             return true;
@@ -480,6 +515,7 @@ int Rod::relax_static(double tol, int max_iter, double* residual_out) {
     const uint8_t spin_fixed = fixed_[5];
     c_.wall_friction = 0.0;
     fixed_[5] = 1;
+    update_fixed_dofs();
     std::fill(vel_.begin(), vel_.end(), 0.0);
     double scale = 0.0;
     for (int i = 0; i <= n_; ++i) scale = std::max(scale, node_mass_[i] * c_.gravity);
@@ -520,6 +556,7 @@ int Rod::relax_static(double tol, int max_iter, double* residual_out) {
     }
     c_.wall_friction = friction;
     fixed_[5] = spin_fixed;
+    update_fixed_dofs();
     if (relax_wob_) z_rock_ = dot(v3(&x_[3 * n_]), t_bit_) - c_.wob / c_.rock_stiffness;
     relax_wob_ = false;
     newton_valid_ = false;

@@ -53,7 +53,7 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
 void Rod::non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
                             double* f, bool record, bool tangent, LoadPowers* p) {
     load_gravity(f);
-    load_mud_damping(vel, f, tangent, p);
+    load_mud_damping(vel, f, tangent, record ? p : nullptr);  // its power only when recorded
     load_wall_contact(x, vel, f, record, tangent, p);
     load_top_drive(vel, t, phi_top, f, tangent, p);
     const double fc = load_rock_contact(x, f, tangent);
@@ -150,20 +150,20 @@ void Rod::load_gravity(double* f) const {
 }
 
 // Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
-// velocities.
+// velocities (its power into p when p is given).
 void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
     for (int i = 0; i <= n_; ++i) {
         const V3 v = v3(&vel[6 * i]);
         const double ct = c_.damping_translational * node_len_[i];
         sub(&f[6 * i], ct * v);
-        p->dissipated += ct * dot(v, v);
+        if (p) p->dissipated += ct * dot(v, v);
         if (tangent) add_block3(damping_, i, kT, i, kT, eye3(ct));
     }
     for (int e = 0; e < n_; ++e) {
         const V3 w = v3(&vel[6 * (e + 1) + 3]);
         const double cr = c_.damping_rotational * elem_len_[e];
         sub(&f[6 * (e + 1) + 3], cr * w);
-        p->dissipated += cr * dot(w, w);
+        if (p) p->dissipated += cr * dot(w, w);
         if (tangent) add_block3(damping_, e + 1, kR, e + 1, kR, eye3(cr));
     }
 }
@@ -172,10 +172,18 @@ void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPower
 // the node), and the stabilisers' concentrated ring contacts.
 void Rod::load_wall_contact(const double* x, const double* vel, double* f, bool record,
                             bool tangent, LoadPowers* p) {
-    for (int i = 0; i <= n_; ++i)
+    for (int i = 0; i <= n_; ++i) {
+        // in the vertical hole the offset is (x, y, 0): a node well inside its clearance is
+        // open (radial_contact would note that and add nothing), without the offset's search
+        if (vertical_axis_ && x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] <
+                                  node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9)) {
+            contact_[i] = 0;
+            continue;
+        }
         p->wall_force += radial_contact(i, i, c_.wall_stiffness * node_len_[i],
                                         node_clearance_[i], node_radius_[i], x, vel, f, record,
                                         tangent, p);
+    }
     for (size_t k = 0; k < stab_node_.size(); ++k)
         p->wall_force += radial_contact(n_ + 1 + static_cast<int>(k), stab_node_[k],
                                         stab_stiffness_[k], stab_clearance_[k], stab_radius_[k],

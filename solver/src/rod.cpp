@@ -146,12 +146,13 @@ void check_layout(const RodConfig& c, const StringLayout& s) {
 
 double Rod::memory_bytes(double n_elements, double n_times, double n_monitor) {
     // per node/link/block (n + 1 of each): 109 doubles of state, work arrays and sections
-    // (see the constructor), 9 of its contact's tangent, 6 of its contact's geometry, 4 of
-    // its foot on the centreline (and its int arc index), the Newton matrix with its factors
-    // and the two tangent matrices (BlockTridiagonal), 6 fixed-dof flags and 2 contact flags;
-    // per output row: the row and its time (the few stabilisers are left out)
+    // (see the constructor), 9 of its contact's tangent, 6 of its contact's geometry, 5 of
+    // its foot on the centreline and its radial offset (and its int arc index), the Newton
+    // matrix with its factors and the two tangent matrices (BlockTridiagonal), 6 fixed-dof
+    // flags and 2 contact flags; per output row: the row and its time (the few stabilisers
+    // and the list of fixed dofs are left out)
     const double per_node =
-        (128.0 + BlockTridiagonal::kDoublesPerBlock +
+        (129.0 + BlockTridiagonal::kDoublesPerBlock +
          2.0 * BlockTridiagonal::kDoublesPerBlockMatrixOnly) * sizeof(double) + 12.0;
     const double per_row = (N_SCALAR_CHANNELS + 2.0 * n_monitor + 1.0) * sizeof(double);
     return (n_elements + 1.0) * per_node + n_times * per_row;
@@ -209,9 +210,14 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         cl_beta_[k] = beta < 1e-12 ? 0.0 : beta;
         cl_sinc_[k] = beta > 0.0 ? std::sin(beta) / beta : 1.0;
     }
+    // one straight arc along z through the axis x = y = 0: the vertical hole, whose closest
+    // point is the node's depth (centreline_offset takes a short cut that gives the same bits)
+    vertical_axis_ = ms == 2 && cl_beta_[0] == 0.0 && cl_pos_[0] == 0.0 && cl_pos_[1] == 0.0 &&
+                     cl_t_[0] == 0.0 && cl_t_[1] == 0.0 && cl_t_[2] == 1.0;
     seg_.assign(n_ + 1, 0);
     foot_.assign(n_ + 1, 0.0);
     radial_.assign(3 * (n_ + 1), 0.0);
+    radial_sq_.assign(n_ + 1, 0.0);
     {
         double total = 0.0;
         for (double l : elem_len_) total += l;
@@ -289,6 +295,7 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     if (c_.top_axial_fixed) fixed_[2] = 1;  // fixed height
     fixed_[3] = fixed_[4] = 1;              // top drive spins about z only
     if (c_.bit_pinned && !pin_spring_) fixed_[6 * n_ + 0] = fixed_[6 * n_ + 1] = 1;
+    update_fixed_dofs();
 
     for (auto* v : {&x_, &xt_}) v->assign(3 * nn, 0.0);
     for (auto* v : {&q_, &qt_}) v->assign(4 * nl_, 0.0);
@@ -367,6 +374,12 @@ void Rod::init_state(const double* x, const double* q, double hook_load) {
     consistent_acceleration();
 }
 
+void Rod::update_fixed_dofs() {
+    fixed_dofs_.clear();
+    for (int i = 0; i < ndof_; ++i)
+        if (fixed_[i]) fixed_dofs_.push_back(i);
+}
+
 double Rod::bit_twist(const double* q) const {
     // q_rel = q conj(q_ref); its twist about t_bit (for t_bit = z: twist_angle(q) exactly)
     const double* r = q_bit_ref_;
@@ -425,9 +438,18 @@ void Rod::centreline_at(double s, V3* c, V3* t, V3* kv) const {
 // returned is x - c(s*) with its component along t(s*) removed (zero up to the Newton
 // residual; exactly zero on a straight arc), so a vertical hole gives (x, y, 0) exactly.
 V3 Rod::centreline_offset(int i, const V3& x, V3* tangent, double* md) const {
+    ++cp_calls_;
+    if (vertical_axis_) {
+        // the general path below on this arc: s* = clamp(md_0 + x.z - z_0), c = (0, 0, z(s*)),
+        // t = e_z, and the offset (x.x - 0, x.y - 0, d.z - d.z) = (x.x, x.y, 0) bit for bit
+        *tangent = V3{0.0, 0.0, 1.0};
+        const double s = std::clamp(cl_md_[0] + (x.z - cl_pos_[2]), cl_md_[0], cl_md_[1]);
+        foot_[i] = s;
+        if (md) *md = s;
+        return V3{x.x, x.y, 0.0};
+    }
     const int na = static_cast<int>(cl_md_.size()) - 1;
     int k = seg_[i];
-    ++cp_calls_;
     while (k < na - 1 && dot(x - v3(&cl_pos_[3 * (k + 1)]), v3(&cl_t_[3 * (k + 1)])) > 0.0) {
         ++k;
         ++cp_moves_;
@@ -496,14 +518,23 @@ void Rod::channels_now(double* ch) const {
     ch[CH_BIT_Z] = x_[3 * n_ + 2];
     ch[CH_TOP_Z] = x_[2];
     ch[CH_WALL_FORCE] = rec_wall_force_;
-    double rmax = 0.0;
+    // radial offsets |d| = hypot(hypot(d.x, d.y), d.z), evaluated (it is slow) only where the
+    // result can depend on it: near the largest |d|^2 and near a clearance (1e-9 relative is
+    // far beyond the rounding of |d|^2, so the values are those of hypot at every node)
+    auto radius = [](const double* d) { return std::hypot(std::hypot(d[0], d[1]), d[2]); };
+    auto may_exceed = [](double r2, double c) { return r2 > c * c * (1.0 - 1e-9); };
     std::vector<double>& rad = radial_;
+    double r2max = 0.0;
     for (int i = 0; i <= n_; ++i) {
         V3 t;
         const V3 d = centreline_offset(i, v3(&x_[3 * i]), &t);
         put(&rad[3 * i], d);
-        rmax = std::max(rmax, std::hypot(std::hypot(d.x, d.y), d.z));
+        radial_sq_[i] = dot(d, d);
+        r2max = std::max(r2max, radial_sq_[i]);
     }
+    double rmax = 0.0;
+    for (int i = 0; i <= n_; ++i)
+        if (radial_sq_[i] >= r2max * (1.0 - 1e-9)) rmax = std::max(rmax, radius(&rad[3 * i]));
     ch[CH_MAX_RADIAL] = rmax;
     // energies
     double ke = 0.0, pe = 0.0;
@@ -511,7 +542,8 @@ void Rod::channels_now(double* ch) const {
         const V3 v = v3(&vel_[6 * i]);
         ke += 0.5 * node_mass_[i] * dot(v, v);
         pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
-        const double rr = std::hypot(std::hypot(rad[3 * i], rad[3 * i + 1]), rad[3 * i + 2]);
+        if (!may_exceed(radial_sq_[i], node_clearance_[i])) continue;
+        const double rr = radius(&rad[3 * i]);
         if (rr > node_clearance_[i]) {
             const double pen = rr - node_clearance_[i];
             pe += 0.5 * c_.wall_stiffness * node_len_[i] * pen * pen;
@@ -519,7 +551,8 @@ void Rod::channels_now(double* ch) const {
     }
     for (size_t k = 0; k < stab_node_.size(); ++k) {
         const int i = stab_node_[k];
-        const double rr = std::hypot(std::hypot(rad[3 * i], rad[3 * i + 1]), rad[3 * i + 2]);
+        if (!may_exceed(radial_sq_[i], stab_clearance_[k])) continue;
+        const double rr = radius(&rad[3 * i]);
         if (rr > stab_clearance_[k]) {
             const double pen = rr - stab_clearance_[k];
             pe += 0.5 * stab_stiffness_[k] * pen * pen;
@@ -626,7 +659,7 @@ int Rod::check_state() {
                 return fail(i, STATUS_NONFINITE);
         V3 t;
         const V3 d = centreline_offset(i, v3(&x_[3 * i]), &t);
-        if (std::hypot(std::hypot(d.x, d.y), d.z) > 10.0 * node_clearance_[i])
+        if (dot(d, d) > 100.0 * node_clearance_[i] * node_clearance_[i])
             return fail(i, STATUS_DIVERGED);
     }
     for (int j = 0; j < nl_; ++j)

@@ -297,10 +297,12 @@ private:
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // centreline: per sample MD, position, unit tangent; per arc its dogleg and sinc(dogleg)
     std::vector<double> cl_md_, cl_pos_, cl_t_, cl_beta_, cl_sinc_;
+    bool vertical_axis_ = false;  // the centreline is the z axis (one straight arc)
     // closest-point caches per node: arc of the last foot and its MD (mutable: a cache)
     mutable std::vector<int> seg_;
     mutable std::vector<double> foot_;
-    mutable std::vector<double> radial_;  // offsets of the nodes (channels_now's work array)
+    mutable std::vector<double> radial_;     // offsets of the nodes (channels_now's work array)
+    mutable std::vector<double> radial_sq_;  // and their squared lengths
     mutable int64_t cp_moves_ = 0, cp_calls_ = 0;
     // the hole's axis at the bit (rock contact normal, bit torque axis), the minimal rotation
     // taking z onto it, and a bit pinned by a spring (the axis is not z) instead of fixed dofs
@@ -316,6 +318,8 @@ private:
     std::vector<double> node_mass_, node_len_, joint_len_;
     std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
+    std::vector<int> fixed_dofs_;       // the indices of the fixed dofs (update_fixed_dofs)
+    void update_fixed_dofs();           // after any change of fixed_
 
     // state at t_; dt_: the current time step
     double t_ = 0.0, dt_ = 0.0;

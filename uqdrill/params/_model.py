@@ -379,7 +379,7 @@ class StringParams:
                 "n_elements",
                 n,
                 f"is more than {MAX_ELEMENTS} elements: the solver's work arrays alone (about "
-                "4.4 kB per element) would exceed the 2 GiB one simulation may use; use fewer "
+                "4.8 kB per element) would exceed the 2 GiB one simulation may use; use fewer "
                 "elements (150 in the paper's set)",
             )
         _positive(self, "length")

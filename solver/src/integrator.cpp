@@ -14,6 +14,38 @@
 
 namespace uqdrill {
 
+namespace {
+
+// quat_left_exp (so3.hpp) of two links at once, the same operations lane by lane (simd.hpp):
+// out_j = exp(th_j) (x) q_j for j = 0, 1, with th_j at d + 6 j and q_j at q + 4 j. Both
+// rotations below 1 rad take the series; otherwise each link goes through quat_left_exp.
+inline void quat_left_exp_pair(const double* d, const double* q, double* out) {
+    const v2d tx{d[0], d[6]}, ty{d[1], d[7]}, tz{d[2], d[8]};
+    const v2d a2 = tx * tx + ty * ty + tz * tz;
+    if (!(a2[0] < 1.0 && a2[1] < 1.0)) {
+        quat_left_exp(v3(d), q, out);
+        quat_left_exp(v3(d + 6), q + 4, out + 4);
+        return;
+    }
+    const v2d x = splat2(0.25) * a2, one = splat2(1.0);
+    const v2d c = one + x * (splat2(-1.0 / 2) + x * (splat2(1.0 / 24) + x * (splat2(-1.0 / 720) + x * (splat2(1.0 / 40320) + x * (splat2(-1.0 / 3628800) + x * (splat2(1.0 / 479001600) + x * (splat2(-1.0 / 87178291200.0) + x / splat2(20922789888000.0))))))));
+    const v2d sn = splat2(0.5) * (one + x * (splat2(-1.0 / 6) + x * (splat2(1.0 / 120) + x * (splat2(-1.0 / 5040) + x * (splat2(1.0 / 362880) + x * (splat2(-1.0 / 39916800) + x * (splat2(1.0 / 6227020800.0) + x * (splat2(-1.0 / 1307674368000.0) + x / splat2(355687428096000.0)))))))));
+    const v2d pw = c, px = sn * tx, py = sn * ty, pz = sn * tz;
+    const v2d w{q[0], q[4]}, qx{q[1], q[5]}, qy{q[2], q[6]}, qz{q[3], q[7]};
+    const v2d o0 = pw * w - px * qx - py * qy - pz * qz;
+    const v2d o1 = pw * qx + px * w + py * qz - pz * qy;
+    const v2d o2 = pw * qy - px * qz + py * w + pz * qx;
+    const v2d o3 = pw * qz + px * qy - py * qx + pz * w;
+    for (int j = 0; j < 2; ++j) {
+        out[4 * j] = o0[j];
+        out[4 * j + 1] = o1[j];
+        out[4 * j + 2] = o2[j];
+        out[4 * j + 3] = o3[j];
+    }
+}
+
+}  // namespace
+
 // Trial state of the step from its increments d: generalized-alpha acceleration a (pacct_),
 // velocities, true accelerations, positions and orientations.
 void Rod::configure_from_increment(const double* d) {
@@ -61,7 +93,9 @@ void Rod::configure_from_increment(const double* d) {
     double* __restrict xt = xt_.data();
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt[3 * i + k] = x[3 * i + k] + d[6 * i + k];
-    for (int j = 0; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) quat_left_exp_pair(&d[6 * j + 3], &q_[4 * j], &qt_[4 * j]);
+    for (; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     phit_ = phi_top_ + d[5];
 }
 
@@ -445,13 +479,27 @@ void Rod::consistent_acceleration() {
     newton_valid_ = false;
 }
 
+// The channels of a state are needed only where an output time falls into the step that
+// ends there or into the next one (whose size is at most min(dt_, dt_max, dt_cap_)); they are
+// made there only, and otherwise when advance() returns, so ch_prev_ always holds the channels
+// of the current state between calls (the outputs are those of making them at every step).
 int Rod::advance(double t_stop, int64_t max_attempts) {
+    const int st = advance_steps(t_stop, max_attempts);
+    if (!ch_prev_valid_ && (st == STATUS_OK || st == STATUS_RUNNING || st == STATUS_PAUSED)) {
+        channels_now(ch_prev_.data());
+        ch_prev_valid_ = true;
+    }
+    return st;
+}
+
+int Rod::advance_steps(double t_stop, int64_t max_attempts) {
     if (!out_) return STATUS_OK;
     const double t_final = out_times_[n_out_ - 1];
     t_stop = std::min(t_stop, t_final);
     if (out_next_ == 0 && t_ == 0.0) {
         record_diagnostics();
         channels_now(ch_prev_.data());
+        ch_prev_valid_ = true;
         record_outputs(t_, ch_prev_.data(), t_, ch_prev_.data());
     }
     const int64_t attempts0 = counters_.steps + counters_.rejected;
@@ -492,9 +540,19 @@ int Rod::advance(double t_stop, int64_t max_attempts) {
         }
         const int st = check_state();
         if (st != STATUS_RUNNING) return st;
-        channels_now(ch_new_.data());
-        record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
-        ch_prev_.swap(ch_new_);
+        const bool record = out_next_ < n_out_ && out_times_[out_next_] <= t_ + 1e-12;
+        const double reach =
+            t_ + (c_.integrator == 1 ? c_.dt_explicit : std::min({dt_, c_.dt_max, dt_cap_}));
+        const bool next = out_next_ < n_out_ && out_times_[out_next_] <= reach + 2e-12;
+        if (record || next) {
+            channels_now(ch_new_.data());
+            // a step that records had its start's channels made (the last step's `next`)
+            if (record) record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
+            ch_prev_.swap(ch_new_);
+            ch_prev_valid_ = true;
+        } else {
+            ch_prev_valid_ = false;
+        }
     }
     return out_next_ >= n_out_ ? STATUS_OK : STATUS_RUNNING;
 }

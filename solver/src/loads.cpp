@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "rod.hpp"
+#include "simd.hpp"
 #include "so3.hpp"
 
 namespace uqdrill {
@@ -112,9 +113,13 @@ void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
 // the exact gradient of the strain energy, R_{k+1} J_r^{-T}(theta) m.
 void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
     for (int k = 0; k < n_; ++k) {
-        const double l = joint_len_[k];
+        // without the tangent, two joints at a time where they can (simd.hpp)
+        if (!tangent && k + 1 < n_ && joint_torque_pair(k, q, f)) {
+            ++k;
+            continue;
+        }
         const V3 th = quat_rel_log(&q[4 * k], &q[4 * (k + 1)]);
-        const double bi = bend_stiff_[k] / l, ti = twist_stiff_[k] / l;
+        const double bi = bend_per_len_[k], ti = twist_per_len_[k];  // EI / l, G Ip / l
         const V3 m{bi * th.x, bi * th.y, ti * th.z};
         const double s = dot(th, th);
         double c, dc;
@@ -142,6 +147,60 @@ void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
         add_block3(K, k + 1, kR, k, kR, S, -1.0);
         add_block3(K, k + 1, kR, k + 1, kR, S - stl);
     }
+}
+
+// The torques of joints k and k + 1 (as load_elastic_joints, tangent = false), added to f
+// in the order of the joint loop. Both relative rotations below 0.2 rad take the series of
+// quat_rel_log and jr_inv_coefficient in pairs; otherwise false, with nothing done.
+bool Rod::joint_torque_pair(int k, const double* q, double* f) const {
+    const double* a0 = &q[4 * k];  // links k, k + 1, k + 2
+    const double* a1 = a0 + 4;
+    const double* a2 = a0 + 8;
+    // conj(a) (x) b for (a, b) = (q_k, q_{k+1}), (q_{k+1}, q_{k+2})
+    const v2d aw{a0[0], a1[0]}, ax{-a0[1], -a1[1]}, ay{-a0[2], -a1[2]}, az{-a0[3], -a1[3]};
+    const v2d bw{a1[0], a2[0]}, bx{a1[1], a2[1]}, by{a1[2], a2[2]}, bz{a1[3], a2[3]};
+    v2d w = aw * bw - ax * bx - ay * by - az * bz;
+    v2d x = aw * bx + ax * bw + ay * bz - az * by;
+    v2d y = aw * by - ax * bz + ay * bw + az * bx;
+    v2d z = aw * bz + ax * by - ay * bx + az * bw;
+    const v2d sg{w[0] < 0 ? -1.0 : 1.0, w[1] < 0 ? -1.0 : 1.0};  // exact negation
+    w = w * sg;
+    x = x * sg;
+    y = y * sg;
+    z = z * sg;
+    const v2d n2 = x * x + y * y + z * z;
+    const v2d sn{std::sqrt(n2[0]), std::sqrt(n2[1])};
+    if (!(sn[0] <= w[0] && sn[1] <= w[1])) return false;
+    const v2d u = sn / w, u2 = u * u;
+    if (!(u2[0] < 0.01 && u2[1] < 0.01)) return false;
+    const v2d at = splat2(1.0) + u2 * (splat2(-1.0 / 3) + u2 * (splat2(1.0 / 5) + u2 * (splat2(-1.0 / 7) + u2 * (splat2(1.0 / 9) + u2 * (splat2(-1.0 / 11) + u2 * (splat2(1.0 / 13) + u2 * (splat2(-1.0 / 15) + u2 / splat2(17.0))))))));
+    const v2d fa = splat2(2.0) / w * at;
+    const v2d tx = fa * x, ty = fa * y, tz = fa * z;
+    const v2d bi{bend_per_len_[k], bend_per_len_[k + 1]};
+    const v2d ti{twist_per_len_[k], twist_per_len_[k + 1]};
+    const v2d mx = bi * tx, my = bi * ty, mz = ti * tz;
+    const v2d s = tx * tx + ty * ty + tz * tz;
+    if (!(s[0] < 0.1 && s[1] < 0.1)) return false;
+    const v2d c = splat2(1.0 / 12) + s * (splat2(1.0 / 720) + s * (splat2(1.0 / 30240) + s * (splat2(1.0 / 1209600) + s / splat2(47900160.0))));
+    // tm = th x m, ttm = th x tm, v = m - 0.5 tm + c ttm
+    const v2d tmx = ty * mz - tz * my, tmy = tz * mx - tx * mz, tmz = tx * my - ty * mx;
+    const v2d ttx = ty * tmz - tz * tmy, tty = tz * tmx - tx * tmz, ttz = tx * tmy - ty * tmx;
+    const v2d h = splat2(0.5);
+    const v2d vx = mx - h * tmx + c * ttx, vy = my - h * tmy + c * tty, vz = mz - h * tmz + c * ttz;
+    const double* R0 = &rot_[9 * (k + 1)];
+    const double* R1 = &rot_[9 * (k + 2)];
+    v2d tl[3];
+    for (int r = 0; r < 3; ++r) {
+        const v2d r0{R0[3 * r], R1[3 * r]}, r1{R0[3 * r + 1], R1[3 * r + 1]},
+            r2{R0[3 * r + 2], R1[3 * r + 2]};
+        tl[r] = r0 * vx + r1 * vy + r2 * vz;
+    }
+    for (int j = 0; j < 2; ++j) {
+        const V3 t{tl[0][j], tl[1][j], tl[2][j]};
+        add(&f[6 * (k + j) + 3], t);
+        sub(&f[6 * (k + j + 1) + 3], t);
+    }
+    return true;
 }
 
 // Gravity on the lumped node masses (z points down).

@@ -146,13 +146,13 @@ void check_layout(const RodConfig& c, const StringLayout& s) {
 
 double Rod::memory_bytes(double n_elements, double n_times, double n_monitor) {
     // per node/link/block (n + 1 of each): 109 doubles of state, work arrays and sections
-    // (see the constructor), 9 of its contact's tangent, 6 of its contact's geometry, 5 of
-    // its foot on the centreline and its radial offset (and its int arc index), the Newton
-    // matrix with its factors and the two tangent matrices (BlockTridiagonal), 6 fixed-dof
-    // flags and 2 contact flags; per output row: the row and its time (the few stabilisers
-    // and the list of fixed dofs are left out)
+    // (see the constructor), 2 of its joint's stiffness per length, 9 of its contact's
+    // tangent, 6 of its contact's geometry, 5 of its foot on the centreline and its radial
+    // offset (and its int arc index), the Newton matrix with its factors and the two
+    // tangent matrices (BlockTridiagonal), 6 fixed-dof flags and 2 contact flags; per output
+    // row: the row and its time (the few stabilisers and the list of fixed dofs are left out)
     const double per_node =
-        (129.0 + BlockTridiagonal::kDoublesPerBlock +
+        (131.0 + BlockTridiagonal::kDoublesPerBlock +
          2.0 * BlockTridiagonal::kDoublesPerBlockMatrixOnly) * sizeof(double) + 12.0;
     const double per_row = (N_SCALAR_CHANNELS + 2.0 * n_monitor + 1.0) * sizeof(double);
     return (n_elements + 1.0) * per_node + n_times * per_row;
@@ -267,6 +267,8 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     joint_len_.assign(n_, 0.0);
     bend_stiff_.assign(n_, 0.0);
     twist_stiff_.assign(n_, 0.0);
+    bend_per_len_.assign(n_, 0.0);
+    twist_per_len_.assign(n_, 0.0);
     for (int k = 0; k < n_; ++k) {
         // pieces: half of element k - 1 (none for k = 0), half (last joint: all) of element k
         const int first = k > 0 ? k - 1 : k;
@@ -279,6 +281,8 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         };
         bend_stiff_[k] = in_series(ei);
         twist_stiff_[k] = in_series(gip);
+        bend_per_len_[k] = bend_stiff_[k] / joint_len_[k];
+        twist_per_len_[k] = twist_stiff_[k] / joint_len_[k];
     }
     link_inertia_.assign(3 * nl_, 0.0);
     link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway
@@ -634,6 +638,7 @@ void Rod::set_output(const double* times, int n_times, const int* nodes, const d
     out_ = std::move(buffer);
     ch_prev_.assign(n_channels(), 0.0);
     ch_new_.assign(n_channels(), 0.0);
+    ch_prev_valid_ = true;
 }
 
 void Rod::record_outputs(double t_old, const double* a, double t_new, const double* b) {
@@ -666,8 +671,9 @@ int Rod::check_state() {
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(vel_[6 * j + 3 + k])) return fail(std::min(j, n_), STATUS_NONFINITE);
     for (int e = 0; e < n_; ++e) {
-        const double len = norm(v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]));
-        if (len > 1.1 * elem_len_[e] || len < 0.9 * elem_len_[e]) return fail(e, STATUS_DIVERGED);
+        const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
+        const double len2 = dot(dx, dx), hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
+        if (len2 > hi * hi || len2 < lo * lo) return fail(e, STATUS_DIVERGED);
     }
     return STATUS_RUNNING;
 }

@@ -230,6 +230,7 @@ private:
                            double* f, bool record, bool tangent, LoadPowers* p);
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
+    bool joint_torque_pair(int k, const double* q, double* f) const;
     void load_gravity(double* f) const;
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
     void load_wall_contact(const double* x, const double* vel, double* f, bool record,
@@ -291,6 +292,7 @@ private:
     // per joint k: bending EI and torsional G Ip stiffness (N m^2), of the two half elements
     // in series
     std::vector<double> bend_stiff_, twist_stiff_;
+    std::vector<double> bend_per_len_, twist_per_len_;  // the same divided by the joint length
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
     std::vector<int> stab_node_;
@@ -355,6 +357,8 @@ private:
     int n_monitor_ = 0;
     std::shared_ptr<std::vector<double>> out_;
     std::vector<double> ch_prev_, ch_new_;
+    bool ch_prev_valid_ = true;  // ch_prev_ holds the channels of the current state
+    int advance_steps(double t_stop, int64_t max_attempts);
 
     Counters counters_;
     int fail_index_ = -1;

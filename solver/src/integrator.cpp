@@ -107,7 +107,29 @@ void Rod::residual(const double* d, double* r, bool tangent) {
     forces(xt_.data(), qt_.data(), velt_.data(), t_ + dt_, phit_, r, false, tangent);
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
-    for (int j = 0; j < nl_; ++j) {
+    // the links' inertia, I a + w x I w with I = R J R^T, two links at a time (simd.hpp)
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {
+        const M3x2 R = load_m3x2(&rot_[9 * j], 9);
+        const double* jj = &link_inertia_[3 * j];
+        const v2d j0{jj[0], jj[3]}, j1{jj[1], jj[4]}, j2{jj[2], jj[5]};
+        auto apply = [&](const V3x2& a) {  // inertia_apply
+            V3x2 b = mul_t(R, a);
+            b = {j0 * b.x, j1 * b.y, j2 * b.z};
+            return mul(R, b);
+        };
+        const V3x2 w = load_v3x2(&velt_[6 * j + 3], 6);
+        const V3x2 ia = apply(load_v3x2(&acct_[6 * j + 3], 6));
+        const V3x2 g = cross(w, apply(w));
+        const V3x2 s = ia + g;
+        for (int l = 0; l < 2; ++l) {
+            double* rj = &r[6 * (j + l) + 3];
+            double v[3];
+            lane(s, l, v);
+            for (int k = 0; k < 3; ++k) rj[k] = -rj[k] + v[k];
+        }
+    }
+    for (; j < nl_; ++j) {
         const double* R = &rot_[9 * j];
         const double* jj = &link_inertia_[3 * j];
         const V3 w = v3(&velt_[6 * j + 3]);

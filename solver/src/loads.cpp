@@ -76,6 +76,12 @@ void Rod::non_elastic_loads(const double* x, const double* vel, double t, double
 // towards node e + 1, and the torque dx x n on the element.
 void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
     for (int e = 0; e < n_; ++e) {
+        // without the tangent, two elements at a time (the same operations lane by lane)
+        if (!tangent && e + 1 < n_) {
+            element_forces_pair(e, x, f);
+            ++e;
+            continue;
+        }
         const double* R = &rot_[9 * (e + 1)];
         const double len = elem_len_[e];
         const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
@@ -105,6 +111,29 @@ void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
         add_block3(K, e + 1, kR, e, kT, tx);
         add_block3(K, e + 1, kR, e + 1, kT, tx, -1.0);
         add_block3(K, e + 1, kR, e + 1, kR, tp, -1.0);
+    }
+}
+
+// The forces of elements e and e + 1 (as load_elastic_elements, tangent = false), added to
+// f in the order of the element loop.
+void Rod::element_forces_pair(int e, const double* x, double* f) const {
+    const M3x2 R = load_m3x2(&rot_[9 * (e + 1)], 9);
+    const V3x2 x0 = load_v3x2(&x[3 * e], 3), x1 = load_v3x2(&x[3 * (e + 1)], 3);
+    const V3x2 dx = x1 - x0;
+    const v2d il{1.0 / elem_len_[e], 1.0 / elem_len_[e + 1]};
+    V3x2 sig = il * mul_t(R, dx);
+    sig.z = sig.z - splat2(1.0);
+    const v2d ga{shear_stiff_[e], shear_stiff_[e + 1]};
+    const v2d ea{axial_stiff_[e], axial_stiff_[e + 1]};
+    const V3x2 nl = mul(R, V3x2{ga * sig.x, ga * sig.y, ea * sig.z});
+    const V3x2 tq = cross(dx, nl);
+    for (int j = 0; j < 2; ++j) {
+        double n[3], t[3];
+        lane(nl, j, n);
+        lane(tq, j, t);
+        add(&f[6 * (e + j)], v3(n));
+        sub(&f[6 * (e + j + 1)], v3(n));
+        add(&f[6 * (e + j + 1) + 3], v3(t));
     }
 }
 

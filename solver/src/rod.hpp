@@ -231,6 +231,7 @@ private:
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
     bool joint_torque_pair(int k, const double* q, double* f) const;
+    void element_forces_pair(int e, const double* x, double* f) const;
     void load_gravity(double* f) const;
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
     void load_wall_contact(const double* x, const double* vel, double* f, bool record,

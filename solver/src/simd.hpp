@@ -29,4 +29,44 @@ inline void store2(double* p, v2d v) { p[0] = v.a[0]; p[1] = v.a[1]; }
 inline v2d splat2(double a) { return {{a, a}}; }
 #endif
 
+// Two 3-vectors (lane j: the j-th), with the operations of so3.hpp in its order of terms.
+struct V3x2 {
+    v2d x, y, z;
+};
+inline V3x2 operator+(const V3x2& a, const V3x2& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3x2 operator-(const V3x2& a, const V3x2& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3x2 operator*(v2d s, const V3x2& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3x2 cross(const V3x2& a, const V3x2& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+// the 3-vectors at p and p + stride
+inline V3x2 load_v3x2(const double* p, int stride) {
+    return {v2d{p[0], p[stride]}, v2d{p[1], p[stride + 1]}, v2d{p[2], p[stride + 2]}};
+}
+// two row-major 3x3 matrices (at R and R + stride), entry by entry
+struct M3x2 {
+    v2d m[9];
+};
+inline M3x2 load_m3x2(const double* R, int stride) {
+    M3x2 out;
+    for (int k = 0; k < 9; ++k) out.m[k] = v2d{R[k], R[stride + k]};
+    return out;
+}
+// R a and R^T a (so3.hpp's mul and mul_t)
+inline V3x2 mul(const M3x2& R, const V3x2& a) {
+    const v2d* r = R.m;
+    return {r[0] * a.x + r[1] * a.y + r[2] * a.z, r[3] * a.x + r[4] * a.y + r[5] * a.z,
+            r[6] * a.x + r[7] * a.y + r[8] * a.z};
+}
+inline V3x2 mul_t(const M3x2& R, const V3x2& a) {
+    const v2d* r = R.m;
+    return {r[0] * a.x + r[3] * a.y + r[6] * a.z, r[1] * a.x + r[4] * a.y + r[7] * a.z,
+            r[2] * a.x + r[5] * a.y + r[8] * a.z};
+}
+inline void lane(const V3x2& a, int j, double* out) {
+    out[0] = a.x[j];
+    out[1] = a.y[j];
+    out[2] = a.z[j];
+}
+
 }  // namespace uqdrill

@@ -362,18 +362,23 @@ bool Rod::implicit_step(double dt, double* err_norm) {
                     std::copy(r_.begin(), r_.end(), delta_.begin());  // the same residual
                 }
             }
-            bool finite = true;
-            for (int i = 0; i < ndof_; ++i) {
-                if (!std::isfinite(delta_[i])) { finite = false; break; }
-                delta_[i] = -delta_[i];
+            // r -> -r, and x * 0 is NaN exactly when x is not finite (ndof_ is even)
+            v2d z = splat2(0.0);
+            for (int i = 0; i < ndof_; i += 2) {
+                const v2d v = load2(&delta_[i]);
+                z += v * splat2(0.0);
+                store2(&delta_[i], -v);
             }
-            if (!finite) break;
+            if (!(z[0] == z[0] && z[1] == z[1])) break;
             newton_.solve(delta_.data());
-            double nrm = 0.0;
-            for (int i = 0; i < ndof_; ++i) {
-                d_[i] += delta_[i];
-                nrm = std::max(nrm, std::fabs(delta_[i]));
+            double nrm = 0.0, nrm1 = 0.0;  // max |delta| (exact in any order)
+            for (int i = 0; i < ndof_; i += 2) {
+                const v2d v = load2(&delta_[i]);
+                store2(&d_[i], load2(&d_[i]) + v);
+                nrm = std::max(nrm, std::fabs(v[0]));
+                nrm1 = std::max(nrm1, std::fabs(v[1]));
             }
+            nrm = std::max(nrm, nrm1);
             if (!std::isfinite(nrm)) break;
             if (nrm < c_.newton_tol) { converged = true; break; }
             if (it > 0) {

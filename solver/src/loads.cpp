@@ -240,6 +240,18 @@ void Rod::load_gravity(double* f) const {
 // Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
 // velocities (its power into p when p is given).
 void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
+    if (!tangent && !p) {  // the forces only (the same products)
+        const double dt = c_.damping_translational, dr = c_.damping_rotational;
+        for (int i = 0; i <= n_; ++i) {
+            const double ct = dt * node_len_[i];
+            for (int k = 0; k < 3; ++k) f[6 * i + k] -= ct * vel[6 * i + k];
+        }
+        for (int e = 0; e < n_; ++e) {
+            const double cr = dr * elem_len_[e];
+            for (int k = 3; k < 6; ++k) f[6 * (e + 1) + k] -= cr * vel[6 * (e + 1) + k];
+        }
+        return;
+    }
     for (int i = 0; i <= n_; ++i) {
         const V3 v = v3(&vel[6 * i]);
         const double ct = c_.damping_translational * node_len_[i];

@@ -3,6 +3,7 @@
 // integration in integrator.cpp, the linear algebra in block_tridiagonal.cpp; see rod.hpp for
 // the discretisation and solver/README.md for the method.
 #include "rod.hpp"
+#include "simd.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -653,6 +654,34 @@ void Rod::record_outputs(double t_old, const double* a, double t_new, const doub
 }
 
 int Rod::check_state() {
+    // a quick scan first: x * 0 is NaN exactly when x is not finite; the vertical hole's
+    // offsets are (x, y, 0); only if anything is off does the scan below find the first
+    // failure and its index
+    {
+        v2d z = splat2(0.0);
+        for (int i = 0; i <= n_; ++i) {
+            z += load2(&vel_[6 * i]) * splat2(0.0);
+            z += load2(&vel_[6 * i + 2]) * splat2(0.0);
+            z += load2(&vel_[6 * i + 4]) * splat2(0.0);
+        }
+        for (int i = 0; i + 1 < 3 * (n_ + 1); i += 2) z += load2(&x_[i]) * splat2(0.0);
+        bool ok = z[0] == z[0] && z[1] == z[1] && x_[3 * n_ + 2] * 0.0 == 0.0;
+        for (int i = 0; ok && vertical_axis_ && i <= n_; ++i) {
+            const double a = x_[3 * i], b = x_[3 * i + 1];
+            ok = !(a * a + b * b + 0.0 * 0.0 > 100.0 * node_clearance_[i] * node_clearance_[i]);
+        }
+        if (ok && vertical_axis_) {
+            for (int e = 0; e < n_; ++e) {
+                const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
+                const double len2 = dot(dx, dx), hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
+                if (len2 > hi * hi || len2 < lo * lo) {
+                    ok = false;
+                    break;
+                }
+            }
+            if (ok) return STATUS_RUNNING;
+        }
+    }
     auto fail = [&](int index, int status) {
         fail_index_ = index;
         fail_time_ = t_;

@@ -23,6 +23,7 @@ inline v2d operator+(v2d x, v2d y) { return {{x.a[0] + y.a[0], x.a[1] + y.a[1]}}
 inline v2d operator-(v2d x, v2d y) { return {{x.a[0] - y.a[0], x.a[1] - y.a[1]}}; }
 inline v2d operator*(v2d x, v2d y) { return {{x.a[0] * y.a[0], x.a[1] * y.a[1]}}; }
 inline v2d operator/(v2d x, v2d y) { return {{x.a[0] / y.a[0], x.a[1] / y.a[1]}}; }
+inline v2d operator-(v2d x) { return {{-x.a[0], -x.a[1]}}; }
 inline v2d& operator+=(v2d& x, v2d y) { return x = x + y; }
 inline v2d load2(const double* p) { return {{p[0], p[1]}}; }
 inline void store2(double* p, v2d v) { p[0] = v.a[0]; p[1] = v.a[1]; }

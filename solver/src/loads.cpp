@@ -43,7 +43,23 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         stiffness_.set_zero();
         damping_.set_zero();
     }
-    for (int j = 0; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {  // quat_to_mat, two links at a time (simd.hpp)
+        const double* a = &q[4 * j];
+        const v2d w{a[0], a[4]}, qx{a[1], a[5]}, qy{a[2], a[6]}, qz{a[3], a[7]};
+        const v2d one = splat2(1.0), two = splat2(2.0);
+        const v2d r[9] = {one - two * (qy * qy + qz * qz), two * (qx * qy - w * qz),
+                          two * (qx * qz + w * qy),        two * (qx * qy + w * qz),
+                          one - two * (qx * qx + qz * qz), two * (qy * qz - w * qx),
+                          two * (qx * qz - w * qy),        two * (qy * qz + w * qx),
+                          one - two * (qx * qx + qy * qy)};
+        double* R = &rot_[9 * j];
+        for (int k = 0; k < 9; ++k) {
+            R[k] = r[k][0];
+            R[9 + k] = r[k][1];
+        }
+    }
+    for (; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
     load_elastic_elements(x, f, tangent);
     load_elastic_joints(q, f, tangent);
     LoadPowers p;

@@ -16,6 +16,8 @@ find_package(nanobind CONFIG REQUIRED)
 nanobind_add_module(_core NB_STATIC solver/src/rod.cpp solver/src/loads.cpp
   solver/src/integrator.cpp solver/src/block_tridiagonal.cpp solver/src/bindings.cpp)
 target_include_directories(_core PRIVATE solver/src)
-target_compile_options(_core PRIVATE -O3 -Wall -Wextra)
+# -fno-math-errno: sqrt inline without its errno branch (the core never reads errno; the
+# values are the same)
+target_compile_options(_core PRIVATE -O3 -fno-math-errno -Wall -Wextra)
 target_compile_definitions(_core PRIVATE UQDRILL_BUILD_INFO="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")
 install(TARGETS _core LIBRARY DESTINATION uqdrill/simulation)

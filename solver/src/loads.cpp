@@ -43,8 +43,18 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         stiffness_.set_zero();
         damping_.set_zero();
     }
+    frames(q);
+    load_elastic_elements(x, f, tangent);
+    load_elastic_joints(q, f, tangent);
+    LoadPowers p;
+    non_elastic_loads(x, vel, t, phi_top, f, record, tangent, &p);
+}
+
+// The frames of the links (rot_) from their quaternions q: quat_to_mat, two links at a time
+// (simd.hpp).
+void Rod::frames(const double* q) {
     int j = 0;
-    for (; j + 1 < nl_; j += 2) {  // quat_to_mat, two links at a time (simd.hpp)
+    for (; j + 1 < nl_; j += 2) {
         const double* a = &q[4 * j];
         const v2d w{a[0], a[4]}, qx{a[1], a[5]}, qy{a[2], a[6]}, qz{a[3], a[7]};
         const v2d one = splat2(1.0), two = splat2(2.0);
@@ -60,10 +70,6 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         }
     }
     for (; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
-    load_elastic_elements(x, f, tangent);
-    load_elastic_joints(q, f, tangent);
-    LoadPowers p;
-    non_elastic_loads(x, vel, t, phi_top, f, record, tangent, &p);
 }
 
 // The loads other than the rod's elasticity, and the powers and diagnostics they give.

@@ -506,7 +506,7 @@ void Rod::reset_feet() const {
 // Diagnostics of the current state (recorded channels, powers) and its frames in rot_; the
 // elastic loads are not needed for them and are left out.
 void Rod::record_diagnostics() {
-    for (int j = 0; j < nl_; ++j) quat_to_mat(&q_[4 * j], &rot_[9 * j]);
+    frames(q_.data());
     LoadPowers p;
     non_elastic_loads(x_.data(), vel_.data(), t_, phi_top_, rpert_.data(), true, false, &p);
 }

@@ -228,6 +228,7 @@ private:
                 double* f, bool record, bool tangent = false);
     void non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
                            double* f, bool record, bool tangent, LoadPowers* p);
+    void frames(const double* q);  // rot_ from the links' quaternions
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
     bool joint_torque_pair(int k, const double* q, double* f) const;

@@ -267,12 +267,18 @@ def main() -> None:
             result["pyelastica"] = pe
         except ImportError as exc:
             result["pyelastica"] = {"skipped": f"pyelastica not importable: {exc}"}
-    result["target"] = {"wall_time_s": 0.5, "stretch_wall_time_s": 0.3, "converged_rpm": 1.0}
-    result["meets_target_default_numerics"] = bool(
-        median <= 0.5
-        and paper["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
+    result["target"] = {
+        "wall_time_s": 0.5,
+        "stretch_wall_time_s": 0.3,
+        "converged_rpm": 1.0,
+        "issue_22_wall_time_s": 0.2,  # "a cheaper step", at unchanged accuracy
+    }
+    converged = (
+        paper["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
         and stick["convergence"]["max_bit_speed_difference_rpm"] <= 1.0
     )
+    result["meets_target_default_numerics"] = bool(median <= 0.5 and converged)
+    result["meets_issue_22_target"] = bool(median <= 0.2 and converged)
     emit(result, seeds={"imperfection_seed": params.numerics.imperfection_seed})
 
 

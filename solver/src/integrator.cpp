@@ -9,9 +9,42 @@
 #include <cmath>
 
 #include "rod.hpp"
+#include "simd.hpp"
 #include "so3.hpp"
 
 namespace uqdrill {
+
+namespace {
+
+// quat_left_exp (so3.hpp) of two links at once, the same operations lane by lane (simd.hpp):
+// out_j = exp(th_j) (x) q_j for j = 0, 1, with th_j at d + 6 j and q_j at q + 4 j. Both
+// rotations below 1 rad take the series; otherwise each link goes through quat_left_exp.
+inline void quat_left_exp_pair(const double* d, const double* q, double* out) {
+    const v2d tx{d[0], d[6]}, ty{d[1], d[7]}, tz{d[2], d[8]};
+    const v2d a2 = tx * tx + ty * ty + tz * tz;
+    if (!(a2[0] < 1.0 && a2[1] < 1.0)) {
+        quat_left_exp(v3(d), q, out);
+        quat_left_exp(v3(d + 6), q + 4, out + 4);
+        return;
+    }
+    const v2d x = splat2(0.25) * a2, one = splat2(1.0);
+    const v2d c = one + x * (splat2(-1.0 / 2) + x * (splat2(1.0 / 24) + x * (splat2(-1.0 / 720) + x * (splat2(1.0 / 40320) + x * (splat2(-1.0 / 3628800) + x * (splat2(1.0 / 479001600) + x * (splat2(-1.0 / 87178291200.0) + x / splat2(20922789888000.0))))))));
+    const v2d sn = splat2(0.5) * (one + x * (splat2(-1.0 / 6) + x * (splat2(1.0 / 120) + x * (splat2(-1.0 / 5040) + x * (splat2(1.0 / 362880) + x * (splat2(-1.0 / 39916800) + x * (splat2(1.0 / 6227020800.0) + x * (splat2(-1.0 / 1307674368000.0) + x / splat2(355687428096000.0)))))))));
+    const v2d pw = c, px = sn * tx, py = sn * ty, pz = sn * tz;
+    const v2d w{q[0], q[4]}, qx{q[1], q[5]}, qy{q[2], q[6]}, qz{q[3], q[7]};
+    const v2d o0 = pw * w - px * qx - py * qy - pz * qz;
+    const v2d o1 = pw * qx + px * w + py * qz - pz * qy;
+    const v2d o2 = pw * qy - px * qz + py * w + pz * qx;
+    const v2d o3 = pw * qz + px * qy - py * qx + pz * w;
+    for (int j = 0; j < 2; ++j) {
+        out[4 * j] = o0[j];
+        out[4 * j + 1] = o1[j];
+        out[4 * j + 2] = o2[j];
+        out[4 * j + 3] = o3[j];
+    }
+}
+
+}  // namespace
 
 // Trial state of the step from its increments d: generalized-alpha acceleration a (pacct_),
 // velocities, true accelerations, positions and orientations.
@@ -28,18 +61,41 @@ void Rod::configure_from_increment(const double* d) {
         cpm[k] = am_[k] * iaf;
         caf[k] = af_[k] * iaf;
     }
+    // the same expressions per dof, two components at a time (simd.hpp)
+    v2d vib[3], vcd[3], vcg1[3], vcg[3], vcam[3], vcpm[3], vcaf[3];
+    for (int p = 0; p < 3; ++p) {
+        vib[p] = v2d{ib[2 * p], ib[2 * p + 1]};
+        vcd[p] = v2d{cd[2 * p], cd[2 * p + 1]};
+        vcg1[p] = v2d{cg1[2 * p], cg1[2 * p + 1]};
+        vcg[p] = v2d{cg[2 * p], cg[2 * p + 1]};
+        vcam[p] = v2d{cam[2 * p], cam[2 * p + 1]};
+        vcpm[p] = v2d{cpm[2 * p], cpm[2 * p + 1]};
+        vcaf[p] = v2d{caf[2 * p], caf[2 * p + 1]};
+    }
+    const v2d vdt = splat2(dt);
+    const double* __restrict vel = vel_.data();
+    const double* __restrict pacc = pacc_.data();
+    const double* __restrict acc = acc_.data();
+    double* __restrict pacct = pacct_.data();
+    double* __restrict velt = velt_.data();
+    double* __restrict acct = acct_.data();
     for (int b = 0; b < nb_; ++b) {
-        for (int k = 0; k < 6; ++k) {
-            const int i = 6 * b + k;
-            const double a = (d[i] - dt * vel_[i] - cd[k] * pacc_[i]) * ib[k];
-            pacct_[i] = a;
-            velt_[i] = vel_[i] + cg1[k] * pacc_[i] + cg[k] * a;
-            acct_[i] = cam[k] * a + cpm[k] * pacc_[i] - caf[k] * acc_[i];
+        for (int p = 0; p < 3; ++p) {
+            const int i = 6 * b + 2 * p;
+            const v2d v = load2(vel + i), pa = load2(pacc + i);
+            const v2d a = (load2(d + i) - vdt * v - vcd[p] * pa) * vib[p];
+            store2(pacct + i, a);
+            store2(velt + i, v + vcg1[p] * pa + vcg[p] * a);
+            store2(acct + i, vcam[p] * a + vcpm[p] * pa - vcaf[p] * load2(acc + i));
         }
     }
+    const double* __restrict x = x_.data();
+    double* __restrict xt = xt_.data();
     for (int i = 0; i <= n_; ++i)
-        for (int k = 0; k < 3; ++k) xt_[3 * i + k] = x_[3 * i + k] + d[6 * i + k];
-    for (int j = 0; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
+        for (int k = 0; k < 3; ++k) xt[3 * i + k] = x[3 * i + k] + d[6 * i + k];
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) quat_left_exp_pair(&d[6 * j + 3], &q_[4 * j], &qt_[4 * j]);
+    for (; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     phit_ = phi_top_ + d[5];
 }
 
@@ -51,7 +107,29 @@ void Rod::residual(const double* d, double* r, bool tangent) {
     forces(xt_.data(), qt_.data(), velt_.data(), t_ + dt_, phit_, r, false, tangent);
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
-    for (int j = 0; j < nl_; ++j) {
+    // the links' inertia, I a + w x I w with I = R J R^T, two links at a time (simd.hpp)
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {
+        const M3x2 R = load_m3x2(&rot_[9 * j], 9);
+        const double* jj = &link_inertia_[3 * j];
+        const v2d j0{jj[0], jj[3]}, j1{jj[1], jj[4]}, j2{jj[2], jj[5]};
+        auto apply = [&](const V3x2& a) {  // inertia_apply
+            V3x2 b = mul_t(R, a);
+            b = {j0 * b.x, j1 * b.y, j2 * b.z};
+            return mul(R, b);
+        };
+        const V3x2 w = load_v3x2(&velt_[6 * j + 3], 6);
+        const V3x2 ia = apply(load_v3x2(&acct_[6 * j + 3], 6));
+        const V3x2 g = cross(w, apply(w));
+        const V3x2 s = ia + g;
+        for (int l = 0; l < 2; ++l) {
+            double* rj = &r[6 * (j + l) + 3];
+            double v[3];
+            lane(s, l, v);
+            for (int k = 0; k < 3; ++k) rj[k] = -rj[k] + v[k];
+        }
+    }
+    for (; j < nl_; ++j) {
         const double* R = &rot_[9 * j];
         const double* jj = &link_inertia_[3 * j];
         const V3 w = v3(&velt_[6 * j + 3]);
@@ -60,8 +138,7 @@ void Rod::residual(const double* d, double* r, bool tangent) {
         for (int k = 0; k < 3; ++k) r[6 * j + 3 + k] = -r[6 * j + 3 + k];
         add(&r[6 * j + 3], ia + g);
     }
-    for (int i = 0; i < ndof_; ++i)
-        if (fixed_[i]) r[i] = 0.0;
+    for (int i : fixed_dofs_) r[i] = 0.0;
 }
 
 namespace {
@@ -233,12 +310,23 @@ bool Rod::update_contact_tangents() {
 bool Rod::implicit_step(double dt, double* err_norm) {
     dt_ = dt;
     auto predictor = [&]() {  // true acceleration unchanged
-        for (int i = 0; i < ndof_; ++i) {
-            const int k = i % 6;
-            const double a = (acc_[i] - am_[k] * pacc_[i]) / (1.0 - am_[k]);
-            d_[i] = fixed_[i] ? 0.0
-                              : dt * vel_[i] + dt * dt * ((0.5 - beta_[k]) * pacc_[i] + beta_[k] * a);
+        v2d vam[3], v1am[3], vhb[3], vb[3];
+        for (int p = 0; p < 3; ++p) {
+            const int k = 2 * p;
+            vam[p] = v2d{am_[k], am_[k + 1]};
+            v1am[p] = v2d{1.0 - am_[k], 1.0 - am_[k + 1]};
+            vhb[p] = v2d{0.5 - beta_[k], 0.5 - beta_[k + 1]};
+            vb[p] = v2d{beta_[k], beta_[k + 1]};
         }
+        const v2d vdt = splat2(dt), vdt2 = splat2(dt * dt);
+        for (int b = 0; b < nb_; ++b)
+            for (int p = 0; p < 3; ++p) {
+                const int i = 6 * b + 2 * p;
+                const v2d pa = load2(&pacc_[i]);
+                const v2d a = (load2(&acc_[i]) - vam[p] * pa) / v1am[p];
+                store2(&d_[i], vdt * load2(&vel_[i]) + vdt2 * (vhb[p] * pa + vb[p] * a));
+            }
+        for (int i : fixed_dofs_) d_[i] = 0.0;
     };
     predictor();
     for (int attempt = 0; attempt < 2; ++attempt) {
@@ -274,18 +362,23 @@ bool Rod::implicit_step(double dt, double* err_norm) {
                     std::copy(r_.begin(), r_.end(), delta_.begin());  // the same residual
                 }
             }
-            bool finite = true;
-            for (int i = 0; i < ndof_; ++i) {
-                if (!std::isfinite(delta_[i])) { finite = false; break; }
-                delta_[i] = -delta_[i];
+            // r -> -r, and x * 0 is NaN exactly when x is not finite (ndof_ is even)
+            v2d z = splat2(0.0);
+            for (int i = 0; i < ndof_; i += 2) {
+                const v2d v = load2(&delta_[i]);
+                z += v * splat2(0.0);
+                store2(&delta_[i], -v);
             }
-            if (!finite) break;
+            if (!(z[0] == z[0] && z[1] == z[1])) break;
             newton_.solve(delta_.data());
-            double nrm = 0.0;
-            for (int i = 0; i < ndof_; ++i) {
-                d_[i] += delta_[i];
-                nrm = std::max(nrm, std::fabs(delta_[i]));
+            double nrm = 0.0, nrm1 = 0.0;  // max |delta| (exact in any order)
+            for (int i = 0; i < ndof_; i += 2) {
+                const v2d v = load2(&delta_[i]);
+                store2(&d_[i], load2(&d_[i]) + v);
+                nrm = std::max(nrm, std::fabs(v[0]));
+                nrm1 = std::max(nrm1, std::fabs(v[1]));
             }
+            nrm = std::max(nrm, nrm1);
             if (!std::isfinite(nrm)) break;
             if (nrm < c_.newton_tol) { converged = true; break; }
             if (it > 0) {
@@ -302,14 +395,17 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             for (int k = 0; k < 6; ++k) ce[k] = dt * dt * std::fabs(beta_[k] - 1.0 / 6.0);
             double e2 = 0.0;
             int cnt = 0;
-            for (int i = 0; i < ndof_; ++i) {
-                if (fixed_[i]) continue;
-                const bool rot = (i % 6) >= 3;
-                const double sc = (rot ? c_.atol_rotation : c_.atol_position) +
-                                  c_.rtol * std::fabs(d_[i]);
-                const double e = ce[i % 6] * (pacct_[i] - pacc_[i]) / sc;
-                e2 += e * e;
-                ++cnt;
+            double atol[6];
+            for (int k = 0; k < 6; ++k) atol[k] = k >= 3 ? c_.atol_rotation : c_.atol_position;
+            for (int b = 0; b < nb_; ++b) {
+                for (int k = 0; k < 6; ++k) {
+                    const int i = 6 * b + k;
+                    if (fixed_[i]) continue;
+                    const double sc = atol[k] + c_.rtol * std::fabs(d_[i]);
+                    const double e = ce[k] * (pacct_[i] - pacc_[i]) / sc;
+                    e2 += e * e;
+                    ++cnt;
+                }
             }
             *err_norm = std::sqrt(e2 / std::max(cnt, 1));
             return true;
@@ -410,13 +506,27 @@ void Rod::consistent_acceleration() {
     newton_valid_ = false;
 }
 
+// The channels of a state are needed only where an output time falls into the step that
+// ends there or into the next one (whose size is at most min(dt_, dt_max, dt_cap_)); they are
+// made there only, and otherwise when advance() returns, so ch_prev_ always holds the channels
+// of the current state between calls (the outputs are those of making them at every step).
 int Rod::advance(double t_stop, int64_t max_attempts) {
+    const int st = advance_steps(t_stop, max_attempts);
+    if (!ch_prev_valid_ && (st == STATUS_OK || st == STATUS_RUNNING || st == STATUS_PAUSED)) {
+        channels_now(ch_prev_.data());
+        ch_prev_valid_ = true;
+    }
+    return st;
+}
+
+int Rod::advance_steps(double t_stop, int64_t max_attempts) {
     if (!out_) return STATUS_OK;
     const double t_final = out_times_[n_out_ - 1];
     t_stop = std::min(t_stop, t_final);
     if (out_next_ == 0 && t_ == 0.0) {
         record_diagnostics();
         channels_now(ch_prev_.data());
+        ch_prev_valid_ = true;
         record_outputs(t_, ch_prev_.data(), t_, ch_prev_.data());
     }
     const int64_t attempts0 = counters_.steps + counters_.rejected;
@@ -457,9 +567,19 @@ int Rod::advance(double t_stop, int64_t max_attempts) {
         }
         const int st = check_state();
         if (st != STATUS_RUNNING) return st;
-        channels_now(ch_new_.data());
-        record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
-        ch_prev_.swap(ch_new_);
+        const bool record = out_next_ < n_out_ && out_times_[out_next_] <= t_ + 1e-12;
+        const double reach =
+            t_ + (c_.integrator == 1 ? c_.dt_explicit : std::min({dt_, c_.dt_max, dt_cap_}));
+        const bool next = out_next_ < n_out_ && out_times_[out_next_] <= reach + 2e-12;
+        if (record || next) {
+            channels_now(ch_new_.data());
+            // a step that records had its start's channels made (the last step's `next`)
+            if (record) record_outputs(t_old, ch_prev_.data(), t_, ch_new_.data());
+            ch_prev_.swap(ch_new_);
+            ch_prev_valid_ = true;
+        } else {
+            ch_prev_valid_ = false;
+        }
     }
     return out_next_ >= n_out_ ? STATUS_OK : STATUS_RUNNING;
 }
@@ -480,6 +600,7 @@ int Rod::relax_static(double tol, int max_iter, double* residual_out) {
     const uint8_t spin_fixed = fixed_[5];
     c_.wall_friction = 0.0;
     fixed_[5] = 1;
+    update_fixed_dofs();
     std::fill(vel_.begin(), vel_.end(), 0.0);
     double scale = 0.0;
     for (int i = 0; i <= n_; ++i) scale = std::max(scale, node_mass_[i] * c_.gravity);
@@ -521,6 +642,7 @@ int Rod::relax_static(double tol, int max_iter, double* residual_out) {
     }
     c_.wall_friction = friction;
     fixed_[5] = spin_fixed;
+    update_fixed_dofs();
     if (relax_wob_) z_rock_ = dot(v3(&x_[3 * n_]), t_bit_) - c_.wob / c_.rock_stiffness;
     relax_wob_ = false;
     newton_valid_ = false;

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "rod.hpp"
+#include "simd.hpp"
 #include "so3.hpp"
 
 namespace uqdrill {
@@ -42,18 +43,40 @@ void Rod::forces(const double* x, const double* q, const double* vel, double t, 
         stiffness_.set_zero();
         damping_.set_zero();
     }
-    for (int j = 0; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
+    frames(q);
     load_elastic_elements(x, f, tangent);
     load_elastic_joints(q, f, tangent);
     LoadPowers p;
     non_elastic_loads(x, vel, t, phi_top, f, record, tangent, &p);
 }
 
+// The frames of the links (rot_) from their quaternions q: quat_to_mat, two links at a time
+// (simd.hpp).
+void Rod::frames(const double* q) {
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {
+        const double* a = &q[4 * j];
+        const v2d w{a[0], a[4]}, qx{a[1], a[5]}, qy{a[2], a[6]}, qz{a[3], a[7]};
+        const v2d one = splat2(1.0), two = splat2(2.0);
+        const v2d r[9] = {one - two * (qy * qy + qz * qz), two * (qx * qy - w * qz),
+                          two * (qx * qz + w * qy),        two * (qx * qy + w * qz),
+                          one - two * (qx * qx + qz * qz), two * (qy * qz - w * qx),
+                          two * (qx * qz - w * qy),        two * (qy * qz + w * qx),
+                          one - two * (qx * qx + qy * qy)};
+        double* R = &rot_[9 * j];
+        for (int k = 0; k < 9; ++k) {
+            R[k] = r[k][0];
+            R[9 + k] = r[k][1];
+        }
+    }
+    for (; j < nl_; ++j) quat_to_mat(&q[4 * j], &rot_[9 * j]);
+}
+
 // The loads other than the rod's elasticity, and the powers and diagnostics they give.
 void Rod::non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
                             double* f, bool record, bool tangent, LoadPowers* p) {
     load_gravity(f);
-    load_mud_damping(vel, f, tangent, p);
+    load_mud_damping(vel, f, tangent, record ? p : nullptr);  // its power only when recorded
     load_wall_contact(x, vel, f, record, tangent, p);
     load_top_drive(x, vel, t, phi_top, f, tangent, p);
     const double fc = load_rock_contact(x, f, tangent);
@@ -76,6 +99,12 @@ void Rod::non_elastic_loads(const double* x, const double* vel, double t, double
 // towards node e + 1, and the torque dx x n on the element.
 void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
     for (int e = 0; e < n_; ++e) {
+        // without the tangent, two elements at a time (the same operations lane by lane)
+        if (!tangent && e + 1 < n_) {
+            element_forces_pair(e, x, f);
+            ++e;
+            continue;
+        }
         const double* R = &rot_[9 * (e + 1)];
         const double len = elem_len_[e];
         const V3 dx = v3(&x[3 * (e + 1)]) - v3(&x[3 * e]);
@@ -108,14 +137,41 @@ void Rod::load_elastic_elements(const double* x, double* f, bool tangent) {
     }
 }
 
+// The forces of elements e and e + 1 (as load_elastic_elements, tangent = false), added to
+// f in the order of the element loop.
+void Rod::element_forces_pair(int e, const double* x, double* f) const {
+    const M3x2 R = load_m3x2(&rot_[9 * (e + 1)], 9);
+    const V3x2 x0 = load_v3x2(&x[3 * e], 3), x1 = load_v3x2(&x[3 * (e + 1)], 3);
+    const V3x2 dx = x1 - x0;
+    const v2d il{1.0 / elem_len_[e], 1.0 / elem_len_[e + 1]};
+    V3x2 sig = il * mul_t(R, dx);
+    sig.z = sig.z - splat2(1.0);
+    const v2d ga{shear_stiff_[e], shear_stiff_[e + 1]};
+    const v2d ea{axial_stiff_[e], axial_stiff_[e + 1]};
+    const V3x2 nl = mul(R, V3x2{ga * sig.x, ga * sig.y, ea * sig.z});
+    const V3x2 tq = cross(dx, nl);
+    for (int j = 0; j < 2; ++j) {
+        double n[3], t[3];
+        lane(nl, j, n);
+        lane(tq, j, t);
+        add(&f[6 * (e + j)], v3(n));
+        sub(&f[6 * (e + j + 1)], v3(n));
+        add(&f[6 * (e + j + 1) + 3], v3(t));
+    }
+}
+
 // Elastic rod, bending and torsion at joint k between links k and k + 1: curvature
 // theta = log(R_k^T R_{k+1}) (body), moment m = diag(EI, EI, G Ip) theta / l_k; the torque is
 // the exact gradient of the strain energy, R_{k+1} J_r^{-T}(theta) m.
 void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
     for (int k = 0; k < n_; ++k) {
-        const double l = joint_len_[k];
+        // without the tangent, two joints at a time where they can (simd.hpp)
+        if (!tangent && k + 1 < n_ && joint_torque_pair(k, q, f)) {
+            ++k;
+            continue;
+        }
         const V3 th = quat_rel_log(&q[4 * k], &q[4 * (k + 1)]);
-        const double bi = bend_stiff_[k] / l, ti = twist_stiff_[k] / l;
+        const double bi = bend_per_len_[k], ti = twist_per_len_[k];  // EI / l, G Ip / l
         const V3 m{bi * th.x, bi * th.y, ti * th.z};
         const double s = dot(th, th);
         double c, dc;
@@ -145,26 +201,92 @@ void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
     }
 }
 
+// The torques of joints k and k + 1 (as load_elastic_joints, tangent = false), added to f
+// in the order of the joint loop. Both relative rotations below 0.2 rad take the series of
+// quat_rel_log and jr_inv_coefficient in pairs; otherwise false, with nothing done.
+bool Rod::joint_torque_pair(int k, const double* q, double* f) const {
+    const double* a0 = &q[4 * k];  // links k, k + 1, k + 2
+    const double* a1 = a0 + 4;
+    const double* a2 = a0 + 8;
+    // conj(a) (x) b for (a, b) = (q_k, q_{k+1}), (q_{k+1}, q_{k+2})
+    const v2d aw{a0[0], a1[0]}, ax{-a0[1], -a1[1]}, ay{-a0[2], -a1[2]}, az{-a0[3], -a1[3]};
+    const v2d bw{a1[0], a2[0]}, bx{a1[1], a2[1]}, by{a1[2], a2[2]}, bz{a1[3], a2[3]};
+    v2d w = aw * bw - ax * bx - ay * by - az * bz;
+    v2d x = aw * bx + ax * bw + ay * bz - az * by;
+    v2d y = aw * by - ax * bz + ay * bw + az * bx;
+    v2d z = aw * bz + ax * by - ay * bx + az * bw;
+    const v2d sg{w[0] < 0 ? -1.0 : 1.0, w[1] < 0 ? -1.0 : 1.0};  // exact negation
+    w = w * sg;
+    x = x * sg;
+    y = y * sg;
+    z = z * sg;
+    const v2d n2 = x * x + y * y + z * z;
+    const v2d sn{std::sqrt(n2[0]), std::sqrt(n2[1])};
+    if (!(sn[0] <= w[0] && sn[1] <= w[1])) return false;
+    const v2d u = sn / w, u2 = u * u;
+    if (!(u2[0] < 0.01 && u2[1] < 0.01)) return false;
+    const v2d at = splat2(1.0) + u2 * (splat2(-1.0 / 3) + u2 * (splat2(1.0 / 5) + u2 * (splat2(-1.0 / 7) + u2 * (splat2(1.0 / 9) + u2 * (splat2(-1.0 / 11) + u2 * (splat2(1.0 / 13) + u2 * (splat2(-1.0 / 15) + u2 / splat2(17.0))))))));
+    const v2d fa = splat2(2.0) / w * at;
+    const v2d tx = fa * x, ty = fa * y, tz = fa * z;
+    const v2d bi{bend_per_len_[k], bend_per_len_[k + 1]};
+    const v2d ti{twist_per_len_[k], twist_per_len_[k + 1]};
+    const v2d mx = bi * tx, my = bi * ty, mz = ti * tz;
+    const v2d s = tx * tx + ty * ty + tz * tz;
+    if (!(s[0] < 0.1 && s[1] < 0.1)) return false;
+    const v2d c = splat2(1.0 / 12) + s * (splat2(1.0 / 720) + s * (splat2(1.0 / 30240) + s * (splat2(1.0 / 1209600) + s / splat2(47900160.0))));
+    // tm = th x m, ttm = th x tm, v = m - 0.5 tm + c ttm
+    const v2d tmx = ty * mz - tz * my, tmy = tz * mx - tx * mz, tmz = tx * my - ty * mx;
+    const v2d ttx = ty * tmz - tz * tmy, tty = tz * tmx - tx * tmz, ttz = tx * tmy - ty * tmx;
+    const v2d h = splat2(0.5);
+    const v2d vx = mx - h * tmx + c * ttx, vy = my - h * tmy + c * tty, vz = mz - h * tmz + c * ttz;
+    const double* R0 = &rot_[9 * (k + 1)];
+    const double* R1 = &rot_[9 * (k + 2)];
+    v2d tl[3];
+    for (int r = 0; r < 3; ++r) {
+        const v2d r0{R0[3 * r], R1[3 * r]}, r1{R0[3 * r + 1], R1[3 * r + 1]},
+            r2{R0[3 * r + 2], R1[3 * r + 2]};
+        tl[r] = r0 * vx + r1 * vy + r2 * vz;
+    }
+    for (int j = 0; j < 2; ++j) {
+        const V3 t{tl[0][j], tl[1][j], tl[2][j]};
+        add(&f[6 * (k + j) + 3], t);
+        sub(&f[6 * (k + j + 1) + 3], t);
+    }
+    return true;
+}
+
 // Gravity on the lumped node masses (z points down).
 void Rod::load_gravity(double* f) const {
     for (int i = 0; i <= n_; ++i) f[6 * i + 2] += node_mass_[i] * c_.gravity;
 }
 
 // Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
-// velocities.
+// velocities (its power into p when p is given).
 void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
+    if (!tangent && !p) {  // the forces only (the same products)
+        const double dt = c_.damping_translational, dr = c_.damping_rotational;
+        for (int i = 0; i <= n_; ++i) {
+            const double ct = dt * node_len_[i];
+            for (int k = 0; k < 3; ++k) f[6 * i + k] -= ct * vel[6 * i + k];
+        }
+        for (int e = 0; e < n_; ++e) {
+            const double cr = dr * elem_len_[e];
+            for (int k = 3; k < 6; ++k) f[6 * (e + 1) + k] -= cr * vel[6 * (e + 1) + k];
+        }
+        return;
+    }
     for (int i = 0; i <= n_; ++i) {
         const V3 v = v3(&vel[6 * i]);
         const double ct = c_.damping_translational * node_len_[i];
         sub(&f[6 * i], ct * v);
-        p->dissipated += ct * dot(v, v);
+        if (p) p->dissipated += ct * dot(v, v);
         if (tangent) add_block3(damping_, i, kT, i, kT, eye3(ct));
     }
     for (int e = 0; e < n_; ++e) {
         const V3 w = v3(&vel[6 * (e + 1) + 3]);
         const double cr = c_.damping_rotational * elem_len_[e];
         sub(&f[6 * (e + 1) + 3], cr * w);
-        p->dissipated += cr * dot(w, w);
+        if (p) p->dissipated += cr * dot(w, w);
         if (tangent) add_block3(damping_, e + 1, kR, e + 1, kR, eye3(cr));
     }
 }
@@ -173,10 +295,18 @@ void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPower
 // the node), and the stabilisers' concentrated ring contacts.
 void Rod::load_wall_contact(const double* x, const double* vel, double* f, bool record,
                             bool tangent, LoadPowers* p) {
-    for (int i = 0; i <= n_; ++i)
+    for (int i = 0; i <= n_; ++i) {
+        // in the vertical hole the offset is (x, y, 0): a node well inside its clearance is
+        // open (radial_contact would note that and add nothing), without the offset's search
+        if (vertical_axis_ && x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] <
+                                  node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9)) {
+            contact_[i] = 0;
+            continue;
+        }
         p->wall_force += radial_contact(i, i, c_.wall_stiffness * node_len_[i],
                                         node_clearance_[i], node_radius_[i], x, vel, f, record,
                                         tangent, p);
+    }
     for (size_t k = 0; k < stab_node_.size(); ++k)
         p->wall_force += radial_contact(n_ + 1 + static_cast<int>(k), stab_node_[k],
                                         stab_stiffness_[k], stab_clearance_[k], stab_radius_[k],

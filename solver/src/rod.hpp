@@ -231,8 +231,11 @@ private:
                 double* f, bool record, bool tangent = false);
     void non_elastic_loads(const double* x, const double* vel, double t, double phi_top,
                            double* f, bool record, bool tangent, LoadPowers* p);
+    void frames(const double* q);  // rot_ from the links' quaternions
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
+    bool joint_torque_pair(int k, const double* q, double* f) const;
+    void element_forces_pair(int e, const double* x, double* f) const;
     void load_gravity(double* f) const;
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
     void load_wall_contact(const double* x, const double* vel, double* f, bool record,
@@ -294,16 +297,19 @@ private:
     // per joint k: bending EI and torsional G Ip stiffness (N m^2), of the two half elements
     // in series
     std::vector<double> bend_stiff_, twist_stiff_;
+    std::vector<double> bend_per_len_, twist_per_len_;  // the same divided by the joint length
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
     std::vector<int> stab_node_;
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // centreline: per sample MD, position, unit tangent; per arc its dogleg and sinc(dogleg)
     std::vector<double> cl_md_, cl_pos_, cl_t_, cl_beta_, cl_sinc_;
+    bool vertical_axis_ = false;  // the centreline is the z axis (one straight arc)
     // closest-point caches per node: arc of the last foot and its MD (mutable: a cache)
     mutable std::vector<int> seg_;
     mutable std::vector<double> foot_;
-    mutable std::vector<double> radial_;  // offsets of the nodes (channels_now's work array)
+    mutable std::vector<double> radial_;     // offsets of the nodes (channels_now's work array)
+    mutable std::vector<double> radial_sq_;  // and their squared lengths
     mutable int64_t cp_moves_ = 0, cp_calls_ = 0;
     // the hole's axis at the bit (rock contact normal, bit torque axis), the minimal rotation
     // taking z onto it, and a bit pinned by a spring (the axis is not z) instead of fixed dofs
@@ -322,6 +328,8 @@ private:
     std::vector<double> node_mass_, node_len_, joint_len_;
     std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
+    std::vector<int> fixed_dofs_;       // the indices of the fixed dofs (update_fixed_dofs)
+    void update_fixed_dofs();           // after any change of fixed_
 
     // state at t_; dt_: the current time step
     double t_ = 0.0, dt_ = 0.0;
@@ -358,6 +366,8 @@ private:
     int n_monitor_ = 0;
     std::shared_ptr<std::vector<double>> out_;
     std::vector<double> ch_prev_, ch_new_;
+    bool ch_prev_valid_ = true;  // ch_prev_ holds the channels of the current state
+    int advance_steps(double t_stop, int64_t max_attempts);
 
     Counters counters_;
     int fail_index_ = -1;

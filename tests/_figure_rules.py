@@ -141,19 +141,27 @@ def figure_problems(fig: Figure) -> list[str]:
 
 @contextlib.contextmanager
 def record_figures() -> Iterator[list[tuple[Path, Figure]]]:
-    """Every figure saved inside the block, with the path it was saved to."""
+    """Every figure saved inside the block, with the path it was saved to.
+
+    A map's figure is drawn inside the block even when the user cache holds its PNG
+    (`uqdrill.maps.plot_map` caches the bytes by content): what is checked is what is drawn."""
+    import uqdrill.maps._plot as map_plot
+
     saved: list[tuple[Path, Figure]] = []
     original = Figure.savefig
+    original_key = map_plot._figure_key
 
     def savefig(self: Figure, fname: object, *args: object, **kwargs: object) -> object:
         saved.append((Path(str(fname)), self))
         return original(self, fname, *args, **kwargs)
 
     Figure.savefig = savefig  # type: ignore[method-assign]
+    map_plot._figure_key = lambda *args, **kwargs: None  # type: ignore[assignment]
     try:
         yield saved
     finally:
         Figure.savefig = original  # type: ignore[method-assign]
+        map_plot._figure_key = original_key
 
 
 def problems_of(saved: list[tuple[Path, Figure]]) -> dict[str, list[str]]:

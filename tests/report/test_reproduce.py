@@ -26,6 +26,18 @@ STATEMENT_IDS = (
 )
 
 
+def _n_figures(summary) -> int:
+    """Every figure the report shows: the studies' and each section's."""
+    n = sum(len(summary.results[name]["figures"]) for name in STUDIES)
+    for section in (summary.beyond, summary.calibration, summary.advice):
+        n += len(section.get("figures", []))
+    return (
+        n
+        + len(summary.deviated.get("figures", []))
+        + len(summary.deviated.get("study_figures", []))
+    )
+
+
 @pytest.fixture(scope="module")
 def drawn(tmp_path_factory):
     """The report, and every matplotlib figure it saved (with its path)."""
@@ -47,13 +59,7 @@ def test_every_figure_of_the_report_keeps_the_rules(drawn):
     (tests/_figure_rules.py), for every figure the report drew."""
     summary, saved = drawn
     shown = {p.name for p, _ in saved}
-    n_figures = sum(len(summary.results[name]["figures"]) for name in STUDIES)
-    n_figures += len(summary.advice.get("figures", []))
-    n_figures += len(summary.deviated.get("figures", []))
-    n_figures += len(summary.deviated.get("study_figures", []))
-    n_figures += len(summary.beyond.get("figures", [])) + len(
-        summary.calibration.get("figures", [])
-    )
+    n_figures = _n_figures(summary)
     assert len(shown) >= n_figures > 0
     assert problems_of(saved) == {}
 
@@ -179,12 +185,7 @@ def test_html_report_is_self_contained(summary):
     assert summary.html_path.name == "report.html"
     # everything but the table of contents' in-page anchors (which fetch nothing)
     sources = [s for s in re.findall(r'(?:src|href)="([^"]*)"', page) if not s.startswith("#")]
-    n_figures = (
-        sum(len(summary.results[name]["figures"]) for name in STUDIES)
-        + len(summary.beyond.get("figures", []))
-        + len(summary.calibration.get("figures", []))
-        + len(summary.advice.get("figures", []))
-    )
+    n_figures = _n_figures(summary)
     assert len(sources) == n_figures > 0
     assert all(s.startswith("data:image/png;base64,") for s in sources), "nothing fetched"
     for s in summary.statements:
@@ -204,12 +205,7 @@ def _require_browser():
 def test_html_report_renders_in_a_browser(summary, tmp_path):
     _require_browser()
     check = check_page(summary.html_path, tmp_path)
-    n_figures = (
-        sum(len(summary.results[name]["figures"]) for name in STUDIES)
-        + len(summary.beyond.get("figures", []))
-        + len(summary.calibration.get("figures", []))
-        + len(summary.advice.get("figures", []))
-    )
+    n_figures = _n_figures(summary)
     assert len(check.images) == n_figures
     for img in check.images:
         assert img["complete"] and img["width"] > 100 and img["height"] > 100, img

@@ -19,7 +19,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the shipped databases: the package's sweep databases and the N-D study's direct runs
-SHIPPED = ("paper_sweep.h5", "envelope_sweep.h5", "nd_sweep_adaptive.h5", "nd_direct_mc.h5")
+SHIPPED = (
+    "paper_sweep.h5",
+    "envelope_sweep.h5",
+    "nd_sweep_adaptive.h5",
+    "nd_direct_mc.h5",
+    "jwell_sweep.h5",
+)
 
 
 def main(argv: list[str] | None = None) -> None:

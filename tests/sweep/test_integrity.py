@@ -289,7 +289,29 @@ def test_a_file_contradicting_its_version_is_refused_by_the_reader_and_a_resumed
 
 # --- the shipped databases' checksum manifests --------------------------------------------------
 
-SHIPPED = ("paper_sweep.h5", "envelope_sweep.h5", "nd_sweep_adaptive.h5", "nd_direct_mc.h5")
+
+def _shipped_names() -> tuple[str, ...]:
+    """Every database in the data folder (a new one fails here until it has a manifest)."""
+    from uqdrill._data import data_dir
+
+    return tuple(sorted(p.name for p in data_dir().glob("*.h5")))
+
+
+SHIPPED = _shipped_names()
+
+
+def test_the_manifest_pipeline_rewrites_every_shipped_database():
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "pipelines" / "manifests.py"
+    if not script.exists():
+        pytest.skip("no pipelines/ beside the tests (an installed package)")
+    spec = importlib.util.spec_from_file_location("manifests_pipeline", script)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert tuple(sorted(mod.SHIPPED)) == SHIPPED
 
 
 def _shipped(name):

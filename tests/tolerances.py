@@ -210,3 +210,8 @@ WALL_FRICTION_SSI_RTOL = 5e-3
 WALL_FRICTION_TORQUE_RTOL = 5e-4
 WALL_FRICTION_ORDER_MIN = 1.5
 WALL_FRICTION_PENETRATION_RTOL = 0.1
+# a sharp build (3 and 30 deg/30 m) of the paper's drill pipe at 5 m elements against the soft
+# string (tests/simulation/test_deviated.py): hook load measured -4.6e-5 / -3.6e-4, total wall
+# contact +0.58 % / +0.57 % (the mesh's share of the end contacts, the same at both doglegs)
+SOFT_STRING_DOGLEG_HOOK_RTOL = 1e-3
+SOFT_STRING_DOGLEG_CONTACT_RTOL = 1e-2

@@ -332,3 +332,32 @@ def test_relaxed_s_well_off_bottom_matches_the_soft_string():
     assert ch["wall_contact_force"] == pytest.approx(
         float(np.sum(ss.normal_force)), rel=tol.SOFT_STRING_CONTACT_RTOL
     )
+
+
+@pytest.mark.parametrize("build_deg_per_30m", [3.0, 30.0])
+def test_a_sharp_build_in_drill_pipe_stays_a_soft_string(build_deg_per_30m):
+    """Up to the plausible dogleg limit (30 deg/30 m) the paper's drill pipe (EI = 1.2e6 N m^2)
+    in a build at 1 000 m hangs as the soft string says. Measured at 5 m elements: total wall
+    contact +0.58 % at 3 and +0.57 % at 30 deg/30 m, hook load -4.6e-5 and -3.6e-4: the
+    contact's difference does not grow with the dogleg (the mesh's, not bending's), so for this
+    pipe the bending stiffness does not show; stiff collars in a build are not checked here."""
+    p = P0.replace(
+        string={"n_elements": 600},
+        numerics={"t_end": 2.0},
+        analysis={"analysis_start": 0.0},
+        well={
+            "shape": "J",
+            "kickoff_depth": 1000.0,
+            "build_rate": build_deg_per_30m * DEG_PER_30M,
+            "tangent_inclination": math.radians(30.0),
+        },
+        borehole={"wall_friction": 0.0, "wall_stiffness": 2e7},
+        bit={"lateral": "free"},
+    )
+    ch = dict(zip(_SCALAR_NAMES, _relaxed_off_bottom(p).core.channels_now(), strict=False))
+    ss = soft_string_of(p, on_bottom=False)
+    hook = ch["hook_load"] - p.top_drive.mass * p.string.gravity - _bit_weight_along(p, 30.0)
+    assert hook == pytest.approx(ss.tension[0], rel=tol.SOFT_STRING_DOGLEG_HOOK_RTOL)
+    assert ch["wall_contact_force"] == pytest.approx(
+        float(np.sum(ss.normal_force)), rel=tol.SOFT_STRING_DOGLEG_CONTACT_RTOL
+    )

@@ -209,6 +209,19 @@ def validate(n_boot: int = 2000) -> None:
     VALIDATION.write_text(json.dumps(data, indent=1))
 
 
+def prefit() -> None:
+    """The map's shipped pre-fit ``data/jwell_sweep.h5.map.json``: the fitted kernels of the
+    map's surrogates, keyed by the database's content hash (run with no journal folder beside
+    the database, as in a clone)."""
+    from uqdrill.maps import fit_map_models
+    from uqdrill.sweep import SweepDatabase
+
+    out = Path(str(DB) + ".map.json")
+    out.unlink(missing_ok=True)
+    fit_map_models(SweepDatabase(DB), hyperparameters=out)
+    print(f"wrote {out}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -221,13 +234,16 @@ def main(argv: list[str] | None = None) -> None:
     d.add_argument("--n", type=int, default=100)
     d.add_argument("--workers", type=int, default=1)
     sub.add_parser("validate", help="the map against the direct runs")
+    sub.add_parser("prefit", help="the map's pre-fit kernels beside the database")
     a = ap.parse_args(argv)
     if a.cmd == "build":
         build(a.workers, a.n_start, a.budget, a.batch)
     elif a.cmd == "direct":
         direct(a.n, a.workers)
-    else:
+    elif a.cmd == "validate":
         validate()
+    else:
+        prefit()
 
 
 if __name__ == "__main__":

@@ -166,12 +166,23 @@ def file_content_hash(path: str | os.PathLike[str]) -> str:
                 continue
             _update_dataset(h, name, f[name])
     journal = Path(str(path) + ".journal")
-    if journal.exists():
+    if journal.is_dir():  # the store's journal: a folder of committed rows and headers
         h.update(b"journal\n")
-        with open(journal, "rb") as fh:
-            for block in iter(lambda: fh.read(1 << 20), b""):
-                h.update(block)
+        for entry in sorted(journal.iterdir()):
+            if entry.name.startswith(".") or not entry.is_file():
+                continue  # a killed writer's temporary file is not a committed row
+            h.update(f"{entry.name}\n".encode())
+            _update_file(h, entry)
+    elif journal.exists():
+        h.update(b"journal\n")
+        _update_file(h, journal)
     return h.hexdigest()
+
+
+def _update_file(h: Any, path: Path) -> None:
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
 
 
 def _stat_key(path: Path) -> str | None:

@@ -55,6 +55,17 @@ def test_the_package_defines_the_database_it_ships(db):
     assert len(db.failed) == 0
 
 
+def test_the_shipped_map_prefit_is_the_databases(db):
+    """`data/jwell_sweep.h5.map.json` (`pipelines/jwell.py prefit`): a first map conditions on
+    its kernels instead of fitting them."""
+    import uqdrill._cache as cache
+    from uqdrill.maps._models import _fingerprint, _hyper_file, _read_hyper
+
+    path = _hyper_file(db, True)
+    assert path is not None and path.name == "jwell_sweep.h5.map.json"
+    assert _read_hyper(path, _fingerprint(db, 0.1), cache.database_identity(db)) is not None
+
+
 @pytest.mark.slow
 def test_the_study_draws_its_map_and_indices_by_the_rules(db, tmp_path):
     with record_figures() as saved:

@@ -91,6 +91,25 @@ def test_a_row_checksummed_file_is_identified_by_its_checksums(tmp_path):
     assert len({first, _cache.file_content_hash(path)}) == 2
 
 
+def test_a_database_with_the_stores_journal_folder_is_identified(tmp_path, cache):
+    """The store keeps its journal (a folder of committed rows) beside a finished database:
+    the content hash reads its files (it read the folder as a file and gave no identity, so a
+    database built by `uqdrill sweep` was never cached); a new committed row changes it, a
+    killed writer's temporary file does not."""
+    path = _sweep_file(tmp_path / "db.h5")
+    journal = tmp_path / "db.h5.journal"
+    journal.mkdir()
+    (journal / "header.json").write_text("{}")
+    (journal / "000000000.npz").write_bytes(b"row 0")
+    db = type("R", (), {"path": path})()
+    ident = _cache.database_identity(db)
+    assert ident is not None and len(ident) == 64
+    (journal / ".000000001.npz.tmp").write_bytes(b"half a row")
+    assert _cache.file_content_hash(path) == ident
+    (journal / "000000001.npz").write_bytes(b"row 1")
+    assert _cache.database_identity(db) != ident
+
+
 def test_the_hash_shortcut_is_keyed_by_path_size_mtime_and_inode(tmp_path, cache, monkeypatch):
     path = _sweep_file(tmp_path / "a.h5")
     db = type("R", (), {"path": path})()

@@ -352,15 +352,17 @@ def test_step_budget_stops_the_slow_audit_case():
 
 
 def test_wall_clock_budget_stops_the_slow_audit_case():
-    p = _slow_case(max_wall_time=1.0)
+    # the faster step of issue 22 reaches the crawl (t ~ 3.93 s) in about 0.3 s and falls
+    # below dt_min there after about 0.8 s of wall time: a half-second budget stops the crawl
+    p = _slow_case(max_wall_time=0.5)
     start = time.perf_counter()
     with pytest.raises(SimulationError) as info:
         simulate(p)
     wall = time.perf_counter() - start
-    assert 1.0 <= wall < 3.0
+    assert 0.5 <= wall < 2.5
     err = info.value
     assert err.status == _core.STATUS_WALL_BUDGET
-    assert "numerics.max_wall_time = 1 s" in str(err) and "t = " in str(err)
+    assert "numerics.max_wall_time = 0.5 s" in str(err) and "t = " in str(err)
     assert 1.0 < err.time < 10.0
 
 

@@ -4,6 +4,7 @@ the error band; and the map's sensitivity to the input law's variance."""
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -274,7 +275,8 @@ def _map_figure(m: StabilityMap, field: str, risk: float, title: str | None) -> 
             fontsize=8,
             frameon=False,
         )
-    fig.suptitle(title or _default_title(m), fontsize=10)
+    # a law over several inputs makes a long title: wrapped to the figure's width
+    fig.suptitle(textwrap.fill(title or _default_title(m), 150), fontsize=10)
     return fig
 
 

@@ -297,10 +297,13 @@ def describe_marginal(law: Any, name: str, unit: str = "") -> str:
         family = str(getattr(getattr(law, "dist", None), "name", type(law).__name__)).lower()
         mean, std = float(law.mean()), float(law.std())
     scale = abs(mean) if mean != 0.0 else std
-    moments = [
-        f"mean={format_quantity(mean, unit, magnitude=scale)}",
-        f"std={format_quantity(std, unit, magnitude=scale)}",
-    ]
+    if unit == "rad":  # an angle (a well's inclination) as a user writes it: in degrees
+        moments = [f"mean={math.degrees(mean):.4g} deg", f"std={math.degrees(std):.4g} deg"]
+    else:
+        moments = [
+            f"mean={format_quantity(mean, unit, magnitude=scale)}",
+            f"std={format_quantity(std, unit, magnitude=scale)}",
+        ]
     return f"{name} ~ {_FAMILY_NAMES.get(family, family)}({', '.join(first + moments)})"
 
 

@@ -298,6 +298,8 @@ def _shipped_names() -> tuple[str, ...]:
 
 
 SHIPPED = _shipped_names()
+#: The sweep databases among them (``nd_direct_mc.h5`` holds direct runs, not a sweep).
+SHIPPED_SWEEPS = tuple(n for n in SHIPPED if n != "nd_direct_mc.h5")
 
 
 def test_the_manifest_pipeline_rewrites_every_shipped_database():
@@ -394,5 +396,5 @@ def test_a_shipped_database_opens_without_reading_its_rows_when_it_matches(monke
         raise AssertionError("rows read although the file matches its manifest")
 
     monkeypatch.setattr(_store, "_row_digests", no_rows)
-    for name in SHIPPED[:3]:
+    for name in SHIPPED_SWEEPS:
         SweepDatabase(_shipped(name))

@@ -14,8 +14,9 @@ __all__ = ["DEVIATED_CAPTIONS", "deviated_blocks", "run_deviated"]
 DEVIATED_CAPTIONS = {
     "jwell_map.png": "The J well (3 000 m, kickoff 500 m, build 3°/30 m): P(sustained "
     "stick-slip) over WOB × top-drive speed with a1, the wall friction and the tangent "
-    "inclination uncertain (the law in the text), the risk contour P = 10 % (dashed) and the "
-    "safe edge P + 2 s.e. = 10 % (solid), the deterministic boundary at the law's means; "
+    "inclination uncertain (the law in the text), the risk contour P = 10 % (solid) and the "
+    "safe edge P + 2 s.e. = 10 % (dashed), the deterministic boundary at the law's means "
+    "(dash-dotted); "
     "right: one standard error.",
     "jwell_sobol.png": "Sobol indices (first order and total, with one standard error) of "
     "sustained stick-slip with respect to bit-rock friction a1, wall friction and tangent "

@@ -22,7 +22,7 @@ from uqdrill.simulation import build_info, simulate
 from uqdrill.sweep import SweepDatabase
 
 DATA = Path(__file__).resolve().parent.parent / "data"
-DATABASES = ("paper_sweep.h5", "nd_sweep_adaptive.h5", "envelope_sweep.h5")
+DATABASES = ("paper_sweep.h5", "nd_sweep_adaptive.h5", "envelope_sweep.h5", "jwell_sweep.h5")
 RPM = 60.0 / (2.0 * np.pi)
 
 

@@ -27,3 +27,18 @@ def reference_numerics() -> dict[str, Any]:
     if len(found) != 1:
         raise ValueError(f"{STEP_STUDY}: expected one reference numerics, found {sorted(found)}")
     return dict(json.loads(found.pop()))
+
+
+def tighter(params: Any) -> Any:
+    """``params`` with rtol, both atols and dt_max divided by 4: the convergence check of the
+    benchmarks (`solver.py`, `deviated.py`)."""
+    num = params.numerics
+    return params.replace(
+        numerics={
+            "rtol": num.rtol / 4,
+            "atol_position": num.atol_position / 4,
+            "atol_rotation": num.atol_rotation / 4,
+            "dt_max": num.dt_max / 4,
+            "dt_initial": min(num.dt_initial, num.dt_max / 4),
+        }
+    )

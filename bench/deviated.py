@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 from _provenance import emit  # bench/, the script's folder
+from _reference import tighter
 
 from uqdrill.params import DEG_PER_30M, DrillStringParams, paper_parameters
 from uqdrill.simulation import SimulationResult, simulate
@@ -53,19 +54,6 @@ def _timed(params: DrillStringParams) -> tuple[SimulationResult, float]:
     t0 = time.perf_counter()
     r = simulate(params)
     return r, time.perf_counter() - t0
-
-
-def _tighter(params: DrillStringParams) -> DrillStringParams:
-    num = params.numerics
-    return params.replace(
-        numerics={
-            "rtol": num.rtol / 4,
-            "atol_position": num.atol_position / 4,
-            "atol_rotation": num.atol_rotation / 4,
-            "dt_max": num.dt_max / 4,
-            "dt_initial": min(num.dt_initial, num.dt_max / 4),
-        }
-    )
 
 
 def _median(params: DrillStringParams, n: int) -> tuple[SimulationResult, dict[str, Any]]:
@@ -100,7 +88,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     vr, vstats = _median(vertical, args.repeat)
     jr, jstats = _median(jwell, args.repeat)
     out["vertical"] = {"case": "paper case, 150 elements, 100 s", **vstats}
-    ref, ref_wall = _timed(_tighter(jwell))
+    ref, ref_wall = _timed(tighter(jwell))
     clearance = jwell.borehole.clearance
     out["jwell"] = {
         "case": f"3000 m J well, kickoff 500 m, build 3 deg/30 m, {TANGENT_DEG:g} deg tangent, "

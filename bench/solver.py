@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 from _provenance import emit  # bench/, the script's folder
-from _reference import reference_numerics
+from _reference import reference_numerics, tighter
 
 from uqdrill import __version__
 from uqdrill.params import (
@@ -74,23 +74,10 @@ def _counters(r: SimulationResult) -> dict[str, int]:
     }
 
 
-def _tighter(params: DrillStringParams) -> DrillStringParams:
-    num = params.numerics
-    return params.replace(
-        numerics={
-            "rtol": num.rtol / 4,
-            "atol_position": num.atol_position / 4,
-            "atol_rotation": num.atol_rotation / 4,
-            "dt_max": num.dt_max / 4,
-            "dt_initial": min(num.dt_initial, num.dt_max / 4),
-        }
-    )
-
-
 def _convergence(
     params: DrillStringParams, base: SimulationResult, a1: float | None, t_end: float
 ) -> dict[str, Any]:
-    ref, wall, _ = _timed(_tighter(params), a1=a1, t_end=t_end)
+    ref, wall, _ = _timed(tighter(params), a1=a1, t_end=t_end)
     diff = float(np.max(np.abs(base.rpm("bit_speed") - ref.rpm("bit_speed"))))
     return {
         "reference": "rtol, atol_position, atol_rotation and dt_max divided by 4",

@@ -5,8 +5,10 @@
 The shipped twin record (``data/advise_record.csv``, 100 s, start-up included) advised on the
 shipped envelope database at 100 kN / 100 rpm, risk 0.1, as a user runs it (``python -m
 uqdrill.cli advise ... --out DIR``: JSON, netCDF and the HTML page). *Cold*: an empty cache
-folder (``UQDRILL_CACHE``), every surrogate fitted; *warm*: the same folder afterwards (the
-next record of the same well). Medians of ``--repeat`` warm runs; the load average beside.
+folder (``UQDRILL_CACHE``), every surrogate fitted; *warm*: the same command again, the same
+folder afterwards (its whole answer kept and replayed, `uqdrill.cli._answers`); *new question*:
+the same record and folder at another risk level (0.11, 0.12, ...; each a new answer, its
+surrogates and posterior read back). Medians of ``--repeat`` runs; the load average beside.
 Target (issue 20): <= 60 s; issue 22: <= 2 s warm, <= 30 s cold.
 """
 
@@ -51,12 +53,19 @@ def _children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def _run(cache: Path, out: Path) -> float:
+def _args(risk: float | None = None) -> list[str]:
+    """`ARGS`, with another risk level if given (a new question of the same record)."""
+    if risk is None:
+        return list(ARGS)
+    return [f"{risk:g}" if a == "0.1" else a for a in ARGS]
+
+
+def _run(cache: Path, out: Path, risk: float | None = None) -> float:
     env = dict(os.environ, UQDRILL_CACHE=str(cache))
     cpu0 = _children_cpu()
     start = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "uqdrill.cli", "advise", *ARGS, "--out", str(out)],
+        [sys.executable, "-m", "uqdrill.cli", "advise", *_args(risk), "--out", str(out)],
         check=True,
         env=env,
         capture_output=True,
@@ -73,9 +82,11 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         cache = Path(tmp) / "cache"
         load0 = os.getloadavg()[0]
-        cold = _run(cache, Path(tmp) / "cold")
-        warm = [_run(cache, Path(tmp) / f"warm{k}") for k in range(args.repeat)]
-        page = (Path(tmp) / "warm0" / "advice.html").stat().st_size
+        cold = _run(cache, Path(tmp) / "out")
+        warm = [_run(cache, Path(tmp) / "out") for _ in range(args.repeat)]
+        risks = [0.11 + 0.01 * k for k in range(args.repeat)]
+        fresh = [_run(cache, Path(tmp) / f"new{k}", r) for k, r in enumerate(risks)]
+        page = (Path(tmp) / "out" / "advice.html").stat().st_size
     result = {
         "command": "uqdrill advise "
         + " ".join(a if a != str(RECORD) else "data/advise_record.csv" for a in ARGS),
@@ -83,8 +94,12 @@ def main(argv: list[str] | None = None) -> int:
         "warm_s": warm,
         "warm_median_s": statistics.median(warm),
         "cold_cpu_s": CPU[0],
-        "warm_cpu_s": CPU[1:],
-        "warm_cpu_median_s": statistics.median(CPU[1:]),
+        "warm_cpu_s": CPU[1 : 1 + args.repeat],
+        "warm_cpu_median_s": statistics.median(CPU[1 : 1 + args.repeat]),
+        "new_question_s": fresh,
+        "new_question_median_s": statistics.median(fresh),
+        "new_question_cpu_median_s": statistics.median(CPU[1 + args.repeat :]),
+        "new_question_risks": risks,
         "target_s": 60.0,
         "targets_issue_22_s": {"warm": 2.0, "cold": 30.0},
         # d0dfff3 (before the cache of answers), load 2-3: warm median 24.8 s, cold 227 s

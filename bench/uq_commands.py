@@ -15,7 +15,10 @@ shipped databases:
   and speed (32 walkers x 1500 steps, with the posterior predictive).
 
 *Cold*: an empty cache folder (``UQDRILL_CACHE`` set to a new temporary folder): every surrogate
-is fitted. *Warm*: the same folder after the cold run: the surrogates are read back. The
+is fitted. *Warm*: the same command again, the same folder after the cold run: its whole answer
+is kept (`uqdrill.cli._answers`) and replayed. *New question*: the same folder, a command that
+differs in one value (`new_question`: another WOB, law mean or prior bound; a new one for
+each run), so its surrogates are read back and its answer is computed. The
 figures are medians of ``--repeat`` warm runs and ``--cold-repeat`` cold runs (each cold run
 with a new empty folder). ``import uqdrill`` is timed the same way (``python -c "import
 uqdrill"`` minus ``python -c pass``). The machine's load average is recorded beside them, and
@@ -119,6 +122,25 @@ def commands(folder: Path) -> dict[str, list[str]]:
             *("--prior", "a1=uniform:lo=1e-3,hi=8e-3", "--out", str(folder / "cal")),
         ],
     }
+
+
+def new_question(name: str, words: list[str], i: int) -> list[str]:
+    """``words`` with one value changed (the ``i``-th variant): the same database and
+    surrogates, another question, so the answer is not a kept one."""
+
+    def swap(old: str, new: str) -> list[str]:
+        assert old in words, (name, old)
+        return [new if w == old else w for w in words]
+
+    if name == "propagate_at":
+        return swap("wob=80kN", f"wob={81 + i}kN")
+    if name in ("propagate_law", "sensitivity"):
+        return swap("wob=normal:mean=100kN,std=5kN", f"wob=normal:mean={101 + i}kN,std=5kN")
+    if name == "map":
+        return swap(A1_LAW, f"a1=lognormal:mean={3.44 + 0.01 * i:.2f}e-3,variance=7.9474e-7")
+    if name == "calibrate":
+        return swap("a1=uniform:lo=1e-3,hi=8e-3", f"a1=uniform:lo=1e-3,hi={8.1 + 0.1 * i:.1f}e-3")
+    raise KeyError(name)
 
 
 #: Runs the CLI of the checkout in ``sys.argv[1]`` instead of the installed package (the
@@ -225,6 +247,10 @@ def main(argv: list[str] | None = None) -> None:
             CPU.clear()
             warm = [_run(words, cache, args.checkout) for _ in range(args.repeat)]
             warm_cpu = list(CPU)
+            CPU.clear()
+            variants = [new_question(name, words, i) for i in range(args.repeat)]
+            fresh = [_run(v, cache, args.checkout) for v in variants]
+            fresh_cpu = list(CPU)
             loads.append(os.getloadavg()[0])
             results[name] = {
                 "command": "uqdrill " + " ".join(w.replace(str(ROOT) + "/", "") for w in words),
@@ -235,8 +261,15 @@ def main(argv: list[str] | None = None) -> None:
                 "cold_cpu_s": statistics.median(cold_cpu),
                 "warm_cpu_s": statistics.median(warm_cpu),
                 "warm_cpu_runs_s": warm_cpu,
+                "new_question_s": statistics.median(fresh),
+                "new_question_runs_s": fresh,
+                "new_question_cpu_s": statistics.median(fresh_cpu),
+                "new_question_commands": [
+                    "uqdrill " + " ".join(w.replace(str(ROOT) + "/", "") for w in v)
+                    for v in variants
+                ],
             }
-            print(f"{name}: cold {cold}, warm {warm}", file=sys.stderr)
+            print(f"{name}: cold {cold}, warm {warm}, new question {fresh}", file=sys.stderr)
     out = {
         "benchmark": "UQ commands from a fresh process, cold and warm cache",
         "commands": results,

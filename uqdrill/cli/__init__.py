@@ -21,6 +21,7 @@ from typing import NoReturn
 from uqdrill._errors import UqdrillError
 from uqdrill._limits import MemoryBudgetError
 from uqdrill._version import __version__
+from uqdrill.cli._answers import answered
 from uqdrill.cli._common import (
     EXIT_FAILURE,
     EXIT_USAGE,
@@ -104,8 +105,21 @@ def _silence_stdout() -> None:
         pass  # stdout is not a file (captured in tests): nothing to flush at exit
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``uqdrill`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+def _run(args: argparse.Namespace, words: list[str], *, keep: bool) -> int:
+    """The command's exit code; with ``keep``, its answer kept or replayed (`answered`)."""
+    if keep:
+        return answered(args, words, lambda: int(args.func(args) or 0))
+    return int(args.func(args) or 0)
+
+
+def main(argv: Sequence[str] | None = None, *, answers: bool | None = None) -> int:
+    """Run ``uqdrill`` with ``argv`` (default ``sys.argv[1:]``); return the exit code.
+
+    ``answers``: keep and replay the whole answers of the UQ commands (`uqdrill.cli._answers`);
+    default True for the command line itself (``argv`` None: the ``uqdrill`` script and
+    ``python -m uqdrill.cli``), False for a call from Python with its own ``argv`` (a test
+    that patches the library must run it, not read an answer).
+    """
     parser = build_parser()
     words = list(sys.argv[1:] if argv is None else argv)
     try:
@@ -118,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_USAGE
     try:
-        code = int(args.func(args) or 0)
+        code = _run(args, words, keep=argv is None if answers is None else answers)
         sys.stdout.flush()  # a closed pipe is found here, not in Python's flush at exit
         return code
     except (CommandError, MemoryBudgetError) as exc:

@@ -31,6 +31,9 @@ CACHED_ANSWERS = {
     "advice, advice-output": "an advice for the same record content, database and settings, "
     "its page and netCDF",
     "unit-factor": "pint's factor of a record's unit (a later record does not import pint)",
+    "answer": "the whole answer of `uqdrill propagate`, `sensitivity`, `calibrate`, `map` or "
+    "`advise` (what it printed and the files it wrote) for the same command line, input file "
+    "contents and code: the same command again only replays it",
 }
 
 _EPILOG = """\

@@ -169,3 +169,18 @@ def test_a_replay_imports_none_of_the_numerical_stack(tmp_path, cache):
     second = subprocess.run([sys.executable, "-c", script, env_words], capture_output=True)
     assert second.returncode == 0, second.stderr
     assert json.loads(second.stdout) == [0, []]
+
+
+def test_two_processes_keeping_the_same_answer_at_once(tmp_path, cache):
+    """Both compute and keep it (atomic renames: the last wins); a third replays it."""
+    words = _words(tmp_path / "law.csv")
+    cmd = [sys.executable, "-m", "uqdrill.cli", *words]
+    runs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in "ab"]
+    outs = [p.communicate() for p in runs]
+    assert [p.returncode for p in runs] == [0, 0], [e for _, e in outs]
+    assert outs[0][0] == outs[1][0]
+    (entry,) = _entries(cache)
+    assert not list(cache.glob("*.tmp"))  # no temporary file left behind
+    third = subprocess.run(cmd, capture_output=True)
+    assert third.returncode == 0 and third.stdout == outs[0][0]
+    assert _entries(cache) == [entry]

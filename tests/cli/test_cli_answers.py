@@ -184,3 +184,14 @@ def test_two_processes_keeping_the_same_answer_at_once(tmp_path, cache):
     third = subprocess.run(cmd, capture_output=True)
     assert third.returncode == 0 and third.stdout == outs[0][0]
     assert _entries(cache) == [entry]
+
+
+def test_library_versions_are_what_importlib_metadata_says():
+    from importlib import metadata
+
+    for name, version in answers.library_versions().items():
+        try:
+            expected = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            expected = "absent"
+        assert version == expected, name

@@ -70,19 +70,39 @@ _ENV_IGNORED = frozenset({"UQDRILL_CACHE"})
 _PACKAGE = Path(__file__).resolve().parent.parent
 
 
+def _normal(name: str) -> str:
+    return name.lower().replace("-", "_").replace(".", "_")
+
+
+def library_versions() -> dict[str, str]:
+    """The installed version of each of `LIBRARIES` ("absent" if none), read from the names of
+    the distributions' metadata folders on ``sys.path`` (``<name>-<version>.dist-info``): one
+    listing per folder, instead of `importlib.metadata`'s search per name."""
+    wanted = {_normal(n): n for n in LIBRARIES}
+    found: dict[str, str] = {}
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for folder in names:
+            stem, dot, kind = folder.rpartition(".")
+            if not dot or kind not in ("dist-info", "egg-info"):
+                continue
+            name, _, version = stem.partition("-")
+            lib = wanted.get(_normal(name))
+            if lib is not None and lib not in found:  # the first on the path is imported
+                found[lib] = version.partition("-")[0]
+    return {n: found.get(n, "absent") for n in LIBRARIES}
+
+
 def code_digest() -> str:
     """sha256 of the package's ``.py`` files (paths and bytes) and the libraries' versions."""
-    from importlib import metadata
-
     h = hashlib.sha256(b"uqdrill-code 1\n")
     for path in sorted(_PACKAGE.rglob("*.py")):
         h.update(str(path.relative_to(_PACKAGE)).encode() + b"\n")
         h.update(path.read_bytes())
-    for name in LIBRARIES:
-        try:
-            version = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            version = "absent"
+    for name, version in library_versions().items():
         h.update(f"{name}=={version}\n".encode())
     return h.hexdigest()
 

@@ -12,8 +12,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from uqdrill.cli._common import (
     CommandFailure,
     UsageError,
@@ -297,6 +295,8 @@ def plot_result(result: Any, path: Path | str, *, clearance: float) -> None:
     Uses the Agg canvas directly (no pyplot, no global backend change), in the house style
     (`uqdrill._figures`: Okabe-Ito colours, units in brackets).
     """
+    import numpy as np
+
     from uqdrill._figures import format_quantity, new_figure
 
     to_rpm = 30.0 / np.pi

@@ -13,8 +13,6 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from uqdrill.cli._cache import add_fit_surrogates_option, fit_after_sweep
 from uqdrill.cli._common import (
     UsageError,
@@ -36,6 +34,8 @@ from uqdrill.cli._rules import (
 )
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from uqdrill.space import ParameterSpace
     from uqdrill.uq import JointLaw
 
@@ -213,6 +213,8 @@ class _A1Range(QuantityRange):
                 f"N = 1 gives one value but START != STOP in {text!r}; write "
                 f"{parts[0]}:{parts[0]}:1"
             )
+        import numpy as np  # here, not at import: the parser is built without numpy
+
         return _Text(text, np.linspace(start, stop, n))
 
 
@@ -233,6 +235,8 @@ A1_RANGE = _A1Range("bit_torque.a1", "m/s", min_n=1, option="--a1")
 def parse_grid(text: str) -> np.ndarray:
     """``"START:STOP:N"`` (bare numbers in m/s, or with units) -> the N values of a1 from
     START to STOP inclusive, in m/s."""
+    import numpy as np
+
     return np.asarray(A1_RANGE(text).value)
 
 
@@ -470,6 +474,8 @@ def run(args: argparse.Namespace) -> int:
     _check_form(args)
     if args.a1 is None:
         return _run_nd(args)
+    import numpy as np
+
     from uqdrill.sweep import SweepError, refine_sweep, run_sweep
 
     a1 = np.asarray(args.a1.value) if isinstance(args.a1, _Text) else parse_grid(args.a1)

@@ -158,7 +158,7 @@ def test_a_replay_imports_none_of_the_numerical_stack(tmp_path, cache):
         from uqdrill.cli import main
         with redirect_stdout(io.StringIO()):
             code = main(json.loads(sys.argv[1]), answers=True)
-        heavy = ("scipy", "sklearn", "chaospy", "h5py", "SALib", "pint", "matplotlib", "emcee")
+        heavy = ("numpy", "scipy", "sklearn", "chaospy", "h5py", "SALib", "pint", "matplotlib")
         print(json.dumps([code, [m for m in heavy if m in sys.modules]]))
         """
     )

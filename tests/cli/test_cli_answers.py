@@ -106,6 +106,14 @@ def test_the_key_holds_the_inputs_content_not_their_time(tmp_path, cache):
     journal.mkdir()
     (journal / "row-1").write_bytes(b"y")
     assert answers.input_hash(db) != before
+    before = answers.input_hash(db)
+    (tmp_path / "db.h5.map.json").write_text("{}")  # pre-fitted kernels beside it
+    assert answers.input_hash(db) != before
+    (tmp_path / "db.h5x").write_text("{}")  # another file, not beside this one by name
+    (tmp_path / "other.h5.map.json").write_text("{}")
+    after = answers.input_hash(db)
+    (tmp_path / "db.h5x").write_text("[]")
+    assert answers.input_hash(db) == after
 
 
 def test_an_advice_depends_on_its_default_database(tmp_path):

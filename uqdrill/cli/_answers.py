@@ -13,8 +13,9 @@ The key of an answer holds:
 - the command's words as given and the working folder (relative paths and the printed
   sentences depend on it);
 - the sha256 of every input file a value of the command line names (the database with its
-  journal, a record, a statistics file, a TOML file), and of the implicit ones (``advise``'s
-  default database);
+  journal and the files beside it that extend its name, such as its pre-fitted kernels; a
+  record, a statistics file, a TOML file), and of the implicit ones (``advise``'s default
+  database);
 - `code_digest`: a sha256 of every ``.py`` file of the installed package and the versions of
   the libraries the answers are computed with;
 - the ``UQDRILL_*`` settings of the environment (other than the cache's folder) and whether
@@ -114,9 +115,17 @@ def _file_sha(path: Path, h: Any) -> None:
 
 
 def input_hash(path: Path) -> str:
-    """sha256 of an input file's bytes, and of its journal folder's files if it has one."""
+    """sha256 of an input file's bytes, of the files beside it that extend its name (a
+    database's pre-fitted kernels ``<db>.map.json``, ``<db>.fit.json``, its checksum
+    manifest), and of its journal folder's files if it has one."""
+    import glob
+
     h = hashlib.sha256()
     _file_sha(path, h)
+    for side in sorted(path.parent.glob(glob.escape(path.name) + ".*")):
+        if side.is_file():
+            h.update(b"beside " + side.name.encode() + b"\n")
+            _file_sha(side, h)
     journal = Path(str(path) + ".journal")
     if journal.is_dir():
         for entry in sorted(journal.iterdir()):

@@ -10,7 +10,9 @@ its cross-validation) is stored once per
 
 Entries live in the user's cache folder (`cache_dir`: ``$UQDRILL_CACHE`` if set, ``off``
 switches the cache off; else the platform's user cache folder, ``~/.cache/uqdrill`` on Linux),
-never beside a database the user may not own.
+never beside a database the user may not own. The folder is bounded (`max_bytes`: 4 GiB, or
+``$UQDRILL_CACHE_MAX``): after each store the least recently used entries (by modification
+time, which a read refreshes) are deleted until the entries fit.
 
 Safe under concurrent use: an entry is written to a temporary file in the same folder and
 renamed over the entry (`os.replace`), so a reader sees a whole old entry, a whole new one or
@@ -61,6 +63,7 @@ __all__ = [
     "database_identity",
     "file_content_hash",
     "fitted",
+    "max_bytes",
     "produced",
     "source_digest",
 ]
@@ -85,6 +88,9 @@ _PROVENANCE_DATASETS = frozenset({"history"})
 _ROW_GROUPS = ("samples/", "derived/", "channels/", "quantiles/", "stick/")
 
 _switch = {"off": False}
+#: Default bound of the cache folder's entries (bytes); ``$UQDRILL_CACHE_MAX`` overrides it.
+DEFAULT_MAX_BYTES = 4 * 2**30
+_UNITS = {"": 1, "k": 2**10, "m": 2**20, "g": 2**30, "t": 2**40}
 
 
 class CacheWarning(UserWarning):
@@ -238,6 +244,56 @@ def database_identity(db: Any) -> str | None:
     return value
 
 
+def max_bytes() -> int:
+    """The bound of the entries' total size: ``$UQDRILL_CACHE_MAX`` (bytes, or with a binary
+    suffix: ``500M``, ``2G``, ``2GiB``), else `DEFAULT_MAX_BYTES`. A value that is not a size
+    warns and leaves the default."""
+    text = os.environ.get("UQDRILL_CACHE_MAX", "").strip()
+    if not text:
+        return DEFAULT_MAX_BYTES
+    t = text.lower().removesuffix("b").removesuffix("i")
+    number, unit = (t[:-1], t[-1]) if t and t[-1] in "kmgt" else (t, "")
+    try:
+        value = float(number) * _UNITS[unit]
+    except ValueError:
+        value = -1.0
+    if not value > 0 or value != value or value == float("inf"):
+        warnings.warn(
+            f"UQDRILL_CACHE_MAX={text!r} is not a size (write e.g. 500M or 2G); the cache is "
+            f"bounded by {DEFAULT_MAX_BYTES // 2**30} GiB",
+            CacheWarning,
+            stacklevel=3,
+        )
+        return DEFAULT_MAX_BYTES
+    return int(value)
+
+
+def _trim(root: Path, keep: Path) -> int:
+    """Delete the least recently used entries until the entries' total is within
+    `max_bytes` (``keep``, the one just written, stays); the number deleted. An entry's
+    modification time is its last use: `load` touches what it reads."""
+    limit = max_bytes()
+    entries = []
+    for p in root.iterdir():
+        if p.name.startswith(ENTRY_PREFIX) and not p.name.endswith(_TMP_SUFFIX):
+            try:
+                st = p.stat()
+            except OSError:
+                continue  # deleted by another process meanwhile
+            entries.append((st.st_mtime_ns, st.st_size, p))
+    total = sum(size for _, size, _ in entries)
+    deleted = 0
+    for _, size, p in sorted(entries, key=lambda e: (e[0], e[2].name)):
+        if total <= limit:
+            break
+        if p == keep:
+            continue
+        p.unlink(missing_ok=True)
+        total -= size
+        deleted += 1
+    return deleted
+
+
 # ------------------------------------------------------------------ entries
 
 
@@ -336,6 +392,10 @@ def load(
         )
         path.unlink(missing_ok=True)
         return None
+    try:
+        os.utime(path)  # its last use, for the bound (`_trim`: least recently used first)
+    except OSError:
+        pass  # read-only or deleted meanwhile: the entry was still read whole
     return obj
 
 
@@ -352,7 +412,15 @@ def store(kind: str, key: Mapping[str, Any], fmt: str, obj: Any) -> bool:
     except (pickle.PicklingError, TypeError, AttributeError) as exc:
         warnings.warn(f"cannot store a {kind} in the cache ({exc})", CacheWarning, stacklevel=2)
         return False
-    return _atomic_write(path, data)
+    if len(data) > max_bytes():
+        return False  # larger than the whole cache may be: not kept
+    if not _atomic_write(path, data):
+        return False
+    try:
+        _trim(path.parent, path)
+    except OSError:
+        pass  # the folder cannot be listed: the bound is applied at the next store
+    return True
 
 
 def fitted(

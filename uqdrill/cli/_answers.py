@@ -66,7 +66,7 @@ LIBRARIES = (
     "pandas",
 )
 #: Environment settings that do not change an answer.
-_ENV_IGNORED = frozenset({"UQDRILL_CACHE"})
+_ENV_IGNORED = frozenset({"UQDRILL_CACHE", "UQDRILL_CACHE_MAX"})
 
 _PACKAGE = Path(__file__).resolve().parent.parent
 

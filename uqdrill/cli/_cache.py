@@ -148,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
                 "by_kind": info.by_kind,
                 "content_hashes": info.hashes,
                 "earlier_layout_files": info.legacy,
+                "max_bytes": _cache.max_bytes(),
             }
             print(json.dumps(data, indent=2))
             return 0
@@ -159,7 +160,8 @@ def run(args: argparse.Namespace) -> int:
             f"{info.folder}: {info.entries} entries: fitted surrogates and cached answers "
             f"({kinds}), {info.hashes} "
             f"database content hash(es), {info.legacy} file(s) of an earlier layout; "
-            f"{_size(info.bytes)} in all"
+            f"{_size(info.bytes)} in all, bounded by {_size(_cache.max_bytes())} "
+            "(UQDRILL_CACHE_MAX; the least recently used entries go first)"
         )
         return 0
     if args.action == "clear":

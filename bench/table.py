@@ -138,8 +138,12 @@ def _uq_commands(d: dict[str, Any]) -> Rows:
     rows = [
         (
             f"`{c['command'].split(' --')[0]}` ({name}), from a fresh process: cold (empty "
-            f"cache) / warm, the same command (median of {len(c['warm_runs_s'])})"
-            + (" / a new question on the cached surrogates" if "new_question_s" in c else ""),
+            + (
+                f"cache) / warm, the same command (median of {len(c['warm_runs_s'])}) / a new "
+                "question on the cached surrogates (median)"
+                if "new_question_s" in c
+                else f"cache) / warm (median of {len(c['warm_runs_s'])})"
+            ),
             f"{c['cold_s']:.1f} s / **{c['warm_s']:.1f} s**"
             + (f" / {c['new_question_s']:.1f} s" if "new_question_s" in c else ""),
         )
@@ -217,9 +221,13 @@ def _advise(d: dict[str, Any]) -> Rows:
     return [
         (
             "`uqdrill advise` from a 100-s record (data/advise_record.csv) to the rig's page, "
-            f"fresh process: cold (empty cache) / warm, the same command (median of "
-            f"{len(d['warm_s'])})"
-            + (" / another risk level on the cached posterior" if "new_question_s" in d else ""),
+            "fresh process: cold (empty cache) / "
+            + (
+                f"warm, the same command (median of {len(d['warm_s'])}) / another risk level "
+                "on the cached posterior (median)"
+                if "new_question_s" in d
+                else f"warm (median of {len(d['warm_s'])})"
+            ),
             f"{d['cold_s']:.0f} s / **{d['warm_median_s']:.1f} s**"
             + (f" / {d['new_question_median_s']:.1f} s" if "new_question_s" in d else "")
             + f" (target {d['target_s']:g} s)",

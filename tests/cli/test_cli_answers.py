@@ -49,14 +49,15 @@ def _forbid_computing(monkeypatch):
 def test_a_kept_answer_is_the_same_bytes_and_files(tmp_path, cache, capsys, monkeypatch):
     out = tmp_path / "law.csv"
     assert main(_words(out), answers=True) == 0
-    printed, law = capsys.readouterr().out, out.read_bytes()
+    printed, law, mode = capsys.readouterr().out, out.read_bytes(), out.stat().st_mode
     assert json.loads(printed)["qoi"] == "ssi" and law
     assert len(_entries(cache)) == 1
     out.unlink()  # the replay writes the file again
     _forbid_computing(monkeypatch)
     assert main(_words(out), answers=True) == 0
     assert capsys.readouterr().out == printed
-    assert out.read_bytes() == law
+    assert out.read_bytes() == law and out.stat().st_mode == mode
+    assert [p.name for p in tmp_path.iterdir() if p.name != "cache"] == ["law.csv"]
 
 
 def test_computed_and_replayed_answers_agree_with_an_uncached_run(tmp_path, cache, capsys):

@@ -169,12 +169,12 @@ def answer_key(args: argparse.Namespace, words: list[str]) -> dict[str, Any] | N
                 return None
             if path.is_file():
                 inputs[f"{dest}={value}"] = input_hash(path)
-        except OSError:
+        except (OSError, ValueError):  # unreadable, or not a path the system takes
             return None
     for path in implicit_inputs(args):
         try:
             inputs[f"implicit={path}"] = input_hash(path) if path.is_file() else "absent"
-        except OSError:
+        except (OSError, ValueError):
             return None
     env = {k: v for k, v in sorted(os.environ.items()) if k.startswith("UQDRILL_")}
     for k in _ENV_IGNORED:
@@ -260,14 +260,27 @@ def _recorded() -> Iterator[tuple[_Tee, _Tee]]:
         sys.stdout, sys.stderr = saved
 
 
-def _replay(answer: Mapping[str, Any]) -> None:
-    import uqdrill._cache as _cache
+def _write(path: Path, data: bytes) -> None:
+    """Write ``path`` whole or not at all (a temporary file renamed over it); OSError if not."""
+    import tempfile
 
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # as the command's own open() makes it, not 0600
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _replay(answer: Mapping[str, Any]) -> None:
     for name, data in answer["files"].items():
-        path = Path(name)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not _cache._atomic_write(path, data):
-            raise OSError(f"cannot write {path}")
+        _write(Path(name), data)
     sys.stderr.write(answer["stderr"])
     sys.stdout.write(answer["stdout"])
 
@@ -292,8 +305,12 @@ def answered(args: argparse.Namespace, words: list[str], run: Callable[[], int])
     if key is None:
         return run()
     targets = output_targets(args)
-    if any(not t.resolve().parent.is_dir() for t in targets):
-        return run()  # an output folder's parent is missing: the command says so
+    try:
+        if any(not t.resolve().parent.is_dir() for t in targets):
+            return run()  # an output folder's parent is missing: the command says so
+        before = _snapshot(targets)
+    except (OSError, ValueError, RuntimeError):  # not paths the system takes: the command says
+        return run()
     kept = _cache.load("answer", key, ANSWER_FORMAT, check=_valid)
     if kept is not None:
         try:
@@ -301,14 +318,17 @@ def answered(args: argparse.Namespace, words: list[str], run: Callable[[], int])
             return 0
         except OSError:
             pass  # an output that cannot be written: the command itself says why
-    before = _snapshot(targets)
     with _recorded() as (out, err):
         code = run()
     if code != 0 or not _cache.enabled():  # failed, or switched off on the way
         return code
     files: dict[str, bytes] = {}
     size = sum(len(s) for s in out.parts) + sum(len(s) for s in err.parts)
-    for path, stat in _snapshot(targets).items():
+    try:
+        after = _snapshot(targets)
+    except (OSError, ValueError, RuntimeError):
+        return code
+    for path, stat in after.items():
         if before.get(path) == stat:
             continue  # there before, untouched: not part of this answer
         size += stat[0]

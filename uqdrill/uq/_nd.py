@@ -372,6 +372,13 @@ class ScalarSurrogate:
         """The fitted kernels of the regimes' GPs (None for PCE regressors)."""
         if self.kernels is not None or self.method != "gp":
             return self.kernels
+        return self.fitted_kernels()
+
+    def fitted_kernels(self) -> dict[Any, Any]:
+        """``{regime: kernel}`` of the regimes' fitted GPs (the ``kernels`` a refit conditions
+        on; empty for PCE regressors)."""
+        if self.method != "gp":
+            return {}
         return {g: part.model_.kernel_ for g, part in self.parts_.items() if part.const_ is None}
 
     def predict(self, u: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -537,6 +544,25 @@ class QuantileSurrogate:
         self.cv_ks_ = self._cv(u, q, regime) if estimate_error else float("nan")
         return self
 
+    def fitted_kernels(self) -> dict[tuple[bool, int | str], Any]:
+        """``{(regime, component or "atom<k>"): kernel}`` of the fitted GPs (the ``kernels``
+        a refit conditions on)."""
+        kernels: dict[tuple[bool, int | str], Any] = {
+            (g, j): r.model_.kernel_
+            for g, (_, regs) in self.parts_.items()
+            for j, r in enumerate(regs)
+            if r.const_ is None
+        }
+        kernels.update(
+            {
+                (g, f"atom{k}"): r.model_.kernel_
+                for g, regs in self.atom_parts_.items()
+                for k, r in enumerate(regs)
+                if r.const_ is None
+            }
+        )
+        return kernels
+
     def _rows(self, g: bool, u: NDArray[np.float64]) -> NDArray[np.float64]:
         pca, regs = self.parts_[g]
         scores = np.column_stack([r.predict(u)[0] for r in regs]) if regs else np.zeros((len(u), 0))
@@ -646,20 +672,7 @@ class QuantileSurrogate:
         from sklearn.model_selection import KFold, StratifiedKFold
 
         # the folds condition on the full fit's kernels (a Cholesky each, no optimisation)
-        kernels: dict[tuple[bool, int | str], Any] = {
-            (g, j): r.model_.kernel_
-            for g, (_, regs) in self.parts_.items()
-            for j, r in enumerate(regs)
-            if r.const_ is None
-        }
-        kernels.update(
-            {
-                (g, f"atom{k}"): r.model_.kernel_
-                for g, regs in self.atom_parts_.items()
-                for k, r in enumerate(regs)
-                if r.const_ is None
-            }
-        )
+        kernels = self.fitted_kernels()
         # the regime classifier's own folds (`RegimeClassifier._cv`), so that a fold of the
         # laws and a fold of the regime probability leave out the same samples
         n_folds = min(_CV_FOLDS, int(regime.sum()), int((~regime).sum()))

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import uqdrill._cache as _cache
+import uqdrill.uq._prefit as _prefit
 from uqdrill._types import QoI, SweepReader
 from uqdrill.uq._durations_nd import DurationSurrogate
 from uqdrill.uq._joint import JointLaw
@@ -50,6 +51,9 @@ _CACHE: dict[tuple[Any, ...], Any] = {}
 _OWNERS: dict[tuple[Any, ...], weakref.ref[Any]] = {}
 #: Version of the fitting rule in the cache keys: a surrogate fitted by another rule is refitted.
 FIT_FORMAT = "fit-4"
+#: The modules whose code makes a surrogate's training data and fits its kernels: their
+#: digest keys the shipped pre-fits (`uqdrill.uq._prefit`).
+FIT_MODULES = ("uqdrill.uq._nd", "uqdrill.uq._propagate_nd")
 
 
 def database_key(db: Any) -> tuple[Any, ...]:
@@ -264,13 +268,21 @@ def fit_surrogate(
     def classifier(flag_name: str) -> RegimeClassifier:
         def fit() -> RegimeClassifier:
             values = np.asarray(db.derived(flag_name), dtype=bool)
-            return fit_regime_classifier(u, values, random_state)
+            what = {"fit": ["classifier", flag_name, repr(random_state)]}
+            stored = _prefit.stored_kernels(db, "classifier", what, FIT_MODULES)
+            if stored is not None and stored["kernel"] is not None:
+                return RegimeClassifier(random_state, kernel=stored["kernel"]).fit(u, values)
+            clf = fit_regime_classifier(u, values, random_state)
+            _prefit.note(db, "classifier", what, FIT_MODULES, {"kernel": clf.kernel})
+            return clf
 
         clf_key = (dbk, "classifier", flag_name, random_state)
         return _cached_fit("classifier", clf_key, db, fit)  # type: ignore[no-any-return]
 
     if name in FLAG_QOIS:
         return classifier(name)
+
+    entry = {"fit": [repr(k) for k in key[1:]]}  # what selects the fit, in a pre-fit
 
     def fit() -> Any:
         flags = np.asarray(db.derived(regime), dtype=bool)
@@ -288,10 +300,23 @@ def fit_surrogate(
             return DurationSurrogate(random_state).fit(u, durs, has_classifier=has_clf)
         if name.startswith("pooled:"):
             rows = _pooled_rows(db, qoi)
-            return QuantileSurrogate(random_state).fit(u, rows, flags, classifier=clf)
-        return ScalarSurrogate(method, random_state=random_state).fit(
+            stored = _prefit.stored_kernels(db, "quantile", entry, FIT_MODULES)
+            if stored is not None:
+                return QuantileSurrogate(random_state, kernels=stored).fit(
+                    u, rows, flags, classifier=clf
+                )
+            quantile = QuantileSurrogate(random_state).fit(u, rows, flags, classifier=clf)
+            _prefit.note(db, "quantile", entry, FIT_MODULES, quantile.fitted_kernels())
+            return quantile
+        stored = (
+            _prefit.stored_kernels(db, "scalar", entry, FIT_MODULES) if method == "gp" else None
+        )
+        scalar = ScalarSurrogate(method, random_state=random_state, kernels=stored).fit(
             u, _scalar_values(db, name), flags, classifier=clf
         )
+        if stored is None and method == "gp":
+            _prefit.note(db, "scalar", entry, FIT_MODULES, scalar.fitted_kernels())
+        return scalar
 
     kind = (
         "durations"

@@ -13,6 +13,8 @@ and take them from here so that they answer with the same code:
   and a fitted GP as plain arrays (`PlainGP`, `plainify`: scikit-learn's numbers without
   importing it, what the caches of fitted surrogates hold);
 - what identifies a database's samples in the caches of fitted surrogates (`database_key`);
+- a database's shipped pre-fit (`prefit_kernels`, `note_prefit`: the kernels of a fit read
+  from, or noted for, ``<database>.fit.json``, `uqdrill.uq._prefit`);
 - designed slices of a database (`find_slice`, `MIN_SLICE`);
 - the scalar QoIs a database answers (`SCALAR_QOIS`, name -> unit).
 """
@@ -26,6 +28,8 @@ from uqdrill.uq._nd import (
 )
 from uqdrill.uq._nd import _gp_kernel as gp_kernel
 from uqdrill.uq._plaingp import PlainGP, plainify
+from uqdrill.uq._prefit import note as note_prefit
+from uqdrill.uq._prefit import stored_kernels as prefit_kernels
 from uqdrill.uq._propagate_nd import database_key, fit_regime_classifier
 from uqdrill.uq._quadrature import classifier_latents, half_nodes, law_nodes, regime_probability
 from uqdrill.uq._samples import MIN_SLICE, find_slice
@@ -46,6 +50,8 @@ __all__ = [
     "gp_means",
     "half_nodes",
     "law_nodes",
+    "note_prefit",
     "plainify",
+    "prefit_kernels",
     "regime_probability",
 ]

@@ -54,7 +54,12 @@ def test_the_same_inputs_read_the_chain_back_and_other_inputs_sample_again(cache
     counter = _Counting(monkeypatch)
     first = _run()
     assert counter.calls == 1 and first.content_key is not None
-    assert _cache.cache_info().by_kind.get("calibrate-posterior") == 2  # chain, best sample
+    # the chain, with its log posterior values: the best sample is read from them
+    assert _cache.cache_info().by_kind.get("calibrate-posterior") == 1
+    assert first.mcmc.log_prob is not None and first.mcmc.log_prob.shape == (len(first.samples),)
+    lp = first.prior.logpdf(first.samples) + first.likelihood(first.samples)
+    np.testing.assert_allclose(first.mcmc.log_prob, lp, rtol=1e-12)  # the sampler's values
+    np.testing.assert_array_equal(first.best, first.samples[np.argmax(lp)])
     again = _run()
     assert counter.calls == 1  # read back
     np.testing.assert_array_equal(again.samples, first.samples)

@@ -867,9 +867,13 @@ def _posterior_key(
 
 
 def _best_index(log_post: Any, mcmc: McmcPosterior, key: dict[str, Any] | None) -> int:
-    """Index of the sample of highest log posterior (from the cache with its samples: one
-    evaluation of the likelihood at every sample)."""
+    """Index of the sample of highest log posterior: from the values the sampler computed
+    when it has them, else one evaluation at every sample (kept in the cache)."""
     import uqdrill._cache as _cache
+
+    kept = mcmc.log_prob
+    if kept is not None and kept.shape == (len(mcmc.samples),):
+        return int(np.argmax(kept))
 
     def run() -> int:
         return int(np.argmax(log_post(mcmc.samples)))

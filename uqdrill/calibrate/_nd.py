@@ -45,6 +45,11 @@ __all__ = ["NdSummarySurrogate", "fit_nd_surrogate", "friction_axes"]
 CV_FOLDS = 5
 #: Version of the fitting rule in the cache keys (`uqdrill._cache`, with the package version).
 FIT_FORMAT = "calibrate-nd-2"
+#: Kind of this surrogate's entries in a database's shipped pre-fit (`uqdrill.uq._prefit`).
+KIND = "calibrate-nd"
+#: The modules whose code makes the surrogate's training data and fits its kernels: their
+#: digest keys the pre-fit's entries.
+FIT_MODULES = ("uqdrill.calibrate._nd", "uqdrill.calibrate._stats", "uqdrill.uq._nd")
 
 
 def inside_axis(axis: Any, value: float) -> bool:
@@ -167,6 +172,41 @@ class _GPEval:
         return mean, self.y_std * np.sqrt(var)
 
 
+class _GPStack:
+    """The regressors of one regime that share their training points and the usual kernel,
+    evaluated together: the same operations as each :class:`_GPEval` (its own ``cdist``),
+    on stacked arrays, so the numbers are each one's (an MCMC step evaluates every statistic
+    of both regimes on a few dozen walkers: the calls, not the arithmetic, cost the time)."""
+
+    def __init__(self, parts: Sequence[_GPEval]) -> None:
+        self.parts = list(parts)
+        self.x = self.parts[0].x
+        self.ls = [p.matern[1] for p in self.parts if p.matern is not None]
+        self.xs = [p.xs for p in self.parts]
+        self.c = np.array([p.matern[0] for p in self.parts if p.matern is not None])
+        self.diag = np.array([p.matern[0] + p.matern[2] for p in self.parts if p.matern])
+        self.alpha = np.stack([p.alpha for p in self.parts])[:, :, None]
+        self.l_inv_t = np.stack([p.l_inv_t for p in self.parts])
+        self.y_mean = np.array([p.y_mean for p in self.parts])
+        self.y_std = np.array([p.y_std for p in self.parts])
+
+    @staticmethod
+    def fits(part: _GPEval) -> bool:
+        return part.constant is None and part.matern is not None
+
+    def __call__(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(mean (s, m), std (s, m))`` of the stacked regressors at ``(m, D)`` points."""
+        from scipy.spatial.distance import cdist
+
+        r = np.stack([cdist(u / ls, xs) for ls, xs in zip(self.ls, self.xs, strict=True)])
+        r *= math.sqrt(5.0)
+        k = self.c[:, None, None] * (1.0 + r + r * r / 3.0) * np.exp(-r)
+        mean = self.y_std[:, None] * np.matmul(k, self.alpha)[:, :, 0] + self.y_mean[:, None]
+        v = np.matmul(k, self.l_inv_t)
+        var = np.maximum(self.diag[:, None] - np.einsum("sij,sij->si", v, v), 0.0)
+        return mean, self.y_std[:, None] * np.sqrt(var)
+
+
 def _part_eval(part: Any) -> _GPEval:
     """A :class:`_GPEval` of one regime's regressor of a ``ScalarSurrogate``."""
     if part.const_ is not None:
@@ -253,11 +293,17 @@ class NdSummarySurrogate:
         names: Sequence[str],
         *,
         classifier_error: bool = False,
+        kernels: Mapping[str, Any] | None = None,
     ) -> NdSummarySurrogate:
-        """Fit on the samples ``points (n, D)`` (SI), ``values (n, k)``, ``regimes (n,)``."""
+        """Fit on the samples ``points (n, D)`` (SI), ``values (n, k)``, ``regimes (n,)``.
+
+        ``kernels``: the fitted kernels of an earlier fit on the same samples
+        (`fitted_kernels_`), conditioned on instead of optimised: the same surrogate (the
+        classifier's kernel is not used with ``classifier_error``, whose K-fold fits optimise
+        their own)."""
         from sklearn.model_selection import KFold
 
-        from uqdrill.uq.surrogates import RegimeClassifier, ScalarSurrogate
+        from uqdrill.uq.surrogates import RegimeClassifier, ScalarSurrogate, plainify
 
         u = self.space.to_unit(self.space.check_points(points))
         values = np.asarray(values, dtype=float).reshape(u.shape[0], -1)
@@ -265,7 +311,17 @@ class NdSummarySurrogate:
         self.names = tuple(names)
         with np.errstate(all="ignore"):
             self.range_ = np.column_stack([np.nanmin(values, 0), np.nanmax(values, 0)])
-        clf = RegimeClassifier(self.random_state).fit(u, regimes, estimate_error=classifier_error)
+        given = dict(kernels) if kernels is not None else {}
+        if len(given.get("statistics", ())) != len(self.names):
+            given = {}
+        clf_kernel = None if classifier_error else given.get("classifier")
+        clf = RegimeClassifier(self.random_state, kernel=clf_kernel).fit(
+            u, regimes, estimate_error=classifier_error
+        )
+        chosen: dict[str, Any] = {
+            "classifier": None if clf.model_ is None else clf.model_.kernel_,
+            "statistics": [],
+        }
         self.classifier_error_ = float(clf.cv_error_)
         self._clf = None if clf.constant_ is not None else _GPEval(clf.model_)
         self._clf_constant = clf.constant_
@@ -275,22 +331,24 @@ class NdSummarySurrogate:
         self.cv_rmse_ = np.full((2, k), np.nan)
         folds = list(KFold(CV_FOLDS, shuffle=True, random_state=0).split(u))
         for j in range(k):
-            sur = ScalarSurrogate("gp", random_state=self.random_state).fit(
+            stat_kernels = given["statistics"][j] if given else None
+            sur = ScalarSurrogate("gp", random_state=self.random_state, kernels=stat_kernels).fit(
                 u, values[:, j], regimes, classifier=clf, estimate_error=False
             )
+            chosen["statistics"].append(sur.fitted_kernels())
             parts = {g: sur.parts_[g] for g in (False, True)}
             for g in (False, True):
                 if parts[g].n_ == 0:  # no sample in that regime: the other one stands in
                     parts[g] = parts[not g]
             for g in (False, True):
                 self._parts[int(g)].append(_part_eval(parts[g]))
-            kernels = {
+            fold_kernels = {
                 g: p.model_.kernel_ for g, p in sur.parts_.items() if p.const_ is None and p.n_
             }
             z: dict[bool, list[float]] = {False: [], True: []}
             r: dict[bool, list[float]] = {False: [], True: []}
             for tr, te in folds:
-                part = ScalarSurrogate("gp", kernels=kernels).fit(
+                part = ScalarSurrogate("gp", kernels=fold_kernels).fit(
                     u[tr], values[tr, j], regimes[tr], classifier=clf, estimate_error=False
                 )
                 for g in (False, True):
@@ -307,6 +365,8 @@ class NdSummarySurrogate:
                     self.cv_scale_[int(g), j] = max(1.0, float(np.sqrt(np.mean(np.square(z[g])))))
                     self.cv_rmse_[int(g), j] = float(np.sqrt(np.mean(np.square(r[g]))))
         self.n_samples_ = int(u.shape[0])
+        # kept as plain trees: a cached fit is read back without scikit-learn
+        self.fitted_kernels_ = plainify(chosen)
         return self
 
     def conditioned(self, fixed: Mapping[str, float]) -> NdSummarySurrogate:
@@ -358,11 +418,36 @@ class NdSummarySurrogate:
         mean = np.empty((2, u.shape[0], k))
         std = np.empty_like(mean)
         for g in (0, 1):
+            stack, columns = self._stack(g)
+            if stack is not None:
+                m, s = stack(u)
+                mean[g][:, columns] = m.T
+                std[g][:, columns] = s.T * self.cv_scale_[g, columns]
             for j in range(k):
+                if j in columns:
+                    continue
                 m, s = self._parts[g][j](u)
                 mean[g, :, j] = m
                 std[g, :, j] = s * self.cv_scale_[g, j]
         return p, mean, std
+
+    def _stack(self, g: int) -> tuple[_GPStack | None, list[int]]:
+        """The stacked evaluator of regime ``g``'s regressors that share the first such one's
+        training points (built on first use, not kept in a pickle), and their columns."""
+        stacks = self.__dict__.setdefault("_stacks", {})
+        if g not in stacks:
+            parts = self._parts[g]
+            usable = [j for j, part in enumerate(parts) if _GPStack.fits(part)]
+            columns = [j for j in usable if np.array_equal(parts[j].x, parts[usable[0]].x)]
+            stacks[g] = (
+                (_GPStack([parts[j] for j in columns]), columns) if len(columns) > 1 else (None, [])
+            )
+        return stacks[g]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("_stacks", None)  # rebuilt from the parts
+        return state
 
     def predict(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Mixture mean and standard deviation over the two regimes, ``(m, k)`` each."""
@@ -415,26 +500,33 @@ def fit_nd_surrogate(
     the settings and the code version), conditioned on ``fixed`` when read back.
     """
     from uqdrill.calibrate._stats import database_statistics
-    from uqdrill.uq.surrogates import database_key
-
-    def fit() -> NdSummarySurrogate:
-        values = database_statistics(db, names, window=window) if statistics is None else statistics
-        regimes = np.asarray(db.derived("stick_slip"), dtype=bool)
-        sur = NdSummarySurrogate(db.space, infer=infer, fixed=fixed, **settings)
-        return sur.fit(np.asarray(db.points, dtype=float), values, regimes, names)
+    from uqdrill.uq.surrogates import database_key, note_prefit, prefit_kernels
 
     probe = NdSummarySurrogate(db.space, infer=infer, fixed=fixed, **settings)  # checks roles
-    dbk = database_key(db)
-    if dbk[0] != "content" or statistics is not None:
-        return fit()
-    key = {
-        "database": dbk[1],
+    what = {
         "statistics": list(names),
         "window": None if window is None else [float(w) for w in window],
         "infer": list(probe.param_names),
         "fixed_axes": sorted(probe.fixed),
         "settings": {k: repr(v) for k, v in sorted(settings.items())},
     }
+
+    def fit() -> NdSummarySurrogate:
+        values = database_statistics(db, names, window=window) if statistics is None else statistics
+        regimes = np.asarray(db.derived("stick_slip"), dtype=bool)
+        sur = NdSummarySurrogate(db.space, infer=infer, fixed=fixed, **settings)
+        # the shipped pre-fit's kernels (`uqdrill.uq.surrogates.prefit_kernels`) when it has
+        # this fit: conditioning on them gives the same surrogate as optimising them
+        stored = None if statistics is not None else prefit_kernels(db, KIND, what, FIT_MODULES)
+        sur.fit(np.asarray(db.points, dtype=float), values, regimes, names, kernels=stored)
+        if stored is None and statistics is None:
+            note_prefit(db, KIND, what, FIT_MODULES, sur.fitted_kernels_)
+        return sur
+
+    dbk = database_key(db)
+    if dbk[0] != "content" or statistics is not None:
+        return fit()
+    key = {"database": dbk[1], **what}
 
     def check(obj: Any) -> bool:
         return (

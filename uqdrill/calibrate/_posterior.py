@@ -301,6 +301,8 @@ class McmcPosterior:
     problems : list of str
         The convergence thresholds (`convergence_problems`) the final chain still misses;
         empty when it converged.
+    log_prob : ndarray (n,) or None
+        The log posterior of each sample, as the sampler computed it (None when not kept).
     """
 
     samples: NDArray[np.float64]
@@ -313,6 +315,7 @@ class McmcPosterior:
     n_steps: int = 0
     n_steps_asked: int = 0
     problems: tuple[str, ...] = ()
+    log_prob: NDArray[np.float64] | None = None
 
     @property
     def converged(self) -> bool:
@@ -341,6 +344,11 @@ class McmcPosterior:
         }
 
 
+def _burn(n_run: int, burn: int | None) -> int:
+    """Steps dropped at the start of a chain of ``n_run`` steps (default a third)."""
+    return n_run // 3 if burn is None else min(burn, n_run - 2)
+
+
 def _chain_state(
     sampler: Any, n_run: int, n_walkers: int, d: int, burn: int | None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -348,8 +356,7 @@ def _chain_state(
     (default a third)."""
     import emcee
 
-    cut = n_run // 3 if burn is None else min(burn, n_run - 2)
-    chains = sampler.get_chain(discard=cut)
+    chains = sampler.get_chain(discard=_burn(n_run, burn))
     n_kept = chains.shape[0]
     tau = np.array(
         [
@@ -430,6 +437,7 @@ def sample_posterior(
         n_steps=n_run,
         n_steps_asked=n_steps,
         problems=tuple(problems),
+        log_prob=np.asarray(sampler.get_log_prob(discard=_burn(n_run, burn)), float).reshape(-1),
     )
 
 

@@ -134,7 +134,7 @@ def _run_cli(case: Case) -> dict[str, Any]:
     try:
         with watch, contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             try:
-                code = main(case.argv)
+                code = main(case.argv, answers=True)  # as the `uqdrill` command runs
             except SystemExit as exc:
                 code = exc.code if isinstance(exc.code, int) else 1
             except _Stop:
@@ -145,6 +145,10 @@ def _run_cli(case: Case) -> dict[str, Any]:
                 escaped = "".join(traceback.format_exception(exc))
     except _Stop:
         pass
+    finally:
+        import uqdrill._cache as _cache
+
+        _cache._switch["off"] = False  # a case's --no-cache ends with it, as its process would
     return {
         "code": code,
         "stdout": out.getvalue(),

@@ -553,6 +553,8 @@ _ADVICE_CODE = (
     "uqdrill.uq._joint",
     "uqdrill.uq._plaingp",
     "uqdrill.uq._fastgp",
+    "uqdrill.uq._prefit",
+    "uqdrill.uq.surrogates",
 )
 
 

@@ -1,6 +1,6 @@
 """The shipped pre-fits ``data/<database>.fit.json``: the fitted kernels of what the commands fit.
 
-    python pipelines/prefit.py [--db data/envelope_sweep.h5 ...]
+    python pipelines/prefit.py [--db data/envelope_sweep.h5 ...]   # default: the three N-D ones
 
 For each database, the surrogates are fitted afresh (an empty cache folder, any existing
 pre-fit ignored) under `uqdrill.uq._prefit.recording`, and the kernels every fit chose are
@@ -37,7 +37,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
 ENVELOPE = DATA / "envelope_sweep.h5"
-DEFAULT_DBS = (ENVELOPE,)
+DEFAULT_DBS = (ENVELOPE, DATA / "nd_sweep_adaptive.h5", DATA / "jwell_sweep.h5")
 #: The envelope sample whose summary statistics the calibration is given (bench/uq_commands.py).
 CALIBRATE_INDEX = 200
 #: ``uqdrill advise``'s arguments but ``--out`` (bench/advise_time.py).

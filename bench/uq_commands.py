@@ -135,7 +135,9 @@ def new_question(name: str, words: list[str], i: int) -> list[str]:
     if name == "propagate_at":
         return swap("wob=80kN", f"wob={81 + i}kN")
     if name in ("propagate_law", "sensitivity"):
-        return swap("wob=normal:mean=100kN,std=5kN", f"wob=normal:mean={101 + i}kN,std=5kN")
+        return swap(
+            "wob=normal:mean=100kN,std=5kN", f"wob=normal:mean={100.2 + 0.2 * i:.1f}kN,std=5kN"
+        )
     if name == "map":
         return swap(A1_LAW, f"a1=lognormal:mean={3.44 + 0.01 * i:.2f}e-3,variance=7.9474e-7")
     if name == "calibrate":

@@ -41,14 +41,21 @@ bool invert6(const double* A, double* inv) {
         for (int j = 0; j < N; ++j) inv[i * N + j] = a[i][N + j];
     return true;
 }
-// C = A B
+// C = A B: each C_ij summed as (((0 + A_i0 B_0j) + A_i1 B_1j) + ...), two j at a time
 inline void matmul6(const double* A, const double* B, double* C) {
-    for (int i = 0; i < N; ++i)
-        for (int j = 0; j < N; ++j) {
-            double s = 0.0;
-            for (int k = 0; k < N; ++k) s += A[i * N + k] * B[k * N + j];
-            C[i * N + j] = s;
+    for (int i = 0; i < N; ++i) {
+        v2d c0 = splat2(0.0), c1 = c0, c2 = c0;
+        for (int k = 0; k < N; ++k) {
+            const v2d a = splat2(A[i * N + k]);
+            const double* b = B + k * N;
+            c0 += a * load2(b);
+            c1 += a * load2(b + 2);
+            c2 += a * load2(b + 4);
         }
+        store2(C + i * N, c0);
+        store2(C + i * N + 2, c1);
+        store2(C + i * N + 4, c2);
+    }
 }
 // s = A x from the transpose At = A^T (A column-major): each s_i is summed in the order of a
 // row-major dot product (((0 + A_i0 x_0) + A_i1 x_1) + ...), so the result is that of the
@@ -66,6 +73,20 @@ inline void matvec6_t(const double* At, const double* x, double* s) {
     store2(s, a0);
     store2(s + 2, a1);
     store2(s + 4, a2);
+}
+// the same with x and s as three pairs in registers (x_{2i}, x_{2i+1} in x[i])
+inline void matvec6_t(const double* At, const v2d* x, v2d* s) {
+    v2d a0 = splat2(0.0), a1 = a0, a2 = a0;
+    for (int k = 0; k < N; ++k) {
+        const v2d xk = splat2(x[k / 2][k % 2]);
+        const double* c = At + k * N;
+        a0 += load2(c) * xk;
+        a1 += load2(c + 2) * xk;
+        a2 += load2(c + 4) * xk;
+    }
+    s[0] = a0;
+    s[1] = a1;
+    s[2] = a2;
 }
 inline void transpose6(const double* A, double* At) {
     for (int i = 0; i < N; ++i)
@@ -117,20 +138,36 @@ bool BlockTridiagonal::factorise(int first_row) {
 }
 
 void BlockTridiagonal::solve(double* y) const {
-    // forward: y_b -= M_b y_{b-1}; backward: y_b = D'_b^{-1} y_b - B_b y_{b+1}
-    double s[N];
+    // forward: y_b -= M_b y_{b-1}; backward: y_b = D'_b^{-1} y_b - B_b y_{b+1}. The recursions
+    // are sequential (latency-bound), so the independent products D'_b^{-1} y_b run in the
+    // forward sweep, as soon as y_b is final, and are kept in y_b; the block that carries a
+    // recursion stays in registers. The same operations on the same values as the two plain
+    // sweeps, so the same bits.
+    if (nb_ == 0) return;
+    v2d p[3] = {load2(y), load2(y + 2), load2(y + 4)};  // y_{b-1}, final for the forward sweep
+    v2d s[3], z[3];
     for (int b = 1; b < nb_; ++b) {
-        matvec6_t(&mult_t_[kBlockSize * b], &y[N * (b - 1)], s);
-        for (int i = 0; i < N; ++i) y[N * b + i] -= s[i];
+        double* yb = &y[N * b];
+        matvec6_t(&mult_t_[kBlockSize * b], p, s);
+        const v2d n0 = load2(yb) - s[0], n1 = load2(yb + 2) - s[1], n2 = load2(yb + 4) - s[2];
+        matvec6_t(&inv_t_[kBlockSize * (b - 1)], p, z);
+        store2(yb - N, z[0]);
+        store2(yb - N + 2, z[1]);
+        store2(yb - N + 4, z[2]);
+        p[0] = n0;
+        p[1] = n1;
+        p[2] = n2;
     }
-    double t[N];
-    for (int b = nb_ - 1; b >= 0; --b) {
-        matvec6_t(&inv_t_[kBlockSize * b], &y[N * b], t);
-        if (b + 1 < nb_) {
-            matvec6_t(&back_t_[kBlockSize * b], &y[N * (b + 1)], s);
-            for (int i = 0; i < N; ++i) t[i] -= s[i];
-        }
-        std::copy(t, t + N, &y[N * b]);
+    matvec6_t(&inv_t_[kBlockSize * (nb_ - 1)], p, z);  // the last block: y = D'^{-1} y
+    double* yl = &y[N * (nb_ - 1)];
+    for (int i = 0; i < 3; ++i) store2(yl + 2 * i, z[i]);
+    for (int b = nb_ - 2; b >= 0; --b) {
+        double* yb = &y[N * b];
+        matvec6_t(&back_t_[kBlockSize * b], z, s);
+        z[0] = load2(yb) - s[0];
+        z[1] = load2(yb + 2) - s[1];
+        z[2] = load2(yb + 4) - s[2];
+        for (int i = 0; i < 3; ++i) store2(yb + 2 * i, z[i]);
     }
 }
 

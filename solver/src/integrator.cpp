@@ -16,31 +16,37 @@ namespace uqdrill {
 
 namespace {
 
-// quat_left_exp (so3.hpp) of two links at once, the same operations lane by lane (simd.hpp):
-// out_j = exp(th_j) (x) q_j for j = 0, 1, with th_j at d + 6 j and q_j at q + 4 j. Both
-// rotations below 1 rad take the series; otherwise each link goes through quat_left_exp.
-inline void quat_left_exp_pair(const double* d, const double* q, double* out) {
-    const v2d tx{d[0], d[6]}, ty{d[1], d[7]}, tz{d[2], d[8]};
-    const v2d a2 = tx * tx + ty * ty + tz * tz;
-    if (!(a2[0] < 1.0 && a2[1] < 1.0)) {
-        quat_left_exp(v3(d), q, out);
-        quat_left_exp(v3(d + 6), q + 4, out + 4);
+// quat_left_exp (so3.hpp) of L = Lanes<V>::n links at once (2 or 4), the same operations
+// lane by lane (simd.hpp): out_j = exp(th_j) (x) q_j for j = 0 .. L - 1, with th_j at
+// d + 6 j and q_j at q + 4 j. Every rotation below 1 rad takes the series; otherwise each
+// link goes through quat_left_exp.
+template <class V>
+inline void quat_left_exp_lanes(const double* d, const double* q, double* out) {
+    using L = Lanes<V>;
+    constexpr int n = L::n;
+    const V tx = L::gather(d, 6), ty = L::gather(d + 1, 6), tz = L::gather(d + 2, 6);
+    const V a2 = tx * tx + ty * ty + tz * tz;
+    bool series = true;
+    for (int l = 0; l < n; ++l) series = series && L::get(a2, l) < 1.0;
+    if (!series) {
+        for (int l = 0; l < n; ++l) quat_left_exp(v3(d + 6 * l), q + 4 * l, out + 4 * l);
         return;
     }
-    const v2d x = splat2(0.25) * a2, one = splat2(1.0);
-    const v2d c = one + x * (splat2(-1.0 / 2) + x * (splat2(1.0 / 24) + x * (splat2(-1.0 / 720) + x * (splat2(1.0 / 40320) + x * (splat2(-1.0 / 3628800) + x * (splat2(1.0 / 479001600) + x * (splat2(-1.0 / 87178291200.0) + x / splat2(20922789888000.0))))))));
-    const v2d sn = splat2(0.5) * (one + x * (splat2(-1.0 / 6) + x * (splat2(1.0 / 120) + x * (splat2(-1.0 / 5040) + x * (splat2(1.0 / 362880) + x * (splat2(-1.0 / 39916800) + x * (splat2(1.0 / 6227020800.0) + x * (splat2(-1.0 / 1307674368000.0) + x / splat2(355687428096000.0)))))))));
-    const v2d pw = c, px = sn * tx, py = sn * ty, pz = sn * tz;
-    const v2d w{q[0], q[4]}, qx{q[1], q[5]}, qy{q[2], q[6]}, qz{q[3], q[7]};
-    const v2d o0 = pw * w - px * qx - py * qy - pz * qz;
-    const v2d o1 = pw * qx + px * w + py * qz - pz * qy;
-    const v2d o2 = pw * qy - px * qz + py * w + pz * qx;
-    const v2d o3 = pw * qz + px * qy - py * qx + pz * w;
-    for (int j = 0; j < 2; ++j) {
-        out[4 * j] = o0[j];
-        out[4 * j + 1] = o1[j];
-        out[4 * j + 2] = o2[j];
-        out[4 * j + 3] = o3[j];
+    const V x = L::splat(0.25) * a2, one = L::splat(1.0);
+    const V c = one + x * (L::splat(-1.0 / 2) + x * (L::splat(1.0 / 24) + x * (L::splat(-1.0 / 720) + x * (L::splat(1.0 / 40320) + x * (L::splat(-1.0 / 3628800) + x * (L::splat(1.0 / 479001600) + x * (L::splat(-1.0 / 87178291200.0) + x / L::splat(20922789888000.0))))))));
+    const V sn = L::splat(0.5) * (one + x * (L::splat(-1.0 / 6) + x * (L::splat(1.0 / 120) + x * (L::splat(-1.0 / 5040) + x * (L::splat(1.0 / 362880) + x * (L::splat(-1.0 / 39916800) + x * (L::splat(1.0 / 6227020800.0) + x * (L::splat(-1.0 / 1307674368000.0) + x / L::splat(355687428096000.0)))))))));
+    const V pw = c, px = sn * tx, py = sn * ty, pz = sn * tz;
+    const V w = L::gather(q, 4), qx = L::gather(q + 1, 4), qy = L::gather(q + 2, 4),
+            qz = L::gather(q + 3, 4);
+    const V o0 = pw * w - px * qx - py * qy - pz * qz;
+    const V o1 = pw * qx + px * w + py * qz - pz * qy;
+    const V o2 = pw * qy - px * qz + py * w + pz * qx;
+    const V o3 = pw * qz + px * qy - py * qx + pz * w;
+    for (int j = 0; j < n; ++j) {
+        out[4 * j] = L::get(o0, j);
+        out[4 * j + 1] = L::get(o1, j);
+        out[4 * j + 2] = L::get(o2, j);
+        out[4 * j + 3] = L::get(o3, j);
     }
 }
 
@@ -94,7 +100,9 @@ void Rod::configure_from_increment(const double* d) {
     for (int i = 0; i <= n_; ++i)
         for (int k = 0; k < 3; ++k) xt[3 * i + k] = x[3 * i + k] + d[6 * i + k];
     int j = 0;
-    for (; j + 1 < nl_; j += 2) quat_left_exp_pair(&d[6 * j + 3], &q_[4 * j], &qt_[4 * j]);
+    for (; j + 3 < nl_; j += 4)
+        quat_left_exp_lanes<v2dx2>(&d[6 * j + 3], &q_[4 * j], &qt_[4 * j]);
+    for (; j + 1 < nl_; j += 2) quat_left_exp_lanes<v2d>(&d[6 * j + 3], &q_[4 * j], &qt_[4 * j]);
     for (; j < nl_; ++j) quat_left_exp(v3(&d[6 * j + 3]), &q_[4 * j], &qt_[4 * j]);
     phit_ = phi_top_ + d[5];
 }
@@ -371,14 +379,15 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             }
             if (!(z[0] == z[0] && z[1] == z[1])) break;
             newton_.solve(delta_.data());
-            double nrm = 0.0, nrm1 = 0.0;  // max |delta| (exact in any order)
+            // max |delta| (exact in any order; a NaN is passed over as std::max(nrm, NaN)
+            // does, the check below sees it in d), even and odd dofs in the two lanes
+            v2d vn = splat2(0.0);
             for (int i = 0; i < ndof_; i += 2) {
                 const v2d v = load2(&delta_[i]);
                 store2(&d_[i], load2(&d_[i]) + v);
-                nrm = std::max(nrm, std::fabs(v[0]));
-                nrm1 = std::max(nrm1, std::fabs(v[1]));
+                vn = max2(fabs2(v), vn);
             }
-            nrm = std::max(nrm, nrm1);
+            double nrm = std::max(vn[0], vn[1]);
             if (!std::isfinite(nrm)) break;
             if (nrm < c_.newton_tol) { converged = true; break; }
             if (it > 0) {
@@ -393,20 +402,28 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             // Zienkiewicz-Xie type estimate of the local error of the configuration
             double ce[6];
             for (int k = 0; k < 6; ++k) ce[k] = dt * dt * std::fabs(beta_[k] - 1.0 / 6.0);
-            double e2 = 0.0;
-            int cnt = 0;
             double atol[6];
             for (int k = 0; k < 6; ++k) atol[k] = k >= 3 ? c_.atol_rotation : c_.atol_position;
+            // e_i^2 over the free dofs in index order: the quotients two at a time, the
+            // squares of the fixed dofs made +0 (e2 + 0 = e2 exactly), then the plain sum
+            v2d vce[3], vatol[3];
+            for (int p = 0; p < 3; ++p) {
+                vce[p] = v2d{ce[2 * p], ce[2 * p + 1]};
+                vatol[p] = v2d{atol[2 * p], atol[2 * p + 1]};
+            }
+            const v2d vrtol = splat2(c_.rtol);
+            double e2 = 0.0;
             for (int b = 0; b < nb_; ++b) {
-                for (int k = 0; k < 6; ++k) {
-                    const int i = 6 * b + k;
-                    if (fixed_[i]) continue;
-                    const double sc = atol[k] + c_.rtol * std::fabs(d_[i]);
-                    const double e = ce[k] * (pacct_[i] - pacc_[i]) / sc;
-                    e2 += e * e;
-                    ++cnt;
+                for (int p = 0; p < 3; ++p) {
+                    const int i = 6 * b + 2 * p;
+                    const v2d sc = vatol[p] + vrtol * fabs2(load2(&d_[i]));
+                    const v2d e = vce[p] * (load2(&pacct_[i]) - load2(&pacc_[i])) / sc;
+                    const v2d e_sq = keep2(e * e, &free_mask_[i]);
+                    e2 += e_sq[0];
+                    e2 += e_sq[1];
                 }
             }
+            const int cnt = ndof_ - static_cast<int>(fixed_dofs_.size());
             *err_norm = std::sqrt(e2 / std::max(cnt, 1));
             return true;
         }

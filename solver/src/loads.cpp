@@ -165,7 +165,11 @@ void Rod::element_forces_pair(int e, const double* x, double* f) const {
 // the exact gradient of the strain energy, R_{k+1} J_r^{-T}(theta) m.
 void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
     for (int k = 0; k < n_; ++k) {
-        // without the tangent, two joints at a time where they can (simd.hpp)
+        // without the tangent, four or two joints at a time where they can (simd.hpp)
+        if (!tangent && k + 3 < n_ && joint_torque_quad(k, q, f)) {
+            k += 3;
+            continue;
+        }
         if (!tangent && k + 1 < n_ && joint_torque_pair(k, q, f)) {
             ++k;
             continue;
@@ -201,58 +205,79 @@ void Rod::load_elastic_joints(const double* q, double* f, bool tangent) {
     }
 }
 
-// The torques of joints k and k + 1 (as load_elastic_joints, tangent = false), added to f
-// in the order of the joint loop. Both relative rotations below 0.2 rad take the series of
-// quat_rel_log and jr_inv_coefficient in pairs; otherwise false, with nothing done.
-bool Rod::joint_torque_pair(int k, const double* q, double* f) const {
-    const double* a0 = &q[4 * k];  // links k, k + 1, k + 2
+namespace {
+
+// The torques of the joints k .. k + L - 1 (L = Lanes<V>::n: 2 or 4), as load_elastic_joints
+// computes them (tangent = false), added to f in the order of the joint loop. Every one of
+// the relative rotations below 0.2 rad takes the series of quat_rel_log and
+// jr_inv_coefficient lane by lane (the scalar code's operations, so its bits); otherwise
+// false, with nothing done.
+template <class V>
+bool joint_torques(int k, const double* q, const double* rot, const double* bend_per_len,
+                   const double* twist_per_len, double* f) {
+    using L = Lanes<V>;
+    constexpr int n = L::n;
+    const double* a0 = &q[4 * k];  // links k .. k + n
     const double* a1 = a0 + 4;
-    const double* a2 = a0 + 8;
-    // conj(a) (x) b for (a, b) = (q_k, q_{k+1}), (q_{k+1}, q_{k+2})
-    const v2d aw{a0[0], a1[0]}, ax{-a0[1], -a1[1]}, ay{-a0[2], -a1[2]}, az{-a0[3], -a1[3]};
-    const v2d bw{a1[0], a2[0]}, bx{a1[1], a2[1]}, by{a1[2], a2[2]}, bz{a1[3], a2[3]};
-    v2d w = aw * bw - ax * bx - ay * by - az * bz;
-    v2d x = aw * bx + ax * bw + ay * bz - az * by;
-    v2d y = aw * by - ax * bz + ay * bw + az * bx;
-    v2d z = aw * bz + ax * by - ay * bx + az * bw;
-    const v2d sg{w[0] < 0 ? -1.0 : 1.0, w[1] < 0 ? -1.0 : 1.0};  // exact negation
+    // conj(a) (x) b for (a, b) = (q_j, q_{j+1}), j = k .. k + n - 1
+    const V aw = L::gather(a0, 4), ax = -L::gather(a0 + 1, 4), ay = -L::gather(a0 + 2, 4),
+            az = -L::gather(a0 + 3, 4);
+    const V bw = L::gather(a1, 4), bx = L::gather(a1 + 1, 4), by = L::gather(a1 + 2, 4),
+            bz = L::gather(a1 + 3, 4);
+    V w = aw * bw - ax * bx - ay * by - az * bz;
+    V x = aw * bx + ax * bw + ay * bz - az * by;
+    V y = aw * by - ax * bz + ay * bw + az * bx;
+    V z = aw * bz + ax * by - ay * bx + az * bw;
+    double sga[n];
+    for (int l = 0; l < n; ++l) sga[l] = L::get(w, l) < 0 ? -1.0 : 1.0;  // exact negation
+    const V sg = L::from(sga);
     w = w * sg;
     x = x * sg;
     y = y * sg;
     z = z * sg;
-    const v2d n2 = x * x + y * y + z * z;
-    const v2d sn{std::sqrt(n2[0]), std::sqrt(n2[1])};
-    if (!(sn[0] <= w[0] && sn[1] <= w[1])) return false;
-    const v2d u = sn / w, u2 = u * u;
-    if (!(u2[0] < 0.01 && u2[1] < 0.01)) return false;
-    const v2d at = splat2(1.0) + u2 * (splat2(-1.0 / 3) + u2 * (splat2(1.0 / 5) + u2 * (splat2(-1.0 / 7) + u2 * (splat2(1.0 / 9) + u2 * (splat2(-1.0 / 11) + u2 * (splat2(1.0 / 13) + u2 * (splat2(-1.0 / 15) + u2 / splat2(17.0))))))));
-    const v2d fa = splat2(2.0) / w * at;
-    const v2d tx = fa * x, ty = fa * y, tz = fa * z;
-    const v2d bi{bend_per_len_[k], bend_per_len_[k + 1]};
-    const v2d ti{twist_per_len_[k], twist_per_len_[k + 1]};
-    const v2d mx = bi * tx, my = bi * ty, mz = ti * tz;
-    const v2d s = tx * tx + ty * ty + tz * tz;
-    if (!(s[0] < 0.1 && s[1] < 0.1)) return false;
-    const v2d c = splat2(1.0 / 12) + s * (splat2(1.0 / 720) + s * (splat2(1.0 / 30240) + s * (splat2(1.0 / 1209600) + s / splat2(47900160.0))));
+    const V n2 = x * x + y * y + z * z;
+    const V sn = sqrt_lanes(n2);
+    for (int l = 0; l < n; ++l)
+        if (!(L::get(sn, l) <= L::get(w, l))) return false;
+    const V u = sn / w, u2 = u * u;
+    for (int l = 0; l < n; ++l)
+        if (!(L::get(u2, l) < 0.01)) return false;
+    const V one = L::splat(1.0);
+    const V at = one + u2 * (L::splat(-1.0 / 3) + u2 * (L::splat(1.0 / 5) + u2 * (L::splat(-1.0 / 7) + u2 * (L::splat(1.0 / 9) + u2 * (L::splat(-1.0 / 11) + u2 * (L::splat(1.0 / 13) + u2 * (L::splat(-1.0 / 15) + u2 / L::splat(17.0))))))));
+    const V fa = L::splat(2.0) / w * at;
+    const V tx = fa * x, ty = fa * y, tz = fa * z;
+    const V bi = L::gather(&bend_per_len[k], 1), ti = L::gather(&twist_per_len[k], 1);
+    const V mx = bi * tx, my = bi * ty, mz = ti * tz;
+    const V s = tx * tx + ty * ty + tz * tz;
+    for (int l = 0; l < n; ++l)
+        if (!(L::get(s, l) < 0.1)) return false;
+    const V c = L::splat(1.0 / 12) + s * (L::splat(1.0 / 720) + s * (L::splat(1.0 / 30240) + s * (L::splat(1.0 / 1209600) + s / L::splat(47900160.0))));
     // tm = th x m, ttm = th x tm, v = m - 0.5 tm + c ttm
-    const v2d tmx = ty * mz - tz * my, tmy = tz * mx - tx * mz, tmz = tx * my - ty * mx;
-    const v2d ttx = ty * tmz - tz * tmy, tty = tz * tmx - tx * tmz, ttz = tx * tmy - ty * tmx;
-    const v2d h = splat2(0.5);
-    const v2d vx = mx - h * tmx + c * ttx, vy = my - h * tmy + c * tty, vz = mz - h * tmz + c * ttz;
-    const double* R0 = &rot_[9 * (k + 1)];
-    const double* R1 = &rot_[9 * (k + 2)];
-    v2d tl[3];
-    for (int r = 0; r < 3; ++r) {
-        const v2d r0{R0[3 * r], R1[3 * r]}, r1{R0[3 * r + 1], R1[3 * r + 1]},
-            r2{R0[3 * r + 2], R1[3 * r + 2]};
-        tl[r] = r0 * vx + r1 * vy + r2 * vz;
-    }
-    for (int j = 0; j < 2; ++j) {
-        const V3 t{tl[0][j], tl[1][j], tl[2][j]};
+    const V tmx = ty * mz - tz * my, tmy = tz * mx - tx * mz, tmz = tx * my - ty * mx;
+    const V ttx = ty * tmz - tz * tmy, tty = tz * tmx - tx * tmz, ttz = tx * tmy - ty * tmx;
+    const V h = L::splat(0.5);
+    const V vx = mx - h * tmx + c * ttx, vy = my - h * tmy + c * tty, vz = mz - h * tmz + c * ttz;
+    const double* R = &rot[9 * (k + 1)];  // the frames of links k + 1 .. k + n
+    V tl[3];
+    for (int r = 0; r < 3; ++r)
+        tl[r] = L::gather(R + 3 * r, 9) * vx + L::gather(R + 3 * r + 1, 9) * vy +
+                L::gather(R + 3 * r + 2, 9) * vz;
+    for (int j = 0; j < n; ++j) {
+        const V3 t{L::get(tl[0], j), L::get(tl[1], j), L::get(tl[2], j)};
         add(&f[6 * (k + j) + 3], t);
         sub(&f[6 * (k + j + 1) + 3], t);
     }
     return true;
+}
+
+}  // namespace
+
+bool Rod::joint_torque_pair(int k, const double* q, double* f) const {
+    return joint_torques<v2d>(k, q, rot_.data(), bend_per_len_.data(), twist_per_len_.data(), f);
+}
+bool Rod::joint_torque_quad(int k, const double* q, double* f) const {
+    return joint_torques<v2dx2>(k, q, rot_.data(), bend_per_len_.data(), twist_per_len_.data(),
+                                f);
 }
 
 // Gravity on the lumped node masses (z points down).
@@ -263,15 +288,21 @@ void Rod::load_gravity(double* f) const {
 // Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
 // velocities (its power into p when p is given).
 void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
-    if (!tangent && !p) {  // the forces only (the same products)
+    if (!tangent && !p) {  // the forces only (the same products, one per dof)
         const double dt = c_.damping_translational, dr = c_.damping_rotational;
-        for (int i = 0; i <= n_; ++i) {
-            const double ct = dt * node_len_[i];
-            for (int k = 0; k < 3; ++k) f[6 * i + k] -= ct * vel[6 * i + k];
+        {
+            const double ct = dt * node_len_[0];
+            for (int k = 0; k < 3; ++k) f[k] -= ct * vel[k];
         }
-        for (int e = 0; e < n_; ++e) {
-            const double cr = dr * elem_len_[e];
-            for (int k = 3; k < 6; ++k) f[6 * (e + 1) + k] -= cr * vel[6 * (e + 1) + k];
+        // block i >= 1: node i (ct) and link i = element i - 1 (cr), three pairs
+        for (int i = 1; i <= n_; ++i) {
+            const v2d ct = splat2(dt * node_len_[i]), cr = splat2(dr * elem_len_[i - 1]);
+            const v2d cm{ct[0], cr[0]};
+            double* fi = &f[6 * i];
+            const double* vi = &vel[6 * i];
+            store2(fi, load2(fi) - ct * load2(vi));
+            store2(fi + 2, load2(fi + 2) - cm * load2(vi + 2));
+            store2(fi + 4, load2(fi + 4) - cr * load2(vi + 4));
         }
         return;
     }
@@ -298,8 +329,8 @@ void Rod::load_wall_contact(const double* x, const double* vel, double* f, bool 
     for (int i = 0; i <= n_; ++i) {
         // in the vertical hole the offset is (x, y, 0): a node well inside its clearance is
         // open (radial_contact would note that and add nothing), without the offset's search
-        if (vertical_axis_ && x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] <
-                                  node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9)) {
+        if (vertical_axis_ &&
+            x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] < node_open_r2_[i]) {
             contact_[i] = 0;
             continue;
         }

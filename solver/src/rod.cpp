@@ -185,6 +185,9 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         gip[e] = s.shear_modulus[e] * 2.0 * s.second_moment[e];
     }
     node_clearance_ = s.node_clearance;
+    node_open_r2_.resize(node_clearance_.size());
+    for (size_t i = 0; i < node_clearance_.size(); ++i)
+        node_open_r2_[i] = node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9);
     node_radius_ = s.node_radius;
     stab_node_ = s.stabiliser_node;
     stab_clearance_ = s.stabiliser_clearance;
@@ -393,6 +396,8 @@ void Rod::update_fixed_dofs() {
     fixed_dofs_.clear();
     for (int i = 0; i < ndof_; ++i)
         if (fixed_[i]) fixed_dofs_.push_back(i);
+    free_mask_.assign(ndof_, ~0ULL);
+    for (int i : fixed_dofs_) free_mask_[i] = 0;
 }
 
 double Rod::bit_twist(const double* q) const {

@@ -235,6 +235,7 @@ private:
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
     bool joint_torque_pair(int k, const double* q, double* f) const;
+    bool joint_torque_quad(int k, const double* q, double* f) const;
     void element_forces_pair(int e, const double* x, double* f) const;
     void load_gravity(double* f) const;
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
@@ -300,6 +301,7 @@ private:
     std::vector<double> bend_per_len_, twist_per_len_;  // the same divided by the joint length
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
+    std::vector<double> node_open_r2_;  // c^2 (1 - 1e-9): a vertical hole's node surely open below
     std::vector<int> stab_node_;
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // centreline: per sample MD, position, unit tangent; per arc its dogleg and sinc(dogleg)
@@ -329,6 +331,7 @@ private:
     std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
     std::vector<int> fixed_dofs_;       // the indices of the fixed dofs (update_fixed_dofs)
+    std::vector<unsigned long long> free_mask_;  // per dof: all ones if free, 0 if fixed
     void update_fixed_dofs();           // after any change of fixed_
 
     // state at t_; dt_: the current time step

@@ -3,6 +3,8 @@
 // only, so a loop over pairs gives the bits of the same loop over scalars.
 #pragma once
 
+#include <cmath>
+
 namespace uqdrill {
 
 #if defined(__GNUC__)
@@ -29,6 +31,72 @@ inline v2d load2(const double* p) { return {{p[0], p[1]}}; }
 inline void store2(double* p, v2d v) { p[0] = v.a[0]; p[1] = v.a[1]; }
 inline v2d splat2(double a) { return {{a, a}}; }
 #endif
+
+// |x| lane by lane, and max(x, m) lane by lane with std::max(m, x)'s result when x is NaN
+// or equal to m (m); a lane of x kept where mask is all ones, +0 where it is zero
+#if defined(__GNUC__)
+typedef long long v2i __attribute__((vector_size(16)));
+inline v2d fabs2(v2d x) { return (v2d)((v2i)x & ~(v2i)splat2(-0.0)); }
+inline v2d max2(v2d x, v2d m) { return x > m ? x : m; }
+inline v2d keep2(v2d x, const unsigned long long* mask) {
+    v2i m;
+    __builtin_memcpy(&m, mask, sizeof m);
+    return (v2d)((v2i)x & m);
+}
+#else
+inline v2d fabs2(v2d x) { return {{std::fabs(x.a[0]), std::fabs(x.a[1])}}; }
+inline v2d max2(v2d x, v2d m) {
+    return {{x.a[0] > m.a[0] ? x.a[0] : m.a[0], x.a[1] > m.a[1] ? x.a[1] : m.a[1]}};
+}
+inline v2d keep2(v2d x, const unsigned long long* mask) {
+    return {{mask[0] ? x.a[0] : 0.0, mask[1] ? x.a[1] : 0.0}};
+}
+#endif
+
+// Four doubles as two pairs (lanes 0, 1 in lo, 2, 3 in hi), element-wise like v2d: a loop
+// over four items whose operations run as two independent chains of pairs, which the CPU
+// overlaps (a long dependent chain of one pair, such as a series by Horner's rule, leaves it
+// waiting on latency). The same operations lane by lane, so the same bits as the scalar loop.
+struct v2dx2 {
+    v2d lo, hi;
+};
+inline v2dx2 operator+(const v2dx2& x, const v2dx2& y) { return {x.lo + y.lo, x.hi + y.hi}; }
+inline v2dx2 operator-(const v2dx2& x, const v2dx2& y) { return {x.lo - y.lo, x.hi - y.hi}; }
+inline v2dx2 operator*(const v2dx2& x, const v2dx2& y) { return {x.lo * y.lo, x.hi * y.hi}; }
+inline v2dx2 operator/(const v2dx2& x, const v2dx2& y) { return {x.lo / y.lo, x.hi / y.hi}; }
+inline v2dx2 operator-(const v2dx2& x) { return {-x.lo, -x.hi}; }
+
+// Lane-generic helpers for V = v2d (2 lanes) or v2dx2 (4 lanes).
+template <class V>
+struct Lanes;
+template <>
+struct Lanes<v2d> {
+    static constexpr int n = 2;
+    static v2d splat(double a) { return splat2(a); }
+    static double get(const v2d& v, int i) { return v[i]; }
+    // p[0], p[stride]
+    static v2d gather(const double* p, int stride) { return v2d{p[0], p[stride]}; }
+    static v2d from(const double* a) { return v2d{a[0], a[1]}; }
+};
+template <>
+struct Lanes<v2dx2> {
+    static constexpr int n = 4;
+    static v2dx2 splat(double a) { return {splat2(a), splat2(a)}; }
+    static double get(const v2dx2& v, int i) { return i < 2 ? v.lo[i] : v.hi[i - 2]; }
+    static v2dx2 gather(const double* p, int stride) {
+        return {v2d{p[0], p[stride]}, v2d{p[2 * stride], p[3 * stride]}};
+    }
+    static v2dx2 from(const double* a) { return {v2d{a[0], a[1]}, v2d{a[2], a[3]}}; }
+};
+// the correctly rounded square root lane by lane (std::sqrt's bits)
+inline v2d sqrt_lanes(const v2d& v) {
+#if defined(__SSE2__) && defined(__GNUC__)
+    return __builtin_ia32_sqrtpd(v);
+#else
+    return v2d{std::sqrt(v[0]), std::sqrt(v[1])};
+#endif
+}
+inline v2dx2 sqrt_lanes(const v2dx2& v) { return {sqrt_lanes(v.lo), sqrt_lanes(v.hi)}; }
 
 // Two 3-vectors (lane j: the j-th), with the operations of so3.hpp in its order of terms.
 struct V3x2 {

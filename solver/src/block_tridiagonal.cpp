@@ -6,6 +6,10 @@
 
 #include "simd.hpp"
 
+// the factors' blocks (36 doubles) and the right-hand side's (6) start at multiples of 16
+// bytes of storage that operator new aligns to 16 (simd.hpp's load2a)
+static_assert(__STDCPP_DEFAULT_NEW_ALIGNMENT__ >= 16, "operator new aligns to 16 bytes");
+
 namespace uqdrill {
 
 namespace {
@@ -48,9 +52,9 @@ inline void matmul6(const double* A, const double* B, double* C) {
         for (int k = 0; k < N; ++k) {
             const v2d a = splat2(A[i * N + k]);
             const double* b = B + k * N;
-            c0 += a * load2(b);
-            c1 += a * load2(b + 2);
-            c2 += a * load2(b + 4);
+            c0 += a * load2a(b);  // B: a block of the matrix or the factors
+            c1 += a * load2a(b + 2);
+            c2 += a * load2a(b + 4);
         }
         store2(C + i * N, c0);
         store2(C + i * N + 2, c1);
@@ -60,34 +64,31 @@ inline void matmul6(const double* A, const double* B, double* C) {
 // s = A x from the transpose At = A^T (A column-major): each s_i is summed in the order of a
 // row-major dot product (((0 + A_i0 x_0) + A_i1 x_1) + ...), so the result is that of the
 // plain loop bit for bit, but the six rows run side by side in pairs (simd.hpp; the compiler
-// does not vectorise the row-major dot product, whose sum it may not reorder)
-inline void matvec6_t(const double* At, const double* x, double* s) {
+// does not vectorise the row-major dot product, whose sum it may not reorder); x and s as
+// three pairs in registers (x_{2i}, x_{2i+1} in x[i])
+struct Six {  // a block's six values as three pairs
+    v2d p0, p1, p2;
+};
+inline Six matvec6_t(const double* At, const Six& x) {
     v2d a0 = splat2(0.0), a1 = a0, a2 = a0;
+    const v2d xs[6] = {splat_lo(x.p0), splat_hi(x.p0), splat_lo(x.p1),
+                       splat_hi(x.p1), splat_lo(x.p2), splat_hi(x.p2)};
     for (int k = 0; k < N; ++k) {
-        const v2d xk = splat2(x[k]);
         const double* c = At + k * N;
-        a0 += load2(c) * xk;
-        a1 += load2(c + 2) * xk;
-        a2 += load2(c + 4) * xk;
+        a0 += load2a(c) * xs[k];
+        a1 += load2a(c + 2) * xs[k];
+        a2 += load2a(c + 4) * xs[k];
     }
-    store2(s, a0);
-    store2(s + 2, a1);
-    store2(s + 4, a2);
+    return {a0, a1, a2};
 }
-// the same with x and s as three pairs in registers (x_{2i}, x_{2i+1} in x[i])
-inline void matvec6_t(const double* At, const v2d* x, v2d* s) {
-    v2d a0 = splat2(0.0), a1 = a0, a2 = a0;
-    for (int k = 0; k < N; ++k) {
-        const v2d xk = splat2(x[k / 2][k % 2]);
-        const double* c = At + k * N;
-        a0 += load2(c) * xk;
-        a1 += load2(c + 2) * xk;
-        a2 += load2(c + 4) * xk;
-    }
-    s[0] = a0;
-    s[1] = a1;
-    s[2] = a2;
+inline Six load6(const double* y) { return {load2a(y), load2a(y + 2), load2a(y + 4)}; }
+inline void store6(double* y, const Six& v) {
+    store2a(y, v.p0);
+    store2a(y + 2, v.p1);
+    store2a(y + 4, v.p2);
 }
+inline Six operator-(const Six& a, const Six& b) { return {a.p0 - b.p0, a.p1 - b.p1, a.p2 - b.p2}; }
+
 inline void transpose6(const double* A, double* At) {
     for (int i = 0; i < N; ++i)
         for (int j = 0; j < N; ++j) At[j * N + i] = A[i * N + j];
@@ -144,30 +145,19 @@ void BlockTridiagonal::solve(double* y) const {
     // recursion stays in registers. The same operations on the same values as the two plain
     // sweeps, so the same bits.
     if (nb_ == 0) return;
-    v2d p[3] = {load2(y), load2(y + 2), load2(y + 4)};  // y_{b-1}, final for the forward sweep
-    v2d s[3], z[3];
+    Six p = load6(y);  // y_{b-1}, final for the forward sweep
     for (int b = 1; b < nb_; ++b) {
         double* yb = &y[N * b];
-        matvec6_t(&mult_t_[kBlockSize * b], p, s);
-        const v2d n0 = load2(yb) - s[0], n1 = load2(yb + 2) - s[1], n2 = load2(yb + 4) - s[2];
-        matvec6_t(&inv_t_[kBlockSize * (b - 1)], p, z);
-        store2(yb - N, z[0]);
-        store2(yb - N + 2, z[1]);
-        store2(yb - N + 4, z[2]);
-        p[0] = n0;
-        p[1] = n1;
-        p[2] = n2;
+        const Six n = load6(yb) - matvec6_t(&mult_t_[kBlockSize * b], p);
+        store6(yb - N, matvec6_t(&inv_t_[kBlockSize * (b - 1)], p));
+        p = n;
     }
-    matvec6_t(&inv_t_[kBlockSize * (nb_ - 1)], p, z);  // the last block: y = D'^{-1} y
-    double* yl = &y[N * (nb_ - 1)];
-    for (int i = 0; i < 3; ++i) store2(yl + 2 * i, z[i]);
+    Six z = matvec6_t(&inv_t_[kBlockSize * (nb_ - 1)], p);  // the last block: y = D'^{-1} y
+    store6(&y[N * (nb_ - 1)], z);
     for (int b = nb_ - 2; b >= 0; --b) {
         double* yb = &y[N * b];
-        matvec6_t(&back_t_[kBlockSize * b], z, s);
-        z[0] = load2(yb) - s[0];
-        z[1] = load2(yb + 2) - s[1];
-        z[2] = load2(yb + 4) - s[2];
-        for (int i = 0; i < 3; ++i) store2(yb + 2 * i, z[i]);
+        z = load6(yb) - matvec6_t(&back_t_[kBlockSize * b], z);
+        store6(yb, z);
     }
 }
 

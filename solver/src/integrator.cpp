@@ -88,11 +88,11 @@ void Rod::configure_from_increment(const double* d) {
     for (int b = 0; b < nb_; ++b) {
         for (int p = 0; p < 3; ++p) {
             const int i = 6 * b + 2 * p;
-            const v2d v = load2(vel + i), pa = load2(pacc + i);
-            const v2d a = (load2(d + i) - vdt * v - vcd[p] * pa) * vib[p];
-            store2(pacct + i, a);
-            store2(velt + i, v + vcg1[p] * pa + vcg[p] * a);
-            store2(acct + i, vcam[p] * a + vcpm[p] * pa - vcaf[p] * load2(acc + i));
+            const v2d v = load2a(vel + i), pa = load2a(pacc + i);
+            const v2d a = (load2a(d + i) - vdt * v - vcd[p] * pa) * vib[p];
+            store2a(pacct + i, a);
+            store2a(velt + i, v + vcg1[p] * pa + vcg[p] * a);
+            store2a(acct + i, vcam[p] * a + vcpm[p] * pa - vcaf[p] * load2a(acc + i));
         }
     }
     const double* __restrict x = x_.data();
@@ -373,9 +373,9 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             // r -> -r, and x * 0 is NaN exactly when x is not finite (ndof_ is even)
             v2d z = splat2(0.0);
             for (int i = 0; i < ndof_; i += 2) {
-                const v2d v = load2(&delta_[i]);
+                const v2d v = load2a(&delta_[i]);
                 z += v * splat2(0.0);
-                store2(&delta_[i], -v);
+                store2a(&delta_[i], -v);
             }
             if (!(z[0] == z[0] && z[1] == z[1])) break;
             newton_.solve(delta_.data());
@@ -383,8 +383,8 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             // does, the check below sees it in d), even and odd dofs in the two lanes
             v2d vn = splat2(0.0);
             for (int i = 0; i < ndof_; i += 2) {
-                const v2d v = load2(&delta_[i]);
-                store2(&d_[i], load2(&d_[i]) + v);
+                const v2d v = load2a(&delta_[i]);
+                store2a(&d_[i], load2a(&d_[i]) + v);
                 vn = max2(fabs2(v), vn);
             }
             double nrm = std::max(vn[0], vn[1]);
@@ -416,8 +416,8 @@ bool Rod::implicit_step(double dt, double* err_norm) {
             for (int b = 0; b < nb_; ++b) {
                 for (int p = 0; p < 3; ++p) {
                     const int i = 6 * b + 2 * p;
-                    const v2d sc = vatol[p] + vrtol * fabs2(load2(&d_[i]));
-                    const v2d e = vce[p] * (load2(&pacct_[i]) - load2(&pacc_[i])) / sc;
+                    const v2d sc = vatol[p] + vrtol * fabs2(load2a(&d_[i]));
+                    const v2d e = vce[p] * (load2a(&pacct_[i]) - load2a(&pacc_[i])) / sc;
                     const v2d e_sq = keep2(e * e, &free_mask_[i]);
                     e2 += e_sq[0];
                     e2 += e_sq[1];

@@ -143,7 +143,7 @@ void Rod::element_forces_pair(int e, const double* x, double* f) const {
     const M3x2 R = load_m3x2(&rot_[9 * (e + 1)], 9);
     const V3x2 x0 = load_v3x2(&x[3 * e], 3), x1 = load_v3x2(&x[3 * (e + 1)], 3);
     const V3x2 dx = x1 - x0;
-    const v2d il{1.0 / elem_len_[e], 1.0 / elem_len_[e + 1]};
+    const v2d il = load2(&inv_elem_len_[e]);  // 1 / h
     V3x2 sig = il * mul_t(R, dx);
     sig.z = sig.z - splat2(1.0);
     const v2d ga{shear_stiff_[e], shear_stiff_[e + 1]};
@@ -217,35 +217,8 @@ bool joint_torques(int k, const double* q, const double* rot, const double* bend
                    const double* twist_per_len, double* f) {
     using L = Lanes<V>;
     constexpr int n = L::n;
-    const double* a0 = &q[4 * k];  // links k .. k + n
-    const double* a1 = a0 + 4;
-    // conj(a) (x) b for (a, b) = (q_j, q_{j+1}), j = k .. k + n - 1
-    const V aw = L::gather(a0, 4), ax = -L::gather(a0 + 1, 4), ay = -L::gather(a0 + 2, 4),
-            az = -L::gather(a0 + 3, 4);
-    const V bw = L::gather(a1, 4), bx = L::gather(a1 + 1, 4), by = L::gather(a1 + 2, 4),
-            bz = L::gather(a1 + 3, 4);
-    V w = aw * bw - ax * bx - ay * by - az * bz;
-    V x = aw * bx + ax * bw + ay * bz - az * by;
-    V y = aw * by - ax * bz + ay * bw + az * bx;
-    V z = aw * bz + ax * by - ay * bx + az * bw;
-    double sga[n];
-    for (int l = 0; l < n; ++l) sga[l] = L::get(w, l) < 0 ? -1.0 : 1.0;  // exact negation
-    const V sg = L::from(sga);
-    w = w * sg;
-    x = x * sg;
-    y = y * sg;
-    z = z * sg;
-    const V n2 = x * x + y * y + z * z;
-    const V sn = sqrt_lanes(n2);
-    for (int l = 0; l < n; ++l)
-        if (!(L::get(sn, l) <= L::get(w, l))) return false;
-    const V u = sn / w, u2 = u * u;
-    for (int l = 0; l < n; ++l)
-        if (!(L::get(u2, l) < 0.01)) return false;
-    const V one = L::splat(1.0);
-    const V at = one + u2 * (L::splat(-1.0 / 3) + u2 * (L::splat(1.0 / 5) + u2 * (L::splat(-1.0 / 7) + u2 * (L::splat(1.0 / 9) + u2 * (L::splat(-1.0 / 11) + u2 * (L::splat(1.0 / 13) + u2 * (L::splat(-1.0 / 15) + u2 / L::splat(17.0))))))));
-    const V fa = L::splat(2.0) / w * at;
-    const V tx = fa * x, ty = fa * y, tz = fa * z;
+    V tx, ty, tz;
+    if (!rel_log_lanes(&q[4 * k], &tx, &ty, &tz)) return false;
     const V bi = L::gather(&bend_per_len[k], 1), ti = L::gather(&twist_per_len[k], 1);
     const V mx = bi * tx, my = bi * ty, mz = ti * tz;
     const V s = tx * tx + ty * ty + tz * tz;
@@ -288,7 +261,7 @@ void Rod::load_gravity(double* f) const {
 // Mud damping: viscous, per unit length, on the node velocities and on the elements' angular
 // velocities (its power into p when p is given).
 void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p) {
-    if (!tangent && !p) {  // the forces only (the same products, one per dof)
+    if (!tangent) {  // the forces (the same products, one per dof), then the power if asked
         const double dt = c_.damping_translational, dr = c_.damping_rotational;
         {
             const double ct = dt * node_len_[0];
@@ -300,9 +273,21 @@ void Rod::load_mud_damping(const double* vel, double* f, bool tangent, LoadPower
             const v2d cm{ct[0], cr[0]};
             double* fi = &f[6 * i];
             const double* vi = &vel[6 * i];
-            store2(fi, load2(fi) - ct * load2(vi));
-            store2(fi + 2, load2(fi + 2) - cm * load2(vi + 2));
-            store2(fi + 4, load2(fi + 4) - cr * load2(vi + 4));
+            store2a(fi, load2a(fi) - ct * load2a(vi));
+            store2a(fi + 2, load2a(fi + 2) - cm * load2a(vi + 2));
+            store2a(fi + 4, load2a(fi + 4) - cr * load2a(vi + 4));
+        }
+        if (p) {  // the sum of the loop below, term by term
+            double dis = p->dissipated;
+            for (int i = 0; i <= n_; ++i) {
+                const V3 v = v3(&vel[6 * i]);
+                dis += c_.damping_translational * node_len_[i] * dot(v, v);
+            }
+            for (int e = 0; e < n_; ++e) {
+                const V3 w = v3(&vel[6 * (e + 1) + 3]);
+                dis += c_.damping_rotational * elem_len_[e] * dot(w, w);
+            }
+            p->dissipated = dis;
         }
         return;
     }

@@ -296,6 +296,19 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         bend_per_len_[k] = bend_stiff_[k] / joint_len_[k];
         twist_per_len_[k] = twist_stiff_[k] / joint_len_[k];
     }
+    // values the loops would otherwise compute per element or joint at every call (the same
+    // expressions, so the same bits)
+    inv_elem_len_.resize(n_);
+    half_inv_joint_len_.resize(n_);
+    stretch_lo2_.resize(n_);
+    stretch_hi2_.resize(n_);
+    for (int e = 0; e < n_; ++e) {
+        inv_elem_len_[e] = 1.0 / elem_len_[e];
+        half_inv_joint_len_[e] = 0.5 / joint_len_[e];
+        const double hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
+        stretch_hi2_[e] = hi * hi;
+        stretch_lo2_[e] = lo * lo;
+    }
     link_inertia_.assign(3 * nl_, 0.0);
     link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway
     link_inertia_[2] = c_.top_inertia;
@@ -585,15 +598,20 @@ void Rod::channels_now(double* ch) const {
     for (int e = 0; e < n_; ++e) {
         const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
         const double h = elem_len_[e];
-        V3 sig = (1.0 / h) * mul_t(&rot_[9 * (e + 1)], dx);
+        V3 sig = inv_elem_len_[e] * mul_t(&rot_[9 * (e + 1)], dx);
         sig.z -= 1.0;
         pe += 0.5 * h *
               (shear_stiff_[e] * (sig.x * sig.x + sig.y * sig.y) + axial_stiff_[e] * sig.z * sig.z);
     }
-    for (int k = 0; k < n_; ++k) {
-        const V3 th = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
-        pe += 0.5 / joint_len_[k] *
-              (bend_stiff_[k] * (th.x * th.x + th.y * th.y) + twist_stiff_[k] * th.z * th.z);
+    // the joints' curvatures four at a time where the series hold (quat_rel_log's bits)
+    for (int k = 0; k < n_;) {
+        V3 th[4];
+        int m = 1;
+        if (k + 3 < n_ && rel_log_lanes<v2dx2>(&q_[4 * k], th)) m = 4;
+        else th[0] = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
+        for (int l = 0; l < m; ++l, ++k)
+            pe += half_inv_joint_len_[k] * (bend_stiff_[k] * (th[l].x * th[l].x + th[l].y * th[l].y) +
+                                            twist_stiff_[k] * th[l].z * th[l].z);
     }
     const double zb = dot(v3(&x_[3 * n_]), t_bit_);
     if (zb > z_rock_) pe += 0.5 * c_.rock_stiffness * (zb - z_rock_) * (zb - z_rock_);
@@ -610,7 +628,7 @@ void Rod::channels_now(double* ch) const {
     // node's weight (at a fixed height), or the prescribed hook load
     if (c_.top_axial_fixed) {
         const V3 dx = v3(&x_[3]) - v3(&x_[0]);
-        V3 sig = (1.0 / elem_len_[0]) * mul_t(&rot_[9], dx);
+        V3 sig = inv_elem_len_[0] * mul_t(&rot_[9], dx);
         sig.z -= 1.0;
         const double ga = shear_stiff_[0];
         const V3 nl = mul(&rot_[9], V3{ga * sig.x, ga * sig.y, axial_stiff_[0] * sig.z});
@@ -690,8 +708,8 @@ int Rod::check_state() {
         if (ok && vertical_axis_) {
             for (int e = 0; e < n_; ++e) {
                 const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
-                const double len2 = dot(dx, dx), hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
-                if (len2 > hi * hi || len2 < lo * lo) {
+                const double len2 = dot(dx, dx);
+                if (len2 > stretch_hi2_[e] || len2 < stretch_lo2_[e]) {
                     ok = false;
                     break;
                 }

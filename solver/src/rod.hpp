@@ -299,6 +299,8 @@ private:
     // in series
     std::vector<double> bend_stiff_, twist_stiff_;
     std::vector<double> bend_per_len_, twist_per_len_;  // the same divided by the joint length
+    std::vector<double> inv_elem_len_, half_inv_joint_len_;  // 1 / h_e, 0.5 / l_k
+    std::vector<double> stretch_lo2_, stretch_hi2_;  // (0.9 h_e)^2, (1.1 h_e)^2: the state check
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
     std::vector<double> node_open_r2_;  // c^2 (1 - 1e-9): a vertical hole's node surely open below

@@ -5,10 +5,13 @@
 
 #include <cmath>
 
+#include "so3.hpp"
+
 namespace uqdrill {
 
 #if defined(__GNUC__)
 typedef double v2d __attribute__((vector_size(16)));
+typedef long long v2l __attribute__((vector_size(16)));
 inline v2d load2(const double* p) {
     v2d v;
     __builtin_memcpy(&v, p, sizeof v);
@@ -16,6 +19,18 @@ inline v2d load2(const double* p) {
 }
 inline void store2(double* p, v2d v) { __builtin_memcpy(p, &v, sizeof v); }
 inline v2d splat2(double a) { return v2d{a, a}; }
+// (v[0], v[0]) and (v[1], v[1]) without a trip through memory
+inline v2d splat_lo(v2d v) { return __builtin_shuffle(v, (v2l){0, 0}); }
+inline v2d splat_hi(v2d v) { return __builtin_shuffle(v, (v2l){1, 1}); }
+// the same at an address that is a multiple of 16 bytes (an even index into a std::vector of
+// doubles, whose storage operator new aligns to 16 bytes on x86-64), so that the compiler can
+// take the pair straight from memory as an operand
+inline v2d load2a(const double* p) {
+    return load2(static_cast<const double*>(__builtin_assume_aligned(p, 16)));
+}
+inline void store2a(double* p, v2d v) {
+    store2(static_cast<double*>(__builtin_assume_aligned(p, 16)), v);
+}
 #else
 struct v2d {
     double a[2];
@@ -30,12 +45,16 @@ inline v2d& operator+=(v2d& x, v2d y) { return x = x + y; }
 inline v2d load2(const double* p) { return {{p[0], p[1]}}; }
 inline void store2(double* p, v2d v) { p[0] = v.a[0]; p[1] = v.a[1]; }
 inline v2d splat2(double a) { return {{a, a}}; }
+inline v2d splat_lo(v2d v) { return {{v.a[0], v.a[0]}}; }
+inline v2d splat_hi(v2d v) { return {{v.a[1], v.a[1]}}; }
+inline v2d load2a(const double* p) { return load2(p); }
+inline void store2a(double* p, v2d v) { store2(p, v); }
 #endif
 
 // |x| lane by lane, and max(x, m) lane by lane with std::max(m, x)'s result when x is NaN
 // or equal to m (m); a lane of x kept where mask is all ones, +0 where it is zero
 #if defined(__GNUC__)
-typedef long long v2i __attribute__((vector_size(16)));
+typedef v2l v2i;
 inline v2d fabs2(v2d x) { return (v2d)((v2i)x & ~(v2i)splat2(-0.0)); }
 inline v2d max2(v2d x, v2d m) { return x > m ? x : m; }
 inline v2d keep2(v2d x, const unsigned long long* mask) {
@@ -136,6 +155,57 @@ inline void lane(const V3x2& a, int j, double* out) {
     out[0] = a.x[j];
     out[1] = a.y[j];
     out[2] = a.z[j];
+}
+
+// quat_rel_log (so3.hpp) of the links' pairs (q_j, q_{j+1}) for j = 0 .. n - 1 (n lanes of V,
+// the quaternions from q on), by its series lane by lane (its operations, so its bits): the
+// rotation vectors in tx, ty, tz; false when a rotation of them is beyond the series
+// (|theta| >= 0.2 rad: 2 atan(u) with u^2 >= 0.01), with nothing else done.
+template <class V>
+inline bool rel_log_lanes(const double* q, V* tx, V* ty, V* tz) {
+    using L = Lanes<V>;
+    constexpr int n = L::n;
+    const double* a0 = q;  // links 0 .. n
+    const double* a1 = a0 + 4;
+    // conj(a) (x) b for (a, b) = (q_j, q_{j+1})
+    const V aw = L::gather(a0, 4), ax = -L::gather(a0 + 1, 4), ay = -L::gather(a0 + 2, 4),
+            az = -L::gather(a0 + 3, 4);
+    const V bw = L::gather(a1, 4), bx = L::gather(a1 + 1, 4), by = L::gather(a1 + 2, 4),
+            bz = L::gather(a1 + 3, 4);
+    V w = aw * bw - ax * bx - ay * by - az * bz;
+    V x = aw * bx + ax * bw + ay * bz - az * by;
+    V y = aw * by - ax * bz + ay * bw + az * bx;
+    V z = aw * bz + ax * by - ay * bx + az * bw;
+    double sga[n];
+    for (int l = 0; l < n; ++l) sga[l] = L::get(w, l) < 0 ? -1.0 : 1.0;  // exact negation
+    const V sg = L::from(sga);
+    w = w * sg;
+    x = x * sg;
+    y = y * sg;
+    z = z * sg;
+    const V n2 = x * x + y * y + z * z;
+    const V sn = sqrt_lanes(n2);
+    for (int l = 0; l < n; ++l)
+        if (!(L::get(sn, l) <= L::get(w, l))) return false;
+    const V u = sn / w, u2 = u * u;
+    for (int l = 0; l < n; ++l)
+        if (!(L::get(u2, l) < 0.01)) return false;
+    const V one = L::splat(1.0);
+    const V at = one + u2 * (L::splat(-1.0 / 3) + u2 * (L::splat(1.0 / 5) + u2 * (L::splat(-1.0 / 7) + u2 * (L::splat(1.0 / 9) + u2 * (L::splat(-1.0 / 11) + u2 * (L::splat(1.0 / 13) + u2 * (L::splat(-1.0 / 15) + u2 / L::splat(17.0))))))));
+    const V fa = L::splat(2.0) / w * at;
+    *tx = fa * x;
+    *ty = fa * y;
+    *tz = fa * z;
+    return true;
+}
+// the same with the rotation vectors as 3-vectors th[0 .. n - 1]
+template <class V>
+inline bool rel_log_lanes(const double* q, V3* th) {
+    V tx, ty, tz;
+    if (!rel_log_lanes(q, &tx, &ty, &tz)) return false;
+    for (int l = 0; l < Lanes<V>::n; ++l)
+        th[l] = V3{Lanes<V>::get(tx, l), Lanes<V>::get(ty, l), Lanes<V>::get(tz, l)};
+    return true;
 }
 
 }  // namespace uqdrill

@@ -113,8 +113,12 @@ void Rod::residual(const double* d, double* r, bool tangent) {
     ++counters_.residuals;
     configure_from_increment(d);
     forces(xt_.data(), qt_.data(), velt_.data(), t_ + dt_, phit_, r, false, tangent);
-    for (int i = 0; i <= n_; ++i)
-        for (int k = 0; k < 3; ++k) r[6 * i + k] = node_mass_[i] * acct_[6 * i + k] - r[6 * i + k];
+    for (int i = 0; i <= n_; ++i) {  // the nodes' M acc - f (x, y as a pair)
+        double* ri = &r[6 * i];
+        const double* ai = &acct_[6 * i];
+        store2a(ri, splat2(node_mass_[i]) * load2a(ai) - load2a(ri));
+        ri[2] = node_mass_[i] * ai[2] - ri[2];
+    }
     // the links' inertia, I a + w x I w with I = R J R^T, two links at a time (simd.hpp)
     int j = 0;
     for (; j + 1 < nl_; j += 2) {
@@ -370,13 +374,19 @@ bool Rod::implicit_step(double dt, double* err_norm) {
                     std::copy(r_.begin(), r_.end(), delta_.begin());  // the same residual
                 }
             }
-            // r -> -r, and x * 0 is NaN exactly when x is not finite (ndof_ is even)
-            v2d z = splat2(0.0);
-            for (int i = 0; i < ndof_; i += 2) {
-                const v2d v = load2a(&delta_[i]);
-                z += v * splat2(0.0);
-                store2a(&delta_[i], -v);
+            // r -> -r, and x * 0 is NaN exactly when x is not finite (ndof_ = 6 nb_): a sum of
+            // such terms is NaN exactly when one is, in any order (two sums, no long chain)
+            v2d z = splat2(0.0), z1 = z;
+            for (int i = 0; i < ndof_; i += 6) {
+                const v2d v0 = load2a(&delta_[i]), v1 = load2a(&delta_[i + 2]),
+                          v2 = load2a(&delta_[i + 4]);
+                z += v0 * splat2(0.0) + v2 * splat2(0.0);
+                z1 += v1 * splat2(0.0);
+                store2a(&delta_[i], -v0);
+                store2a(&delta_[i + 2], -v1);
+                store2a(&delta_[i + 4], -v2);
             }
+            z += z1;
             if (!(z[0] == z[0] && z[1] == z[1])) break;
             newton_.solve(delta_.data());
             // max |delta| (exact in any order; a NaN is passed over as std::max(nrm, NaN)

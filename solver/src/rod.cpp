@@ -693,13 +693,15 @@ int Rod::check_state() {
     // offsets are (x, y, 0); only if anything is off does the scan below find the first
     // failure and its index
     {
-        v2d z = splat2(0.0);
+        // (NaN exactly when a term is, in any order: independent sums, no long chain)
+        v2d z = splat2(0.0), z1 = z, z2 = z;
         for (int i = 0; i <= n_; ++i) {
-            z += load2(&vel_[6 * i]) * splat2(0.0);
-            z += load2(&vel_[6 * i + 2]) * splat2(0.0);
-            z += load2(&vel_[6 * i + 4]) * splat2(0.0);
+            z += load2a(&vel_[6 * i]) * splat2(0.0);
+            z1 += load2a(&vel_[6 * i + 2]) * splat2(0.0);
+            z2 += load2a(&vel_[6 * i + 4]) * splat2(0.0);
         }
         for (int i = 0; i + 1 < 3 * (n_ + 1); i += 2) z += load2(&x_[i]) * splat2(0.0);
+        z = z + z1 + z2;
         bool ok = z[0] == z[0] && z[1] == z[1] && x_[3 * n_ + 2] * 0.0 == 0.0;
         for (int i = 0; ok && vertical_axis_ && i <= n_; ++i) {
             const double a = x_[3 * i], b = x_[3 * i + 1];

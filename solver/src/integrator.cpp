@@ -446,7 +446,18 @@ bool Rod::implicit_step(double dt, double* err_norm) {
 }
 
 void Rod::normalise_quaternions() {
-    for (int j = 0; j < nl_; ++j) {
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {  // two links at a time, the same operations
+        double* q = &q_[4 * j];
+        const v2d w{q[0], q[4]}, x{q[1], q[5]}, y{q[2], q[6]}, z{q[3], q[7]};
+        const v2d nq = splat2(1.0) / sqrt_lanes(w * w + x * x + y * y + z * z);
+        const v2d o[4] = {w * nq, x * nq, y * nq, z * nq};
+        for (int k = 0; k < 4; ++k) {
+            q[k] = o[k][0];
+            q[4 + k] = o[k][1];
+        }
+    }
+    for (; j < nl_; ++j) {
         double* q = &q_[4 * j];
         const double nq = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
         for (int k = 0; k < 4; ++k) q[k] *= nq;

@@ -186,8 +186,11 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
     }
     node_clearance_ = s.node_clearance;
     node_open_r2_.resize(node_clearance_.size());
-    for (size_t i = 0; i < node_clearance_.size(); ++i)
+    node_diverged_r2_.resize(node_clearance_.size());
+    for (size_t i = 0; i < node_clearance_.size(); ++i) {
         node_open_r2_[i] = node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9);
+        node_diverged_r2_[i] = 100.0 * node_clearance_[i] * node_clearance_[i];
+    }
     node_radius_ = s.node_radius;
     stab_node_ = s.stabiliser_node;
     stab_clearance_ = s.stabiliser_clearance;
@@ -705,7 +708,7 @@ int Rod::check_state() {
         bool ok = z[0] == z[0] && z[1] == z[1] && x_[3 * n_ + 2] * 0.0 == 0.0;
         for (int i = 0; ok && vertical_axis_ && i <= n_; ++i) {
             const double a = x_[3 * i], b = x_[3 * i + 1];
-            ok = !(a * a + b * b + 0.0 * 0.0 > 100.0 * node_clearance_[i] * node_clearance_[i]);
+            ok = !(a * a + b * b + 0.0 * 0.0 > node_diverged_r2_[i]);
         }
         if (ok && vertical_axis_) {
             for (int e = 0; e < n_; ++e) {

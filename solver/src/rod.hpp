@@ -304,6 +304,7 @@ private:
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
     std::vector<double> node_open_r2_;  // c^2 (1 - 1e-9): a vertical hole's node surely open below
+    std::vector<double> node_diverged_r2_;  // 100 c^2: the state check's offset bound
     std::vector<int> stab_node_;
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // centreline: per sample MD, position, unit tangent; per arc its dogleg and sinc(dogleg)

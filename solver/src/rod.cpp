@@ -578,7 +578,7 @@ void Rod::channels_now(double* ch) const {
         const V3 v = v3(&vel_[6 * i]);
         ke += 0.5 * node_mass_[i] * dot(v, v);
         pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
-        if (!may_exceed(radial_sq_[i], node_clearance_[i])) continue;
+        if (!(radial_sq_[i] > node_open_r2_[i])) continue;  // may_exceed(r2, c_i)
         const double rr = radius(&rad[3 * i]);
         if (rr > node_clearance_[i]) {
             const double pen = rr - node_clearance_[i];
@@ -594,11 +594,39 @@ void Rod::channels_now(double* ch) const {
             pe += 0.5 * stab_stiffness_[k] * pen * pen;
         }
     }
-    for (int j = 0; j < nl_; ++j) {
+    // the links' kinetic and the elements' strain energy: the terms two at a time (the same
+    // operations, simd.hpp), summed one by one in the order of the plain loops
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {
+        const M3x2 R = load_m3x2(&rot_[9 * j], 9);
+        const double* jj = &link_inertia_[3 * j];
+        const v2d j0{jj[0], jj[3]}, j1{jj[1], jj[4]}, j2{jj[2], jj[5]};
+        const V3x2 w = load_v3x2(&vel_[6 * j + 3], 6);
+        V3x2 b = mul_t(R, w);
+        b = {j0 * b.x, j1 * b.y, j2 * b.z};
+        const V3x2 iw = mul(R, b);
+        const v2d term = splat2(0.5) * (w.x * iw.x + w.y * iw.y + w.z * iw.z);
+        ke += term[0];
+        ke += term[1];
+    }
+    for (; j < nl_; ++j) {
         const V3 w = v3(&vel_[6 * j + 3]);
         ke += 0.5 * dot(w, inertia_apply(&rot_[9 * j], &link_inertia_[3 * j], w));
     }
-    for (int e = 0; e < n_; ++e) {
+    int e = 0;
+    for (; e + 1 < n_; e += 2) {
+        const V3x2 dx = load_v3x2(&x_[3 * (e + 1)], 3) - load_v3x2(&x_[3 * e], 3);
+        const M3x2 R = load_m3x2(&rot_[9 * (e + 1)], 9);
+        V3x2 sig = load2(&inv_elem_len_[e]) * mul_t(R, dx);
+        sig.z = sig.z - splat2(1.0);
+        const v2d h = load2(&elem_len_[e]), ga = load2(&shear_stiff_[e]),
+                  ea = load2(&axial_stiff_[e]);
+        const v2d term =
+            splat2(0.5) * h * (ga * (sig.x * sig.x + sig.y * sig.y) + ea * sig.z * sig.z);
+        pe += term[0];
+        pe += term[1];
+    }
+    for (; e < n_; ++e) {
         const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
         const double h = elem_len_[e];
         V3 sig = inv_elem_len_[e] * mul_t(&rot_[9 * (e + 1)], dx);

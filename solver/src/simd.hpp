@@ -9,7 +9,8 @@
 
 namespace uqdrill {
 
-#if defined(__GNUC__)
+// (UQDRILL_PLAIN_PAIRS: the plain C++ pairs on GCC/Clang too, to check that path)
+#if defined(__GNUC__) && !defined(UQDRILL_PLAIN_PAIRS)
 typedef double v2d __attribute__((vector_size(16)));
 typedef long long v2l __attribute__((vector_size(16)));
 inline v2d load2(const double* p) {
@@ -53,7 +54,7 @@ inline void store2a(double* p, v2d v) { store2(p, v); }
 
 // |x| lane by lane, and max(x, m) lane by lane with std::max(m, x)'s result when x is NaN
 // or equal to m (m); a lane of x kept where mask is all ones, +0 where it is zero
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(UQDRILL_PLAIN_PAIRS)
 typedef v2l v2i;
 inline v2d fabs2(v2d x) { return (v2d)((v2i)x & ~(v2i)splat2(-0.0)); }
 inline v2d max2(v2d x, v2d m) { return x > m ? x : m; }
@@ -109,7 +110,7 @@ struct Lanes<v2dx2> {
 };
 // the correctly rounded square root lane by lane (std::sqrt's bits)
 inline v2d sqrt_lanes(const v2d& v) {
-#if defined(__SSE2__) && defined(__GNUC__)
+#if defined(__SSE2__) && defined(__GNUC__) && !defined(UQDRILL_PLAIN_PAIRS)
     return __builtin_ia32_sqrtpd(v);
 #else
     return v2d{std::sqrt(v[0]), std::sqrt(v[1])};

@@ -6,6 +6,10 @@
 
 #include "simd.hpp"
 
+// the factors' blocks (36 doubles) and the right-hand side's (6) start at multiples of 16
+// bytes of storage that operator new aligns to 16 (simd.hpp's load2a)
+static_assert(__STDCPP_DEFAULT_NEW_ALIGNMENT__ >= 16, "operator new aligns to 16 bytes");
+
 namespace uqdrill {
 
 namespace {
@@ -41,32 +45,50 @@ bool invert6(const double* A, double* inv) {
         for (int j = 0; j < N; ++j) inv[i * N + j] = a[i][N + j];
     return true;
 }
-// C = A B
+// C = A B: each C_ij summed as (((0 + A_i0 B_0j) + A_i1 B_1j) + ...), two j at a time
 inline void matmul6(const double* A, const double* B, double* C) {
-    for (int i = 0; i < N; ++i)
-        for (int j = 0; j < N; ++j) {
-            double s = 0.0;
-            for (int k = 0; k < N; ++k) s += A[i * N + k] * B[k * N + j];
-            C[i * N + j] = s;
+    for (int i = 0; i < N; ++i) {
+        v2d c0 = splat2(0.0), c1 = c0, c2 = c0;
+        for (int k = 0; k < N; ++k) {
+            const v2d a = splat2(A[i * N + k]);
+            const double* b = B + k * N;
+            c0 += a * load2a(b);  // B: a block of the matrix or the factors
+            c1 += a * load2a(b + 2);
+            c2 += a * load2a(b + 4);
         }
+        store2(C + i * N, c0);
+        store2(C + i * N + 2, c1);
+        store2(C + i * N + 4, c2);
+    }
 }
 // s = A x from the transpose At = A^T (A column-major): each s_i is summed in the order of a
 // row-major dot product (((0 + A_i0 x_0) + A_i1 x_1) + ...), so the result is that of the
 // plain loop bit for bit, but the six rows run side by side in pairs (simd.hpp; the compiler
-// does not vectorise the row-major dot product, whose sum it may not reorder)
-inline void matvec6_t(const double* At, const double* x, double* s) {
+// does not vectorise the row-major dot product, whose sum it may not reorder); x and s as
+// three pairs in registers (x_{2i}, x_{2i+1} in x[i])
+struct Six {  // a block's six values as three pairs
+    v2d p0, p1, p2;
+};
+inline Six matvec6_t(const double* At, const Six& x) {
     v2d a0 = splat2(0.0), a1 = a0, a2 = a0;
+    const v2d xs[6] = {splat_lo(x.p0), splat_hi(x.p0), splat_lo(x.p1),
+                       splat_hi(x.p1), splat_lo(x.p2), splat_hi(x.p2)};
     for (int k = 0; k < N; ++k) {
-        const v2d xk = splat2(x[k]);
         const double* c = At + k * N;
-        a0 += load2(c) * xk;
-        a1 += load2(c + 2) * xk;
-        a2 += load2(c + 4) * xk;
+        a0 += load2a(c) * xs[k];
+        a1 += load2a(c + 2) * xs[k];
+        a2 += load2a(c + 4) * xs[k];
     }
-    store2(s, a0);
-    store2(s + 2, a1);
-    store2(s + 4, a2);
+    return {a0, a1, a2};
 }
+inline Six load6(const double* y) { return {load2a(y), load2a(y + 2), load2a(y + 4)}; }
+inline void store6(double* y, const Six& v) {
+    store2a(y, v.p0);
+    store2a(y + 2, v.p1);
+    store2a(y + 4, v.p2);
+}
+inline Six operator-(const Six& a, const Six& b) { return {a.p0 - b.p0, a.p1 - b.p1, a.p2 - b.p2}; }
+
 inline void transpose6(const double* A, double* At) {
     for (int i = 0; i < N; ++i)
         for (int j = 0; j < N; ++j) At[j * N + i] = A[i * N + j];
@@ -117,20 +139,25 @@ bool BlockTridiagonal::factorise(int first_row) {
 }
 
 void BlockTridiagonal::solve(double* y) const {
-    // forward: y_b -= M_b y_{b-1}; backward: y_b = D'_b^{-1} y_b - B_b y_{b+1}
-    double s[N];
+    // forward: y_b -= M_b y_{b-1}; backward: y_b = D'_b^{-1} y_b - B_b y_{b+1}. The recursions
+    // are sequential (latency-bound), so the independent products D'_b^{-1} y_b run in the
+    // forward sweep, as soon as y_b is final, and are kept in y_b; the block that carries a
+    // recursion stays in registers. The same operations on the same values as the two plain
+    // sweeps, so the same bits.
+    if (nb_ == 0) return;
+    Six p = load6(y);  // y_{b-1}, final for the forward sweep
     for (int b = 1; b < nb_; ++b) {
-        matvec6_t(&mult_t_[kBlockSize * b], &y[N * (b - 1)], s);
-        for (int i = 0; i < N; ++i) y[N * b + i] -= s[i];
+        double* yb = &y[N * b];
+        const Six n = load6(yb) - matvec6_t(&mult_t_[kBlockSize * b], p);
+        store6(yb - N, matvec6_t(&inv_t_[kBlockSize * (b - 1)], p));
+        p = n;
     }
-    double t[N];
-    for (int b = nb_ - 1; b >= 0; --b) {
-        matvec6_t(&inv_t_[kBlockSize * b], &y[N * b], t);
-        if (b + 1 < nb_) {
-            matvec6_t(&back_t_[kBlockSize * b], &y[N * (b + 1)], s);
-            for (int i = 0; i < N; ++i) t[i] -= s[i];
-        }
-        std::copy(t, t + N, &y[N * b]);
+    Six z = matvec6_t(&inv_t_[kBlockSize * (nb_ - 1)], p);  // the last block: y = D'^{-1} y
+    store6(&y[N * (nb_ - 1)], z);
+    for (int b = nb_ - 2; b >= 0; --b) {
+        double* yb = &y[N * b];
+        z = load6(yb) - matvec6_t(&back_t_[kBlockSize * b], z);
+        store6(yb, z);
     }
 }
 

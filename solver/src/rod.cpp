@@ -185,6 +185,12 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         gip[e] = s.shear_modulus[e] * 2.0 * s.second_moment[e];
     }
     node_clearance_ = s.node_clearance;
+    node_open_r2_.resize(node_clearance_.size());
+    node_diverged_r2_.resize(node_clearance_.size());
+    for (size_t i = 0; i < node_clearance_.size(); ++i) {
+        node_open_r2_[i] = node_clearance_[i] * node_clearance_[i] * (1.0 - 1e-9);
+        node_diverged_r2_[i] = 100.0 * node_clearance_[i] * node_clearance_[i];
+    }
     node_radius_ = s.node_radius;
     stab_node_ = s.stabiliser_node;
     stab_clearance_ = s.stabiliser_clearance;
@@ -293,6 +299,19 @@ Rod::Rod(const RodConfig& cfg, const StringLayout& layout) : c_(cfg) {
         bend_per_len_[k] = bend_stiff_[k] / joint_len_[k];
         twist_per_len_[k] = twist_stiff_[k] / joint_len_[k];
     }
+    // values the loops would otherwise compute per element or joint at every call (the same
+    // expressions, so the same bits)
+    inv_elem_len_.resize(n_);
+    half_inv_joint_len_.resize(n_);
+    stretch_lo2_.resize(n_);
+    stretch_hi2_.resize(n_);
+    for (int e = 0; e < n_; ++e) {
+        inv_elem_len_[e] = 1.0 / elem_len_[e];
+        half_inv_joint_len_[e] = 0.5 / joint_len_[e];
+        const double hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
+        stretch_hi2_[e] = hi * hi;
+        stretch_lo2_[e] = lo * lo;
+    }
     link_inertia_.assign(3 * nl_, 0.0);
     link_inertia_[0] = link_inertia_[1] = c_.top_inertia;  // tilt is constrained anyway
     link_inertia_[2] = c_.top_inertia;
@@ -393,6 +412,8 @@ void Rod::update_fixed_dofs() {
     fixed_dofs_.clear();
     for (int i = 0; i < ndof_; ++i)
         if (fixed_[i]) fixed_dofs_.push_back(i);
+    free_mask_.assign(ndof_, ~0ULL);
+    for (int i : fixed_dofs_) free_mask_[i] = 0;
 }
 
 double Rod::bit_twist(const double* q) const {
@@ -557,7 +578,7 @@ void Rod::channels_now(double* ch) const {
         const V3 v = v3(&vel_[6 * i]);
         ke += 0.5 * node_mass_[i] * dot(v, v);
         pe -= node_mass_[i] * c_.gravity * x_[3 * i + 2];
-        if (!may_exceed(radial_sq_[i], node_clearance_[i])) continue;
+        if (!(radial_sq_[i] > node_open_r2_[i])) continue;  // may_exceed(r2, c_i)
         const double rr = radius(&rad[3 * i]);
         if (rr > node_clearance_[i]) {
             const double pen = rr - node_clearance_[i];
@@ -573,22 +594,55 @@ void Rod::channels_now(double* ch) const {
             pe += 0.5 * stab_stiffness_[k] * pen * pen;
         }
     }
-    for (int j = 0; j < nl_; ++j) {
+    // the links' kinetic and the elements' strain energy: the terms two at a time (the same
+    // operations, simd.hpp), summed one by one in the order of the plain loops
+    int j = 0;
+    for (; j + 1 < nl_; j += 2) {
+        const M3x2 R = load_m3x2(&rot_[9 * j], 9);
+        const double* jj = &link_inertia_[3 * j];
+        const v2d j0{jj[0], jj[3]}, j1{jj[1], jj[4]}, j2{jj[2], jj[5]};
+        const V3x2 w = load_v3x2(&vel_[6 * j + 3], 6);
+        V3x2 b = mul_t(R, w);
+        b = {j0 * b.x, j1 * b.y, j2 * b.z};
+        const V3x2 iw = mul(R, b);
+        const v2d term = splat2(0.5) * (w.x * iw.x + w.y * iw.y + w.z * iw.z);
+        ke += term[0];
+        ke += term[1];
+    }
+    for (; j < nl_; ++j) {
         const V3 w = v3(&vel_[6 * j + 3]);
         ke += 0.5 * dot(w, inertia_apply(&rot_[9 * j], &link_inertia_[3 * j], w));
     }
-    for (int e = 0; e < n_; ++e) {
+    int e = 0;
+    for (; e + 1 < n_; e += 2) {
+        const V3x2 dx = load_v3x2(&x_[3 * (e + 1)], 3) - load_v3x2(&x_[3 * e], 3);
+        const M3x2 R = load_m3x2(&rot_[9 * (e + 1)], 9);
+        V3x2 sig = load2(&inv_elem_len_[e]) * mul_t(R, dx);
+        sig.z = sig.z - splat2(1.0);
+        const v2d h = load2(&elem_len_[e]), ga = load2(&shear_stiff_[e]),
+                  ea = load2(&axial_stiff_[e]);
+        const v2d term =
+            splat2(0.5) * h * (ga * (sig.x * sig.x + sig.y * sig.y) + ea * sig.z * sig.z);
+        pe += term[0];
+        pe += term[1];
+    }
+    for (; e < n_; ++e) {
         const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
         const double h = elem_len_[e];
-        V3 sig = (1.0 / h) * mul_t(&rot_[9 * (e + 1)], dx);
+        V3 sig = inv_elem_len_[e] * mul_t(&rot_[9 * (e + 1)], dx);
         sig.z -= 1.0;
         pe += 0.5 * h *
               (shear_stiff_[e] * (sig.x * sig.x + sig.y * sig.y) + axial_stiff_[e] * sig.z * sig.z);
     }
-    for (int k = 0; k < n_; ++k) {
-        const V3 th = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
-        pe += 0.5 / joint_len_[k] *
-              (bend_stiff_[k] * (th.x * th.x + th.y * th.y) + twist_stiff_[k] * th.z * th.z);
+    // the joints' curvatures four at a time where the series hold (quat_rel_log's bits)
+    for (int k = 0; k < n_;) {
+        V3 th[4];
+        int m = 1;
+        if (k + 3 < n_ && rel_log_lanes<v2dx2>(&q_[4 * k], th)) m = 4;
+        else th[0] = quat_rel_log(&q_[4 * k], &q_[4 * (k + 1)]);
+        for (int l = 0; l < m; ++l, ++k)
+            pe += half_inv_joint_len_[k] * (bend_stiff_[k] * (th[l].x * th[l].x + th[l].y * th[l].y) +
+                                            twist_stiff_[k] * th[l].z * th[l].z);
     }
     const double zb = dot(v3(&x_[3 * n_]), t_bit_);
     if (zb > z_rock_) pe += 0.5 * c_.rock_stiffness * (zb - z_rock_) * (zb - z_rock_);
@@ -605,7 +659,7 @@ void Rod::channels_now(double* ch) const {
     // node's weight (at a fixed height), or the prescribed hook load
     if (c_.top_axial_fixed) {
         const V3 dx = v3(&x_[3]) - v3(&x_[0]);
-        V3 sig = (1.0 / elem_len_[0]) * mul_t(&rot_[9], dx);
+        V3 sig = inv_elem_len_[0] * mul_t(&rot_[9], dx);
         sig.z -= 1.0;
         const double ga = shear_stiff_[0];
         const V3 nl = mul(&rot_[9], V3{ga * sig.x, ga * sig.y, axial_stiff_[0] * sig.z});
@@ -670,23 +724,25 @@ int Rod::check_state() {
     // offsets are (x, y, 0); only if anything is off does the scan below find the first
     // failure and its index
     {
-        v2d z = splat2(0.0);
+        // (NaN exactly when a term is, in any order: independent sums, no long chain)
+        v2d z = splat2(0.0), z1 = z, z2 = z;
         for (int i = 0; i <= n_; ++i) {
-            z += load2(&vel_[6 * i]) * splat2(0.0);
-            z += load2(&vel_[6 * i + 2]) * splat2(0.0);
-            z += load2(&vel_[6 * i + 4]) * splat2(0.0);
+            z += load2a(&vel_[6 * i]) * splat2(0.0);
+            z1 += load2a(&vel_[6 * i + 2]) * splat2(0.0);
+            z2 += load2a(&vel_[6 * i + 4]) * splat2(0.0);
         }
         for (int i = 0; i + 1 < 3 * (n_ + 1); i += 2) z += load2(&x_[i]) * splat2(0.0);
+        z = z + z1 + z2;
         bool ok = z[0] == z[0] && z[1] == z[1] && x_[3 * n_ + 2] * 0.0 == 0.0;
         for (int i = 0; ok && vertical_axis_ && i <= n_; ++i) {
             const double a = x_[3 * i], b = x_[3 * i + 1];
-            ok = !(a * a + b * b + 0.0 * 0.0 > 100.0 * node_clearance_[i] * node_clearance_[i]);
+            ok = !(a * a + b * b + 0.0 * 0.0 > node_diverged_r2_[i]);
         }
         if (ok && vertical_axis_) {
             for (int e = 0; e < n_; ++e) {
                 const V3 dx = v3(&x_[3 * (e + 1)]) - v3(&x_[3 * e]);
-                const double len2 = dot(dx, dx), hi = 1.1 * elem_len_[e], lo = 0.9 * elem_len_[e];
-                if (len2 > hi * hi || len2 < lo * lo) {
+                const double len2 = dot(dx, dx);
+                if (len2 > stretch_hi2_[e] || len2 < stretch_lo2_[e]) {
                     ok = false;
                     break;
                 }

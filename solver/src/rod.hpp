@@ -235,6 +235,7 @@ private:
     void load_elastic_elements(const double* x, double* f, bool tangent);
     void load_elastic_joints(const double* q, double* f, bool tangent);
     bool joint_torque_pair(int k, const double* q, double* f) const;
+    bool joint_torque_quad(int k, const double* q, double* f) const;
     void element_forces_pair(int e, const double* x, double* f) const;
     void load_gravity(double* f) const;
     void load_mud_damping(const double* vel, double* f, bool tangent, LoadPowers* p);
@@ -298,8 +299,12 @@ private:
     // in series
     std::vector<double> bend_stiff_, twist_stiff_;
     std::vector<double> bend_per_len_, twist_per_len_;  // the same divided by the joint length
+    std::vector<double> inv_elem_len_, half_inv_joint_len_;  // 1 / h_e, 0.5 / l_k
+    std::vector<double> stretch_lo2_, stretch_hi2_;  // (0.9 h_e)^2, (1.1 h_e)^2: the state check
     // per node: wall clearance and contact radius; stabilisers
     std::vector<double> node_clearance_, node_radius_;
+    std::vector<double> node_open_r2_;  // c^2 (1 - 1e-9): a vertical hole's node surely open below
+    std::vector<double> node_diverged_r2_;  // 100 c^2: the state check's offset bound
     std::vector<int> stab_node_;
     std::vector<double> stab_clearance_, stab_stiffness_, stab_radius_;
     // centreline: per sample MD, position, unit tangent; per arc its dogleg and sinc(dogleg)
@@ -329,6 +334,7 @@ private:
     std::vector<double> link_inertia_;  // body diag, 3 per link (top drive, elements)
     std::vector<uint8_t> fixed_;        // per dof
     std::vector<int> fixed_dofs_;       // the indices of the fixed dofs (update_fixed_dofs)
+    std::vector<unsigned long long> free_mask_;  // per dof: all ones if free, 0 if fixed
     void update_fixed_dofs();           // after any change of fixed_
 
     // state at t_; dt_: the current time step

@@ -164,6 +164,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "samples_recomputed": 0,
         "max_recomputed_per_kill": 0,
         "samples_seen_after_kills": 0,
+        "kills_before_first_commit": 0,
     }
     run = 0
     while stats["kills"] < args.kills:
@@ -199,8 +200,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                     n.startswith(f".{path.name}.tmp-") for n in names
                 )
                 stats["kills_inside_journal_commit"] += any(n.endswith(".npz.tmp") for n in names)
-                if not path.exists() and not (work / f"{path.name}.journal").exists():
-                    continue  # killed before the first commit: nothing to check
+                header = work / f"{path.name}.journal" / "header.json"
+                if not path.exists() and not header.exists():
+                    # killed before the first commit (the journal's folder may exist without
+                    # its header, which is committed before any row): nothing to check
+                    stats["kills_before_first_commit"] += 1
+                    continue
                 try:
                     have, _, n_warn = rows(path)
                 except Exception as exc:  # noqa: BLE001 - counted, not raised

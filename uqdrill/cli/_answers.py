@@ -108,32 +108,28 @@ def code_digest() -> str:
     return h.hexdigest()
 
 
-def _file_sha(path: Path, h: Any) -> None:
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-
-
 def input_hash(path: Path) -> str:
     """sha256 of an input file's bytes, of the files beside it that extend its name (a
     database's pre-fitted kernels ``<db>.map.json``, ``<db>.fit.json``, its checksum
     manifest), and of its journal folder's files if it has one."""
     import glob
 
+    from uqdrill._cache import _update_file  # the cache's block-wise hash of a file
+
     h = hashlib.sha256()
-    _file_sha(path, h)
+    _update_file(h, path)
     for side in sorted(path.parent.glob(glob.escape(path.name) + ".*")):
         if side.is_file():
             h.update(b"beside " + side.name.encode() + b"\n")
-            _file_sha(side, h)
+            _update_file(h, side)
     journal = Path(str(path) + ".journal")
     if journal.is_dir():
         for entry in sorted(journal.iterdir()):
             if entry.is_file() and not entry.name.startswith("."):
                 h.update(entry.name.encode() + b"\n")
-                _file_sha(entry, h)
+                _update_file(h, entry)
     elif journal.is_file():
-        _file_sha(journal, h)
+        _update_file(h, journal)
     return h.hexdigest()
 
 

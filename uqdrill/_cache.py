@@ -66,6 +66,7 @@ __all__ = [
     "max_bytes",
     "produced",
     "source_digest",
+    "update_file_hash",
 ]
 
 T = TypeVar("T")
@@ -178,14 +179,15 @@ def file_content_hash(path: str | os.PathLike[str]) -> str:
             if entry.name.startswith(".") or not entry.is_file():
                 continue  # a killed writer's temporary file is not a committed row
             h.update(f"{entry.name}\n".encode())
-            _update_file(h, entry)
+            update_file_hash(h, entry)
     elif journal.exists():
         h.update(b"journal\n")
-        _update_file(h, journal)
+        update_file_hash(h, journal)
     return h.hexdigest()
 
 
-def _update_file(h: Any, path: Path) -> None:
+def update_file_hash(h: Any, path: Path) -> None:
+    """Feed the bytes of the file at ``path`` to the hash ``h``, a block at a time."""
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)

@@ -114,22 +114,22 @@ def input_hash(path: Path) -> str:
     manifest), and of its journal folder's files if it has one."""
     import glob
 
-    from uqdrill._cache import _update_file  # the cache's block-wise hash of a file
+    from uqdrill._cache import update_file_hash  # the cache's block-wise hash of a file
 
     h = hashlib.sha256()
-    _update_file(h, path)
+    update_file_hash(h, path)
     for side in sorted(path.parent.glob(glob.escape(path.name) + ".*")):
         if side.is_file():
             h.update(b"beside " + side.name.encode() + b"\n")
-            _update_file(h, side)
+            update_file_hash(h, side)
     journal = Path(str(path) + ".journal")
     if journal.is_dir():
         for entry in sorted(journal.iterdir()):
             if entry.is_file() and not entry.name.startswith("."):
                 h.update(entry.name.encode() + b"\n")
-                _update_file(h, entry)
+                update_file_hash(h, entry)
     elif journal.is_file():
-        _update_file(h, journal)
+        update_file_hash(h, journal)
     return h.hexdigest()
 
 
